@@ -1,0 +1,31 @@
+"""flightmix: the ROSflight mixer, exactly as the firmware computes it, and tools around it.
+
+Conventions: body frame NED; mixer inputs ``Fx, Fy, Fz, Qx, Qy, Qz, u6..u9``; matrices laid out
+input x output (``matrix[a, b]`` is ``PRI_MIXER_a_b``); rotor spin stated as seen from above.
+"""
+
+from flightmix.errors import FlightmixError, MixerError, ParamError, ParamFileError
+from flightmix.firmware.canned import canned_mixer
+from flightmix.firmware.mixer import BatchOutput, Mixer, MixOutput
+from flightmix.firmware.tables import MixerTable, OutputType
+from flightmix.params import load_params, save_params
+from flightmix.params.paramset import ParamSet
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "BatchOutput",
+    "FlightmixError",
+    "MixOutput",
+    "Mixer",
+    "MixerError",
+    "MixerTable",
+    "OutputType",
+    "ParamError",
+    "ParamFileError",
+    "ParamSet",
+    "__version__",
+    "canned_mixer",
+    "load_params",
+    "save_params",
+]

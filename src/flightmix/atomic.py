@@ -1,0 +1,169 @@
+"""Atomic text output: a file is either left as it was or replaced by the complete new text.
+
+Every file flightmix writes (parameter files, CSV results) goes through
+:func:`write_text_atomic`, so an interrupted run never leaves a half-written file behind and an
+existing file is only replaced when the caller asked for it (``--force`` on the command line).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import secrets
+import stat
+from collections.abc import Iterator
+from typing import TextIO
+
+from flightmix.errors import OutputExistsError
+
+__all__ = ["atomic_output", "write_text_atomic"]
+
+_TEMP_ATTEMPTS = 100
+
+
+def write_text_atomic(path: str | os.PathLike[str], text: str, *, force: bool = False) -> None:
+    """Write ``text`` (UTF-8, line endings as given) to ``path`` atomically.
+
+    The text goes to a new temporary file in the same directory as ``path``, is flushed and
+    fsynced, and is then moved over ``path`` with :func:`os.replace`. Readers see either the old
+    file or the complete new one. On any failure the temporary file is removed and ``path`` is
+    untouched.
+
+    Parameters
+    ----------
+    path
+        The file to write. Its directory must exist.
+    text
+        The complete contents. Written as UTF-8; ``"\\n"`` is not translated on any platform.
+    force
+        Replace ``path`` if it exists. Without it an existing ``path`` (a file, a directory or a
+        symbolic link, even a dangling one) is refused, also when it appears while writing. A
+        replaced file keeps its permission bits; a symbolic link is replaced, not followed.
+
+    Raises
+    ------
+    OutputExistsError
+        ``path`` exists and ``force`` is false; the message is
+        ``"<path>: exists; use --force to overwrite"``.
+    OSError
+        The directory is missing or not writable, the disk is full, ``path`` is a directory, ...
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> target = pathlib.Path(tempfile.mkdtemp()) / "out.txt"
+    >>> write_text_atomic(target, "one\\n")
+    >>> write_text_atomic(target, "two\\n")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    flightmix.errors.OutputExistsError: ...out.txt: exists; use --force to overwrite
+    >>> write_text_atomic(target, "two\\n", force=True)
+    >>> target.read_text()
+    'two\\n'
+    """
+    with atomic_output(path, force=force) as f:
+        f.write(text)
+
+
+@contextlib.contextmanager
+def atomic_output(path: str | os.PathLike[str], *, force: bool = False) -> Iterator[TextIO]:
+    """A text file to stream into that replaces ``path`` atomically when the block ends.
+
+    The same guarantees as :func:`write_text_atomic` (which uses it), for output too large to
+    build in memory first (batch CSV results). If the block raises, ``path`` is untouched.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> target = pathlib.Path(tempfile.mkdtemp()) / "out.csv"
+    >>> with atomic_output(target) as f:
+    ...     _ = f.write("a,b")
+    >>> target.read_text()
+    'a,b'
+    """
+    target = os.fspath(path)
+    if not force and os.path.lexists(target):
+        raise _exists(target)
+    directory = os.path.dirname(os.path.abspath(target))
+    tmp = _create_temp(directory, os.path.basename(target))
+    try:
+        with open(tmp, "w", encoding="utf-8", newline="") as f:
+            yield f
+            f.flush()
+            os.fsync(f.fileno())
+        if force:
+            _keep_mode(target, tmp)
+            os.replace(tmp, target)
+        else:
+            _move_no_clobber(tmp, target)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+    _fsync_directory(directory)
+
+
+def _exists(target: str) -> OutputExistsError:
+    return OutputExistsError(f"{target}: exists; use --force to overwrite")
+
+
+def _create_temp(directory: str, base: str) -> str:
+    """Create an empty, new temporary file next to the target; return its path.
+
+    ``os.open`` with mode 0o666 lets the umask decide the permissions, as for any new file
+    (``tempfile.mkstemp`` would make the output private, 0o600).
+    """
+    for _ in range(_TEMP_ATTEMPTS):
+        tmp = os.path.join(directory, f".{base}.{secrets.token_hex(4)}.tmp")
+        try:
+            fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
+        except FileExistsError:
+            continue
+        os.close(fd)
+        return tmp
+    raise FileExistsError(f"{directory}: cannot create a temporary file")  # pragma: no cover
+
+
+def _keep_mode(target: str, tmp: str) -> None:
+    """Give ``tmp`` the permission bits of the regular file it is about to replace."""
+    try:
+        st = os.lstat(target)
+    except OSError:
+        return
+    if stat.S_ISREG(st.st_mode):
+        with contextlib.suppress(OSError):
+            os.chmod(tmp, stat.S_IMODE(st.st_mode))
+
+
+def _move_no_clobber(tmp: str, target: str) -> None:
+    """Move ``tmp`` to ``target``, refusing if ``target`` exists (also if it appeared just now).
+
+    A hard link fails atomically when the target exists. Where the file system has no hard links,
+    fall back to checking and replacing (a small window in which a new file could be replaced).
+    """
+    try:
+        os.link(tmp, target)
+    except FileExistsError:
+        raise _exists(target) from None
+    except OSError:
+        if os.path.lexists(target):
+            raise _exists(target) from None
+        os.replace(tmp, target)
+        return
+    os.unlink(tmp)
+
+
+def _fsync_directory(directory: str) -> None:
+    """Make the rename itself durable where the platform allows (POSIX); best effort."""
+    flags = getattr(os, "O_DIRECTORY", None)
+    if flags is None:  # pragma: no cover - Windows
+        return
+    try:
+        fd = os.open(directory, os.O_RDONLY | flags)
+    except OSError:  # pragma: no cover
+        return
+    try:
+        with contextlib.suppress(OSError):
+            os.fsync(fd)
+    finally:
+        os.close(fd)

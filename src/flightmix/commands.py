@@ -1,0 +1,194 @@
+"""Batch command files (CSV) in, batch output files (CSV) out: the I/O around ``mix_batch``.
+
+Input: a header naming the columns ``Fx,Fy,Fz,Qx,Qy,Qz`` (required), and optionally
+``u6,u7,u8,u9``, ``override`` (firmware bitfield 0..1023 or none/attitude/throttle/both),
+``armed`` (1/0, true/false) and ``battery`` (volts), in any order; one command per row.
+Output: columns ``raw_0..raw_13,pwm_us_0..pwm_us_13``, one row per input row.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from flightmix.atomic import atomic_output
+from flightmix.errors import CommandFileError, MixerError, located
+from flightmix.firmware.mixer import BatchOutput, parse_override
+from flightmix.firmware.schema import N_OUTPUTS
+from flightmix.firmware.tables import INPUT_LABELS
+
+REQUIRED_COLUMNS: tuple[str, ...] = INPUT_LABELS[:6]
+OPTIONAL_COLUMNS: tuple[str, ...] = (*INPUT_LABELS[6:], "override", "armed", "battery")
+OUTPUT_COLUMNS: tuple[str, ...] = tuple(
+    [f"raw_{i}" for i in range(N_OUTPUTS)] + [f"pwm_us_{i}" for i in range(N_OUTPUTS)]
+)
+_TRUE = {"1", "true", "yes", "armed"}
+_FALSE = {"0", "false", "no", "disarmed"}
+
+Progress = Callable[[int, int], None]
+"""Called with (rows done, rows in all) while a long file is read or written."""
+
+
+@dataclass(frozen=True, eq=False)
+class CommandLog:
+    """Commands read from a file: ``commands`` (N, 10) float32 and the optional per-row
+    ``override`` (N,) int32, ``armed`` (N,) bool and ``battery`` (N,) float32 (volts)."""
+
+    commands: NDArray[np.float32]
+    override: NDArray[np.int32] | None
+    armed: NDArray[np.bool_] | None
+    battery: NDArray[np.float32] | None
+
+
+def read_commands(path: str | os.PathLike[str], progress: Progress | None = None) -> CommandLog:
+    """Read a batch command CSV file; :class:`CommandFileError` naming file, line and column."""
+    source = os.fspath(path)
+    try:
+        with open(source, encoding="utf-8-sig", newline="") as f:
+            lines = f.read().splitlines()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise CommandFileError(f"{source}: cannot read: {exc}") from None
+    return parse_commands(lines, source, progress)
+
+
+def parse_commands(lines: list[str], source: str, progress: Progress | None = None) -> CommandLog:
+    """Parse the lines of a batch command CSV file (see :func:`read_commands`)."""
+    header_at = next((i for i, line in enumerate(lines) if line.strip()), None)
+    if header_at is None:
+        raise CommandFileError(f"{source}: empty file: expected a header line naming the columns")
+    columns = [c.strip() for c in lines[header_at].split(",")]
+    known = set(REQUIRED_COLUMNS) | set(OPTIONAL_COLUMNS)
+    for c in columns:
+        if c not in known:
+            raise CommandFileError(
+                located(
+                    source,
+                    header_at + 1,
+                    f"unknown column {c!r}: expected "
+                    f"{','.join(REQUIRED_COLUMNS)} and optionally {','.join(OPTIONAL_COLUMNS)}",
+                )
+            )
+        if columns.count(c) > 1:
+            raise CommandFileError(located(source, header_at + 1, f"column {c!r} appears twice"))
+    missing = [c for c in REQUIRED_COLUMNS if c not in columns]
+    if missing:
+        raise CommandFileError(
+            located(source, header_at + 1, f"missing column(s) {', '.join(missing)}")
+        )
+    body = [
+        (i + 1, line)
+        for i, line in enumerate(lines[header_at + 1 :], start=header_at)
+        if line.strip()
+    ]
+    n = len(body)
+    width = len(columns)
+    input_cols = [(k, INPUT_LABELS.index(c)) for k, c in enumerate(columns) if c in INPUT_LABELS]
+    commands = np.zeros((n, 10), dtype=np.float32)
+    override = np.zeros(n, dtype=np.int32) if "override" in columns else None
+    armed = np.zeros(n, dtype=np.bool_) if "armed" in columns else None
+    battery = np.zeros(n, dtype=np.float32) if "battery" in columns else None
+    k_ovr = columns.index("override") if override is not None else -1
+    k_arm = columns.index("armed") if armed is not None else -1
+    k_bat = columns.index("battery") if battery is not None else -1
+    chunk = 65536
+    for start in range(0, n, chunk):
+        part = body[start : start + chunk]
+        fields = [line.split(",") for _, line in part]
+        for (lineno, _), row in zip(part, fields, strict=True):
+            if len(row) != width:
+                raise CommandFileError(
+                    located(
+                        source,
+                        lineno,
+                        f"expected {width} values ({','.join(columns)}), got {len(row)}",
+                    )
+                )
+        block = _numbers(fields, [k for k, _ in input_cols] + ([k_bat] if k_bat >= 0 else []))
+        if block is None:  # something did not parse: find and name it
+            _raise_first_bad(part, fields, columns, input_cols, k_bat, source)
+            raise AssertionError("unreachable")  # pragma: no cover
+        commands[start : start + len(part), [j for _, j in input_cols]] = block[
+            :, : len(input_cols)
+        ]
+        if battery is not None:
+            battery[start : start + len(part)] = block[:, -1]
+        for r, ((lineno, _), row) in enumerate(zip(part, fields, strict=True)):
+            if override is not None:
+                try:
+                    override[start + r] = parse_override(row[k_ovr].strip())
+                except MixerError as exc:
+                    raise CommandFileError(located(source, lineno, str(exc))) from None
+            if armed is not None:
+                flag = row[k_arm].strip().lower()
+                if flag not in _TRUE and flag not in _FALSE:
+                    raise CommandFileError(
+                        located(source, lineno, f"armed: expected 1/0 or true/false, got {flag!r}")
+                    )
+                armed[start + r] = flag in _TRUE
+        if progress is not None:
+            progress(min(n, start + chunk), n)
+    return CommandLog(commands, override, armed, battery)
+
+
+def _numbers(fields: list[list[str]], cols: list[int]) -> NDArray[np.float64] | None:
+    """The numeric columns of a block as float64, or None if any value is not a finite number."""
+    try:
+        block = np.array([[float(row[k]) for k in cols] for row in fields], dtype=np.float64)
+    except ValueError:
+        return None
+    if block.size and not np.isfinite(block).all():
+        return None
+    return block.reshape(len(fields), len(cols))
+
+
+def _raise_first_bad(
+    part: list[tuple[int, str]],
+    fields: list[list[str]],
+    columns: list[str],
+    input_cols: list[tuple[int, int]],
+    k_bat: int,
+    source: str,
+) -> None:
+    cols = [k for k, _ in input_cols] + ([k_bat] if k_bat >= 0 else [])
+    for (lineno, _), row in zip(part, fields, strict=True):
+        for k in cols:
+            text = row[k].strip()
+            try:
+                x = float(text)
+            except ValueError:
+                raise CommandFileError(
+                    located(source, lineno, f"{columns[k]}: expected a number, got {text!r}")
+                ) from None
+            if not math.isfinite(x):
+                raise CommandFileError(
+                    located(source, lineno, f"{columns[k]}: expected a finite number, got {text!r}")
+                )
+
+
+def write_outputs(
+    path: str | os.PathLike[str],
+    batch: BatchOutput,
+    *,
+    force: bool = False,
+    progress: Progress | None = None,
+) -> None:
+    """Write ``batch`` as CSV (``raw_0..raw_13,pwm_us_0..pwm_us_13``), atomically.
+
+    Raw values are float32 printed with 9 significant digits (they read back exactly).
+    """
+    n = batch.raw.shape[0]
+    row_format = ",".join(["%.9g"] * N_OUTPUTS + ["%d"] * N_OUTPUTS)
+    chunk = 20000
+    with atomic_output(path, force=force) as f:
+        f.write(",".join(OUTPUT_COLUMNS) + "\n")
+        for start in range(0, n, chunk):
+            raw = batch.raw[start : start + chunk].tolist()
+            pwm = batch.pwm_us[start : start + chunk].tolist()
+            f.write("".join(row_format % (*r, *p) + "\n" for r, p in zip(raw, pwm, strict=True)))
+            if progress is not None:
+                progress(min(n, start + chunk), n)

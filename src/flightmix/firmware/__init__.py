@@ -1,0 +1,1 @@
+"""What the ROSflight firmware does: parameter schema, canned tables, the firmware mixer."""

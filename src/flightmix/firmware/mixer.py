@@ -1,0 +1,612 @@
+"""The firmware-equivalent mixer: initialised from a parameter set, then one or many mixes.
+
+:class:`Mixer` does what ``Mixer::init_mixing`` does with a parameter set (invalid primary ->
+mixing disabled and an error; invalid secondary -> a copy of the primary; custom matrices loaded
+as they are; canned tables pseudo-inverted) and then mixes commands exactly as
+``Mixer::mix_output`` and the output stage do, in float32 (:mod:`flightmix.firmware.kernel`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Literal, TypeAlias
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from flightmix.errors import MixerError, ParamError
+from flightmix.firmware import kernel as k
+from flightmix.firmware.canned import (
+    CUSTOM_MIXER_ID,
+    FIXED_WING_IDS,
+    canned_mixer,
+)
+from flightmix.firmware.schema import (
+    N_INPUTS,
+    N_MIXER_OUTPUTS,
+    N_OUTPUTS,
+    mixer_param,
+    output_type_param,
+    pwm_rate_param,
+)
+from flightmix.firmware.tables import MixerTable, OutputType
+from flightmix.params.paramset import ParamSet
+
+#: Names accepted for the RC override, with the firmware bitfield they stand for.
+OVERRIDE_NAMES: Mapping[str, int] = {
+    "none": 0x000,
+    "attitude": 0x001,
+    "throttle": 0x002,
+    "both": 0x003,
+}
+#: Default air density (kg/m^3) when no barometer updates it.
+DEFAULT_RHO = 1.225
+#: The firmware warns when the largest motor output before scaling exceeds this.
+OUTPUT_WARNING_LEVEL = 2.0
+
+OverrideLike: TypeAlias = int | str
+AuxLike: TypeAlias = (
+    Sequence[tuple[str | OutputType, float] | None] | Mapping[int, tuple[str | OutputType, float]]
+)
+ParamsLike: TypeAlias = ParamSet | Mapping[str, object] | None
+
+
+def parse_override(value: OverrideLike) -> int:
+    """The RC override bitfield for ``value``: an int 0..1023 or none/attitude/throttle/both.
+
+    >>> parse_override("attitude"), parse_override(0x222), parse_override("1023")
+    (1, 546, 1023)
+    """
+    if isinstance(value, bool):
+        raise MixerError(
+            f"override: expected none, attitude, throttle, both or 0..1023, got {value}"
+        )
+    if isinstance(value, str):
+        key = value.strip().lower()
+        if key in OVERRIDE_NAMES:
+            return OVERRIDE_NAMES[key]
+        try:
+            value = int(key, 0)
+        except ValueError:
+            raise MixerError(
+                f"override: expected none, attitude, throttle, both or 0..1023, got {value!r}"
+            ) from None
+    if isinstance(value, float) and float(value).is_integer():
+        value = int(value)
+    if not isinstance(value, int | np.integer) or not 0 <= int(value) <= 0x3FF:
+        raise MixerError(
+            f"override: expected none, attitude, throttle, both or 0..1023, got {value!r}"
+        )
+    return int(value)
+
+
+def parse_aux(aux: AuxLike | None) -> tuple[NDArray[np.int8], NDArray[np.float32]]:
+    """Aux commands as (types (14,) int8, values (14,) float32) arrays.
+
+    ``aux`` is a sequence of up to 14 ``(type, value)`` pairs (or ``None`` for "no command"),
+    one per output channel, or a mapping channel -> ``(type, value)``. Types are ``aux``,
+    ``servo`` or ``motor`` (or the firmware's ``AUX``, ``S``, ``M``).
+
+    >>> t, v = parse_aux({4: ("servo", 0.3), 12: ("motor", 0.25)})
+    >>> t[4], float(v[4]), t[12], t[0]
+    (np.int8(1), 0.30000001192092896, np.int8(2), np.int8(0))
+    """
+    types = np.zeros(N_OUTPUTS, dtype=np.int8)
+    values = np.zeros(N_OUTPUTS, dtype=np.float32)
+    if aux is None:
+        return types, values
+    if isinstance(aux, Mapping):
+        items = list(aux.items())
+    else:
+        if len(aux) > N_OUTPUTS:
+            raise MixerError(f"aux: at most {N_OUTPUTS} commands (one per output), got {len(aux)}")
+        items = [(i, a) for i, a in enumerate(aux) if a is not None]
+    for channel, command in items:
+        if isinstance(channel, bool) or not isinstance(channel, int | np.integer):
+            raise MixerError(f"aux: channel must be an integer 0..13, got {channel!r}")
+        if not 0 <= int(channel) < N_OUTPUTS:
+            raise MixerError(f"aux: channel must be 0..13, got {channel}")
+        try:
+            kind, value = command
+        except (TypeError, ValueError):
+            raise MixerError(
+                f"aux channel {channel}: expected a (type, value) pair, got {command!r}"
+            ) from None
+        try:
+            t = kind if isinstance(kind, OutputType) else OutputType.parse(str(kind))
+        except ValueError:
+            raise MixerError(
+                f"aux channel {channel}: type must be aux, servo or motor, got {kind!r}"
+            ) from None
+        if t == OutputType.GPIO:
+            raise MixerError(f"aux channel {channel}: type must be aux, servo or motor, got gpio")
+        try:
+            x = float(value)
+        except (TypeError, ValueError):
+            raise MixerError(
+                f"aux channel {channel}: value must be a number, got {value!r}"
+            ) from None
+        if not math.isfinite(x):
+            raise MixerError(f"aux channel {channel}: value must be finite, got {value!r}")
+        types[int(channel)] = int(t)
+        values[int(channel)] = np.float32(x)
+    return types, values
+
+
+def custom_table(params: ParamSet, prefix: Literal["PRI", "SEC"] = "PRI") -> MixerTable:
+    """The custom mixer (id 11) stored in ``params``: ``PRI_MIXER_a_b`` (or ``SEC_MIXER_a_b``)
+    with the primary header ``PRI_MIXER_OUT_i`` / ``PRI_MIXER_PWM_i``; absent entries default."""
+    matrix = np.array(
+        [
+            [params.float_value(mixer_param(prefix, a, b)) for b in range(N_MIXER_OUTPUTS)]
+            for a in range(N_INPUTS)
+        ],
+        dtype=np.float32,
+    )
+    return MixerTable("custom", CUSTOM_MIXER_ID, *_custom_header(params), matrix)
+
+
+def _custom_header(params: ParamSet) -> tuple[tuple[OutputType, ...], tuple[float, ...]]:
+    types = []
+    for i in range(N_MIXER_OUTPUTS):
+        name = output_type_param(i)
+        code = params.int_value(name)
+        if not 0 <= code <= 3:
+            raise ParamError(
+                f"{params.where(name)}: expected an integer 0..3 "
+                f"(0 AUX, 1 servo, 2 motor, 3 GPIO), got {code}"
+            )
+        types.append(OutputType(code))
+    rates = tuple(params.float_value(pwm_rate_param(i)) for i in range(N_MIXER_OUTPUTS))
+    return tuple(types), rates
+
+
+@dataclass(frozen=True, eq=False)
+class MixOutput:
+    """What the board outputs for one command.
+
+    Attributes
+    ----------
+    raw : numpy.ndarray, float32 (14,)
+        Raw output per channel: motors in [0, 1], servos mapped to [0, 1] (0.5 is centre).
+    pwm_us : numpy.ndarray, int32 (14,)
+        STM32 pulse width per channel, microseconds (1000..2000), truncated as the firmware does.
+    types : tuple of str (14,)
+        What drives each channel: ``motor``, ``servo``, ``aux`` (nothing written) or ``gpio``.
+    max_output : float
+        The firmware's saturation divisor (largest |motor output| before scaling, at least 1).
+    warnings, errors : tuple of str
+        What the firmware would log.
+    """
+
+    raw: NDArray[np.float32]
+    pwm_us: NDArray[np.int32]
+    types: tuple[str, ...]
+    max_output: float
+    warnings: tuple[str, ...]
+    errors: tuple[str, ...]
+
+
+@dataclass(frozen=True, eq=False)
+class BatchOutput:
+    """What the board outputs for N commands: ``raw`` (N, 14) float32, ``pwm_us`` (N, 14) int32,
+    ``max_output`` (N,) float32, channel ``types`` (14,), and the warnings and errors of all rows
+    (each message once, with how many rows it concerns)."""
+
+    raw: NDArray[np.float32]
+    pwm_us: NDArray[np.int32]
+    types: tuple[str, ...]
+    max_output: NDArray[np.float32]
+    warnings: tuple[str, ...]
+    errors: tuple[str, ...]
+
+
+class Mixer:
+    """The ROSflight mixer as initialised by the firmware from a parameter set.
+
+    Parameters
+    ----------
+    params
+        A :class:`~flightmix.ParamSet` (or a mapping name -> value); parameters it does not
+        hold take the firmware default.
+
+    Attributes
+    ----------
+    primary, secondary : MixerTable or None
+        The tables as applied (``secondary`` is the primary's copy when SECONDARY_MIXER is
+        invalid); ``None`` when the primary is invalid.
+    output_types : tuple of OutputType (10,)
+        The header in force (always the primary's).
+    pwm_rate_hz : tuple of float (10,)
+        PWM rate of each output in force (50 Hz everywhere when the primary is invalid).
+    init_errors, init_warnings : tuple of str
+        What the firmware reports at initialisation.
+
+    Examples
+    --------
+    >>> mixer = Mixer({"PRIMARY_MIXER": 2})
+    >>> out = mixer.mix([0, 0, -0.5, 0, 0, 0])
+    >>> out.pwm_us[:4].tolist()
+    [1500, 1500, 1500, 1500]
+    """
+
+    def __init__(self, params: ParamsLike = None) -> None:
+        if params is None:
+            params = ParamSet.empty()
+        elif not isinstance(params, ParamSet):
+            params = ParamSet.from_mapping(params)
+        self.params: ParamSet = params
+        errors: list[str] = []
+        warnings: list[str] = []
+        primary_id = params.int_value("PRIMARY_MIXER")
+        secondary_id = params.int_value("SECONDARY_MIXER")
+        use_motor_param = params.int_value("USE_MOTOR_PARAM") != 0
+
+        primary = self._table(params, primary_id, "PRI", as_secondary=False)
+        if primary is None:
+            errors.append(
+                f"Invalid mixer choice: PRIMARY_MIXER = {primary_id} (valid: 0..11); "
+                "mixing is disabled and the board will not arm"
+            )
+            self.primary = None
+            self.secondary = None
+            self.output_types: tuple[OutputType, ...] = (OutputType.AUX,) * N_MIXER_OUTPUTS
+            self.pwm_rate_hz: tuple[float, ...] = (50.0,) * N_MIXER_OUTPUTS
+            m_pri = m_sec = np.zeros((N_INPUTS, N_MIXER_OUTPUTS), dtype=np.float32)
+        else:
+            secondary = self._table(params, secondary_id, "SEC", as_secondary=True)
+            if secondary is None:
+                secondary = primary
+            elif secondary_id in FIXED_WING_IDS:
+                warnings.append(
+                    f"SECONDARY_MIXER = {secondary_id} is pseudo-inverted by the firmware: "
+                    "its fixed-wing gains differ from the same table as primary"
+                )
+            self.primary = primary
+            self.secondary = secondary
+            self.output_types = primary.output_types
+            self.pwm_rate_hz = primary.pwm_rate_hz
+            m_pri, m_sec = primary.matrix, secondary.matrix
+            if use_motor_param and primary_id != CUSTOM_MIXER_ID:
+                warnings.append(
+                    "USE_MOTOR_PARAM = 1 with a canned primary mixer: canned mixers assume "
+                    "USE_MOTOR_PARAM = 0 and the outputs will be scaled incorrectly"
+                )
+        kq = params.float_value("MOTOR_KV")
+        if use_motor_param and kq < 1e-7:
+            errors.append("MOTOR_KV is below 1e-7: every motor output is 0 (USE_MOTOR_PARAM = 1)")
+        self.init_errors: tuple[str, ...] = tuple(errors)
+        self.init_warnings: tuple[str, ...] = tuple(warnings)
+        self._use_motor_param = use_motor_param and not params.int_value("FIXED_WING")
+        self._m_pri = np.ascontiguousarray(m_pri, dtype=np.float32)
+        self._m_sec = np.ascontiguousarray(m_sec, dtype=np.float32)
+        self._mats = np.stack([self._rows_for(w) for w in range(4)])
+        self._live_rows = k.live_rows_of(self._mats)
+        self._icfg, self._fcfg = self._config(params, enabled=primary is not None, kq=kq)
+        self._default_battery = params.float_value("BATT_VOLT_MAX")
+        self._default_channels = self._channels(None)
+
+    # -- initialisation -------------------------------------------------------------------------
+    @staticmethod
+    def _table(
+        params: ParamSet, mixer_id: int, prefix: Literal["PRI", "SEC"], *, as_secondary: bool
+    ) -> MixerTable | None:
+        if 0 <= mixer_id < CUSTOM_MIXER_ID:
+            return canned_mixer(mixer_id, as_secondary=as_secondary)
+        if mixer_id == CUSTOM_MIXER_ID:
+            table = custom_table(params, prefix)
+            if prefix == "SEC":  # no secondary header: keep the matrix only
+                return table
+            return table
+        return None
+
+    @staticmethod
+    def _config(
+        params: ParamSet, *, enabled: bool, kq: float
+    ) -> tuple[NDArray[np.int32], NDArray[np.float32]]:
+        icfg = np.zeros(k.N_ICFG, dtype=np.int32)
+        icfg[k.I_FIXED_WING] = params.int_value("FIXED_WING") != 0
+        icfg[k.I_REV_AILERON] = params.int_value("REV_AILERON") != 0
+        icfg[k.I_REV_ELEVATOR] = params.int_value("REV_ELEVATOR") != 0
+        icfg[k.I_REV_RUDDER] = params.int_value("REV_RUDDER") != 0
+        icfg[k.I_THROTTLE_AXIS] = max(-1, min(3, params.int_value("RC_F_AXIS")))
+        icfg[k.I_SPIN_WHEN_ARMED] = params.int_value("ARM_SPIN_MOTORS") != 0
+        icfg[k.I_USE_MOTOR_PARAM] = params.int_value("USE_MOTOR_PARAM") != 0
+        icfg[k.I_MIXING_ENABLED] = enabled
+        icfg[k.I_MOTOR_KQ_OK] = kq >= 1e-7
+        fcfg = np.zeros(k.N_FCFG, dtype=np.float32)
+        fcfg[k.F_IDLE] = params.float_value("MOTOR_IDLE_THR")
+        r = params.float_value("MOTOR_RESISTANCE")
+        d = params.float_value("PROP_DIAMETER")
+        cq = params.float_value("PROP_CQ")
+        if kq >= 1e-7:
+            fcfg[k.F_MOTOR_C1] = d**5 * cq * r / (4.0 * math.pi**2 * kq)
+        fcfg[k.F_MOTOR_K0] = r * params.float_value("NO_LOAD_CURRENT")
+        fcfg[k.F_MOTOR_KV] = kq
+        return icfg, fcfg
+
+    def _rows_for(self, which: int) -> NDArray[np.float32]:
+        """The applied matrix for :func:`kernel.matrix_index` ``which``."""
+        m = self._m_sec.copy()
+        if which & 1:
+            m[0:3] = self._m_pri[0:3]
+        if which & 2:
+            m[3:6] = self._m_pri[3:6]
+        m[6:] = self._m_pri[6:]
+        return m
+
+    def _channels(
+        self, aux: AuxLike | None
+    ) -> tuple[NDArray[np.int8], NDArray[np.float32], tuple[str, ...]]:
+        """What drives each channel (kernel ``C_*`` codes), aux values, and type labels."""
+        aux_types, aux_values = parse_aux(aux)
+        kinds = np.zeros(N_OUTPUTS, dtype=np.int8)
+        labels = []
+        for i in range(N_OUTPUTS):
+            if i < N_MIXER_OUTPUTS and self.output_types[i] != OutputType.AUX:
+                t = self.output_types[i]
+                labels.append(t.label)
+                if not self.mixing_enabled:
+                    continue
+                kinds[i] = {
+                    OutputType.SERVO: k.C_MIXER_SERVO,
+                    OutputType.MOTOR: k.C_MIXER_MOTOR,
+                }.get(t, k.C_NONE)
+            else:
+                t = OutputType(int(aux_types[i]))
+                labels.append(t.label)
+                kinds[i] = {OutputType.SERVO: k.C_AUX_SERVO, OutputType.MOTOR: k.C_AUX_MOTOR}.get(
+                    t, k.C_NONE
+                )
+        return kinds, aux_values, tuple(labels)
+
+    # -- properties -----------------------------------------------------------------------------
+    @property
+    def mixing_enabled(self) -> bool:
+        """False when PRIMARY_MIXER is invalid (the firmware disables mixing and arming)."""
+        return self.primary is not None
+
+    def applied_matrix(self, override: OverrideLike = 0) -> NDArray[np.float32]:
+        """The 10x10 matrix (input x output) actually used under RC override ``override``."""
+        matrix: NDArray[np.float32] = self._mats[k.matrix_index(parse_override(override))].copy()
+        return matrix
+
+    # -- mixing ---------------------------------------------------------------------------------
+    def mix(
+        self,
+        u: ArrayLike,
+        *,
+        override: OverrideLike = 0,
+        armed: bool = True,
+        battery_voltage: float | None = None,
+        rho: float = DEFAULT_RHO,
+        aux: AuxLike | None = None,
+    ) -> MixOutput:
+        """Mix one command as the firmware does.
+
+        Parameters
+        ----------
+        u : array_like (6,) or (10,)
+            Fx, Fy, Fz, Qx, Qy, Qz[, u6, u7, u8, u9]; missing pass-through inputs are 0.
+        override
+            RC override bitfield (0..1023) or ``none``/``attitude``/``throttle``/``both``.
+        armed
+            Whether the board is armed (disarmed motors output 0).
+        battery_voltage
+            Filtered battery voltage (V) the motor model divides by; default BATT_VOLT_MAX.
+        rho
+            Air density (kg/m^3).
+        aux
+            Aux commands (see :func:`parse_aux`).
+        """
+        vec = _command_vector(u)
+        which = k.matrix_index(override if type(override) is int else parse_override(override))
+        batt = self._battery(battery_voltage)
+        r = rho if type(rho) is float and rho == DEFAULT_RHO else _finite(rho, "rho")
+        kinds, aux_values, types = self._default_channels if aux is None else self._channels(aux)
+        raw = np.empty((1, N_OUTPUTS), dtype=np.float32)
+        pwm = np.empty((1, N_OUTPUTS), dtype=np.int32)
+        peak = k.mix_one_compiled(
+            vec,
+            self._mats,
+            self._live_rows,
+            which,
+            kinds,
+            aux_values,
+            self._icfg,
+            self._fcfg,
+            bool(armed),
+            batt,
+            r,
+            raw,
+            pwm,
+        )
+        warnings = self.init_warnings
+        if peak > OUTPUT_WARNING_LEVEL:
+            warnings = (*warnings, f"Output from mixer is {peak:.6g}! Check mixer")
+        errors = self.init_errors
+        if self._use_motor_param and self.mixing_enabled and batt < 1e-4:
+            errors = (*errors, _NO_BATTERY)
+        return MixOutput(raw[0], pwm[0], types, peak, warnings, errors)
+
+    def mix_batch(
+        self,
+        commands: ArrayLike,
+        *,
+        override: OverrideLike | ArrayLike = 0,
+        armed: bool | ArrayLike = True,
+        battery_voltage: float | ArrayLike | None = None,
+        rho: float = DEFAULT_RHO,
+        aux: AuxLike | None = None,
+    ) -> BatchOutput:
+        """Mix N commands; row n of the result equals ``mix(commands[n], ...)`` bit for bit.
+
+        Parameters
+        ----------
+        commands : array_like (N, 6) or (N, 10)
+            One command per row (see :meth:`mix`).
+        override : int, str or array_like (N,)
+            One override for all rows, or one per row.
+        armed : bool or array_like (N,)
+            One armed flag for all rows, or one per row.
+        battery_voltage : float, array_like (N,) or None
+            Battery voltage (V) for all rows, or one per row; default BATT_VOLT_MAX.
+        rho, aux
+            As in :meth:`mix`, for all rows.
+        """
+        cmd = _command_matrix(commands)
+        n = cmd.shape[0]
+        which = _per_row_override(override, n)
+        arm = _per_row_flag(armed, n)
+        if battery_voltage is None or np.ndim(battery_voltage) == 0:
+            batt = np.array([self._battery(battery_voltage)], dtype=np.float32)  # type: ignore[arg-type]
+        else:
+            batt = _per_row_float(battery_voltage, n, "battery_voltage")
+        r = _finite(rho, "rho")
+        kinds, aux_values, types = self._default_channels if aux is None else self._channels(aux)
+        raw = np.empty((n, N_OUTPUTS), dtype=np.float32)
+        pwm = np.empty((n, N_OUTPUTS), dtype=np.int32)
+        peak = np.empty(n, dtype=np.float32)
+        if n:
+            kernel = k.mix_many_parallel if n >= 8192 else k.mix_many_serial
+            kernel(
+                cmd,
+                self._mats,
+                self._live_rows,
+                which,
+                kinds,
+                aux_values,
+                self._icfg,
+                self._fcfg,
+                arm,
+                batt,
+                r,
+                raw,
+                pwm,
+                peak,
+            )
+        warnings = list(self.init_warnings)
+        over = int(np.count_nonzero(peak > OUTPUT_WARNING_LEVEL))
+        if over:
+            warnings.append(
+                f"Output from mixer above {OUTPUT_WARNING_LEVEL:g} in {over} of {n} commands "
+                f"(largest {float(peak.max()):.6g})! Check mixer"
+            )
+        errors = list(self.init_errors)
+        if self._use_motor_param and self.mixing_enabled and n:
+            low = int(np.count_nonzero(batt < 1e-4)) * (n if batt.shape[0] == 1 else 1)
+            if low:
+                errors.append(f"{_NO_BATTERY} ({low} of {n} commands)")
+        return BatchOutput(raw, pwm, types, peak, tuple(warnings), tuple(errors))
+
+    def _battery(self, battery_voltage: float | None) -> float:
+        if battery_voltage is None:
+            return self._default_battery
+        return _finite(battery_voltage, "battery_voltage")
+
+    def __repr__(self) -> str:
+        p = self.primary.name if self.primary else "invalid"
+        s = self.secondary.name if self.secondary else "invalid"
+        return f"<Mixer primary={p} secondary={s}>"
+
+
+_NO_BATTERY = "Battery voltage is below 1e-4 V: motor outputs are 0 (USE_MOTOR_PARAM = 1)"
+
+
+def _finite(x: object, name: str) -> float:
+    try:
+        v = float(x)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        raise MixerError(f"{name}: expected a number, got {x!r}") from None
+    if not math.isfinite(v):
+        raise MixerError(f"{name}: expected a finite number, got {x!r}")
+    return v
+
+
+def _command_vector(u: ArrayLike) -> NDArray[np.float32]:
+    if isinstance(u, list | tuple):
+        if len(u) not in (6, N_INPUTS):
+            raise MixerError(
+                f"command: expected 6 or 10 values (Fx, Fy, Fz, Qx, Qy, Qz[, u6..u9]), got {len(u)}"
+            )
+        try:
+            finite = all(map(math.isfinite, u))
+        except TypeError:
+            raise MixerError(f"command: expected numbers, got {list(u)!r}") from None
+        if not finite:
+            raise MixerError(f"command: every value must be finite, got {list(u)}")
+        return np.array((u,), dtype=np.float32)
+    try:
+        a = np.asarray(u, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise MixerError(f"command: expected 6 or 10 numbers, got {u!r}") from None
+    if a.ndim != 1 or a.shape[0] not in (6, N_INPUTS):
+        raise MixerError(
+            f"command: expected 6 or 10 values (Fx, Fy, Fz, Qx, Qy, Qz[, u6..u9]), "
+            f"got shape {a.shape}"
+        )
+    if not np.isfinite(a).all():
+        raise MixerError(f"command: every value must be finite, got {a.tolist()}")
+    return a.astype(np.float32).reshape(1, -1)
+
+
+def _command_matrix(commands: ArrayLike) -> NDArray[np.float32]:
+    try:
+        a = np.asarray(commands)
+    except (TypeError, ValueError):
+        raise MixerError("commands: expected an (N, 6) or (N, 10) array of numbers") from None
+    if a.ndim != 2 or a.shape[1] not in (6, N_INPUTS):
+        raise MixerError(f"commands: expected shape (N, 6) or (N, 10), got {a.shape}")
+    if not np.issubdtype(a.dtype, np.number) or np.issubdtype(a.dtype, np.complexfloating):
+        raise MixerError(f"commands: expected real numbers, got dtype {a.dtype}")
+    if np.issubdtype(a.dtype, np.floating):
+        bad = ~np.isfinite(a)
+        if bad.any():
+            row, col = np.argwhere(bad)[0]
+            raise MixerError(f"commands: row {row} input {col}: not finite ({a[row, col]})")
+    if a.dtype == np.float32 and a.flags.c_contiguous:
+        return a
+    return np.ascontiguousarray(a, dtype=np.float32)
+
+
+def _per_row_override(override: object, n: int) -> NDArray[np.int8]:
+    """The kernel's matrix index for one override, or one per command."""
+    if isinstance(override, int | str | np.integer):
+        return np.array([k.matrix_index(parse_override(override))], dtype=np.int8)  # type: ignore[arg-type]
+    a = np.asarray(override)
+    if a.shape != (n,):
+        raise MixerError(f"override: expected one value or {n} (one per command), got {a.shape}")
+    if a.dtype.kind in "USO":
+        bits = np.array([parse_override(str(x)) for x in a], dtype=np.int32)
+    elif a.dtype.kind in "iu":
+        if a.size and (a.min() < 0 or a.max() > 0x3FF):
+            raise MixerError("override: per-command values must be integers 0..1023")
+        bits = a.astype(np.int32)
+    else:
+        raise MixerError(f"override: per-command values must be integers 0..1023, got {a.dtype}")
+    thr = (bits & k.THROTTLE_OVERRIDE_MASK) != 0
+    att = (bits & k.ATTITUDE_OVERRIDE_MASK) != 0
+    index: NDArray[np.int8] = (thr.astype(np.int8) | (att.astype(np.int8) << 1)).astype(np.int8)
+    return index
+
+
+def _per_row_flag(flag: object, n: int) -> NDArray[np.uint8]:
+    if isinstance(flag, bool | np.bool_ | int):
+        return np.array([1 if flag else 0], dtype=np.uint8)
+    a = np.asarray(flag)
+    if a.shape != (n,):
+        raise MixerError(f"armed: expected one value or {n} (one per command), got {a.shape}")
+    if a.dtype != np.bool_ and not (a.dtype.kind in "iu" and np.isin(a, (0, 1)).all()):
+        raise MixerError("armed: per-command values must be booleans or 0/1")
+    return a.astype(np.uint8)
+
+
+def _per_row_float(x: object, n: int, name: str) -> NDArray[np.float32]:
+    a = np.asarray(x, dtype=np.float64)
+    if a.shape != (n,):
+        raise MixerError(f"{name}: expected one value or {n} (one per command), got {a.shape}")
+    if not np.isfinite(a).all():
+        raise MixerError(f"{name}: every value must be finite")
+    return a.astype(np.float32)

@@ -1,0 +1,173 @@
+"""ParamSet: an immutable mapping of parameter name -> typed value, as a board holds them."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+from flightmix.errors import ParamError
+from flightmix.firmware.schema import (
+    KIND_OF_CODE,
+    SCHEMA,
+    ParamValue,
+    coerce_value,
+    spec_of,
+)
+
+
+@dataclass(frozen=True, eq=False)
+class ParamSet(Mapping[str, ParamValue]):
+    """An immutable set of board parameters: name -> value (``int`` or float32-exact ``float``).
+
+    A ParamSet holds only the parameters it was given; :meth:`value` falls back to the firmware
+    default for a board parameter that is absent. Names the board does not have are kept as they
+    are (with the type code they came with), so a file read and written back loses nothing.
+
+    Parameters
+    ----------
+    data
+        name -> value. Values of board parameters must already have the board's type.
+    type_codes
+        name -> MAVLink type code (6 INT32, 9 REAL32) for every name in ``data``.
+    source
+        Where the set came from (a file name), for messages.
+    lines
+        name -> line in ``source`` where the parameter was defined, for messages.
+
+    Examples
+    --------
+    >>> p = ParamSet.defaults().updated({"PRIMARY_MIXER": 2})
+    >>> p["PRIMARY_MIXER"], p.value("MOTOR_IDLE_THR")
+    (2, 0.10000000149011612)
+    >>> len(ParamSet.defaults())
+    333
+    """
+
+    data: Mapping[str, ParamValue]
+    type_codes: Mapping[str, int]
+    source: str | None = None
+    lines: Mapping[str, int] = field(default_factory=dict)
+
+    # -- construction -------------------------------------------------------------------------
+    @classmethod
+    def defaults(cls) -> ParamSet:
+        """Every parameter of the board at its firmware default."""
+        return cls(
+            {n: s.default for n, s in SCHEMA.items()},
+            {n: s.type_code for n, s in SCHEMA.items()},
+        )
+
+    @classmethod
+    def empty(cls) -> ParamSet:
+        """A set with no parameters (every :meth:`value` is the firmware default)."""
+        return cls({}, {})
+
+    @classmethod
+    def from_mapping(cls, values: Mapping[str, object]) -> ParamSet:
+        """A set from name -> value, each value parsed by the board's type for that name.
+
+        Raises :class:`ParamError` naming the parameter for an unknown name or a bad value.
+        """
+        return cls.empty().updated(values)
+
+    def updated(self, changes: Mapping[str, object]) -> ParamSet:
+        """A new set with ``changes`` applied (board parameters only, parsed by their type).
+
+        >>> ParamSet.empty().updated({"RC_F_AXIS": "0"})["RC_F_AXIS"]
+        0
+        >>> ParamSet.empty().updated({"MIXER": 2})
+        Traceback (most recent call last):
+        ...
+        flightmix.errors.ParamError: MIXER: the board has no parameter of that name
+        """
+        data = dict(self.data)
+        codes = dict(self.type_codes)
+        for name, raw in changes.items():
+            spec = spec_of(name)
+            try:
+                data[name] = coerce_value(spec.kind, raw)
+            except ParamError as exc:
+                raise ParamError(f"{name}: {exc}") from None
+            codes[name] = spec.type_code
+        lines = {k: v for k, v in self.lines.items() if k not in changes}
+        return ParamSet(data, codes, self.source, lines)
+
+    def without(self, names: set[str] | frozenset[str]) -> ParamSet:
+        """A new set without ``names``."""
+        return ParamSet(
+            {k: v for k, v in self.data.items() if k not in names},
+            {k: v for k, v in self.type_codes.items() if k not in names},
+            self.source,
+            {k: v for k, v in self.lines.items() if k not in names},
+        )
+
+    def merged_over(self, base: ParamSet) -> ParamSet:
+        """``base`` with every parameter of this set written over it (this set wins)."""
+        return ParamSet(
+            {**base.data, **self.data},
+            {**base.type_codes, **self.type_codes},
+            base.source,
+            {**base.lines, **self.lines},
+        )
+
+    # -- lookup ---------------------------------------------------------------------------------
+    def value(self, name: str) -> ParamValue:
+        """The value of board parameter ``name``: the set's value, else the firmware default."""
+        if name in self.data:
+            return self.data[name]
+        return spec_of(name).default
+
+    def int_value(self, name: str) -> int:
+        """:meth:`value` of an int parameter."""
+        return int(self.value(name))
+
+    def float_value(self, name: str) -> float:
+        """:meth:`value` of a float parameter."""
+        return float(self.value(name))
+
+    def type_code(self, name: str) -> int:
+        """The MAVLink type code (6 or 9) this set holds ``name`` with."""
+        return self.type_codes[name]
+
+    def unknown_names(self) -> list[str]:
+        """Names in this set that the board does not have (typos, pre-2.0 names)."""
+        return [n for n in self.data if n not in SCHEMA]
+
+    def where(self, name: str) -> str:
+        """``file:line: NAME`` (or as much as is known) for messages about ``name``."""
+        line = self.lines.get(name)
+        if self.source is None:
+            return name
+        if line is None:
+            return f"{self.source}: {name}"
+        return f"{self.source}:{line}: {name}"
+
+    # -- Mapping protocol -----------------------------------------------------------------------
+    def __getitem__(self, name: str) -> ParamValue:
+        return self.data[name]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self.data)
+
+    def __len__(self) -> int:
+        return len(self.data)
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, ParamSet):
+            return NotImplemented
+        return dict(self.data) == dict(other.data) and dict(self.type_codes) == dict(
+            other.type_codes
+        )
+
+    def __hash__(self) -> int:
+        return hash(tuple(sorted(self.data.items())))
+
+    def __repr__(self) -> str:
+        src = f", source={self.source!r}" if self.source else ""
+        return f"ParamSet({len(self)} parameters{src})"
+
+
+def kind_of_code(code: int) -> Any:
+    """``"int"`` or ``"float"`` for MAVLink type code 6 or 9, else ``None``."""
+    return KIND_OF_CODE.get(code)
