@@ -120,15 +120,40 @@ def build_parser() -> argparse.ArgumentParser:
     mix.add_argument("--output", metavar="CSV", help="batch: where to write the outputs")
     mix.add_argument("--force", action="store_true", help="overwrite --output if it exists")
     mix.add_argument("--json", action="store_true", help="print JSON instead of a table")
+
+    for module in _plugin_modules():
+        module.add_parser(sub)
     return parser
+
+
+#: Modules that add a subcommand: each has ``add_parser(subparsers)`` (adding a parser whose
+#: defaults set ``run`` to a function ``(args) -> exit code``). Imported only to build the CLI.
+PLUGIN_MODULES: tuple[str, ...] = (
+    "flightmix.design.command",
+    "flightmix.check.command",
+    "flightmix.plot.command",
+)
+
+
+def _plugin_modules() -> list[Any]:
+    import importlib
+
+    modules = []
+    for name in PLUGIN_MODULES:
+        try:
+            modules.append(importlib.import_module(name))
+        except ModuleNotFoundError as exc:
+            if exc.name is None or not name.startswith(exc.name):
+                raise
+    return modules
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``flightmix`` with ``argv``; returns the exit code."""
     args = build_parser().parse_args(argv)
     try:
-        handler = _COMMANDS[args.command]
-        return handler(args)
+        handler = getattr(args, "run", None) or _COMMANDS[args.command]
+        return int(handler(args))
     except FlightmixError as exc:
         return _fail(str(exc))
     except OSError as exc:
@@ -216,8 +241,8 @@ def _secondary_of(mixer: str) -> MixerTable:
     ).secondary or _table_of(mixer)
 
 
-def _print_json(data: Any, out: TextIO = sys.stdout) -> None:
-    out.write(dumps_json(data) + "\n")
+def _print_json(data: Any, out: TextIO | None = None) -> None:
+    (out or sys.stdout).write(dumps_json(data) + "\n")
 
 
 def dumps_json(data: Any, indent: int = 0) -> str:

@@ -82,7 +82,7 @@ def parse_commands(lines: list[str], source: str, progress: Progress | None = No
         )
     body = [
         (i + 1, line)
-        for i, line in enumerate(lines[header_at + 1 :], start=header_at)
+        for i, line in enumerate(lines[header_at + 1 :], start=header_at + 1)
         if line.strip()
     ]
     n = len(body)

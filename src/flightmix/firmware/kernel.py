@@ -241,6 +241,55 @@ def mix_one(
     )
 
 
+#: Rows per task of a batch (each task allocates its own scratch vectors).
+CHUNK_ROWS = 1024
+
+
+def _mix_chunk(
+    c: int,
+    u_in: np.ndarray,
+    mats: np.ndarray,
+    live_rows: np.ndarray,
+    which: np.ndarray,
+    kinds: np.ndarray,
+    aux_values: np.ndarray,
+    icfg: np.ndarray,
+    fcfg: np.ndarray,
+    armed: np.ndarray,
+    battery: np.ndarray,
+    rho: np.float32,
+    raw: np.ndarray,
+    pwm: np.ndarray,
+    max_output: np.ndarray,
+) -> None:
+    """Mix rows ``c * CHUNK_ROWS`` up to the next chunk (one task of :func:`mix_many`)."""
+    n_rows = u_in.shape[0]
+    u = np.empty(10, dtype=np.float32)
+    out = np.empty(10, dtype=np.float32)
+    for n in range(c * CHUNK_ROWS, min(n_rows, (c + 1) * CHUNK_ROWS)):
+        w = which[n] if which.shape[0] > 1 else which[0]
+        a = (armed[n] if armed.shape[0] > 1 else armed[0]) != 0
+        b = battery[n] if battery.shape[0] > 1 else battery[0]
+        max_output[n] = mix_row(
+            u_in,
+            n,
+            mats,
+            live_rows,
+            w,
+            kinds,
+            aux_values,
+            icfg,
+            fcfg,
+            a,
+            b,
+            rho,
+            u,
+            out,
+            raw,
+            pwm,
+        )
+
+
 def mix_many(
     u_in: np.ndarray,
     mats: np.ndarray,
@@ -286,43 +335,79 @@ def mix_many(
         Raw output values, STM32 pulse widths (us), and the firmware's max_output (the
         saturation divisor, >= 1) of each row.
     """
-    n_rows = u_in.shape[0]
-    n_chunks = (n_rows + 1023) // 1024
+    n_chunks = (u_in.shape[0] + CHUNK_ROWS - 1) // CHUNK_ROWS
+    rho32 = np.float32(rho)
+    for c in range(n_chunks):
+        mix_chunk(
+            c,
+            u_in,
+            mats,
+            live_rows,
+            which,
+            kinds,
+            aux_values,
+            icfg,
+            fcfg,
+            armed,
+            battery,
+            rho32,
+            raw,
+            pwm,
+            max_output,
+        )
+
+
+def mix_many_threads(
+    u_in: np.ndarray,
+    mats: np.ndarray,
+    live_rows: np.ndarray,
+    which: np.ndarray,
+    kinds: np.ndarray,
+    aux_values: np.ndarray,
+    icfg: np.ndarray,
+    fcfg: np.ndarray,
+    armed: np.ndarray,
+    battery: np.ndarray,
+    rho: float,
+    raw: np.ndarray,
+    pwm: np.ndarray,
+    max_output: np.ndarray,
+) -> None:
+    """:func:`mix_many` with the chunks shared among threads (numba ``prange``)."""
+    n_chunks = (u_in.shape[0] + CHUNK_ROWS - 1) // CHUNK_ROWS
     rho32 = np.float32(rho)
     for c in prange(n_chunks):
-        u = np.empty(10, dtype=np.float32)
-        out = np.empty(10, dtype=np.float32)
-        for n in range(c * 1024, min(n_rows, (c + 1) * 1024)):
-            w = which[n] if which.shape[0] > 1 else which[0]
-            a = (armed[n] if armed.shape[0] > 1 else armed[0]) != 0
-            b = battery[n] if battery.shape[0] > 1 else battery[0]
-            max_output[n] = mix_row(
-                u_in,
-                n,
-                mats,
-                live_rows,
-                w,
-                kinds,
-                aux_values,
-                icfg,
-                fcfg,
-                a,
-                b,
-                rho32,
-                u,
-                out,
-                raw,
-                pwm,
-            )
+        mix_chunk(
+            c,
+            u_in,
+            mats,
+            live_rows,
+            which,
+            kinds,
+            aux_values,
+            icfg,
+            fcfg,
+            armed,
+            battery,
+            rho32,
+            raw,
+            pwm,
+            max_output,
+        )
 
 
 if _njit is not None:
     mix_row: Callable[..., np.float32] = _njit(cache=True, nogil=True, inline="always")(_mix_row)
     mix_one_compiled: Callable[..., float] = _njit(cache=True, nogil=True)(mix_one)
+    mix_chunk: Callable[..., None] = _njit(cache=True, nogil=True, inline="always")(_mix_chunk)
+    # Separate Python functions: numba's on-disk cache is keyed by function, not by flags.
     mix_many_serial: Callable[..., None] = _njit(cache=True, nogil=True)(mix_many)
-    mix_many_parallel: Callable[..., None] = _njit(cache=True, nogil=True, parallel=True)(mix_many)
+    mix_many_parallel: Callable[..., None] = _njit(cache=True, nogil=True, parallel=True)(
+        mix_many_threads
+    )
 else:  # pragma: no cover
     mix_row = _mix_row
     mix_one_compiled = mix_one
+    mix_chunk = _mix_chunk
     mix_many_serial = mix_many
-    mix_many_parallel = mix_many
+    mix_many_parallel = mix_many_threads

@@ -402,7 +402,10 @@ class Mixer:
             Aux commands (see :func:`parse_aux`).
         """
         vec = _command_vector(u)
-        which = k.matrix_index(override if type(override) is int else parse_override(override))
+        if type(override) is int and 0 <= override <= 0x3FF:  # fast path for a valid int
+            which = k.matrix_index(override)
+        else:
+            which = k.matrix_index(parse_override(override))
         batt = self._battery(battery_voltage)
         r = rho if type(rho) is float and rho == DEFAULT_RHO else _finite(rho, "rho")
         kinds, aux_values, types = self._default_channels if aux is None else self._channels(aux)
@@ -470,7 +473,7 @@ class Mixer:
         pwm = np.empty((n, N_OUTPUTS), dtype=np.int32)
         peak = np.empty(n, dtype=np.float32)
         if n:
-            kernel = k.mix_many_parallel if n >= 8192 else k.mix_many_serial
+            kernel = k.mix_many_parallel if n >= 2 * k.CHUNK_ROWS else k.mix_many_serial
             kernel(
                 cmd,
                 self._mats,
