@@ -193,7 +193,7 @@ def _mix_row(
             r = zero  # AUX and GPIO outputs are not written
         raw[n, i] = r
         c = r
-        if c < zero:
+        if not c >= zero:  # also NaN (an overflowing sum): the pulse stays at 1000 us
             c = zero
         elif c > one:
             c = one

@@ -24,6 +24,7 @@ from flightmix.firmware.canned import (
     canned_mixer,
 )
 from flightmix.firmware.schema import (
+    FLOAT32_MAX,
     N_INPUTS,
     N_MIXER_OUTPUTS,
     N_OUTPUTS,
@@ -136,16 +137,23 @@ def parse_aux(aux: AuxLike | None) -> tuple[NDArray[np.int8], NDArray[np.float32
 
 
 def custom_table(params: ParamSet, prefix: Literal["PRI", "SEC"] = "PRI") -> MixerTable:
-    """The custom mixer (id 11) stored in ``params``: ``PRI_MIXER_a_b`` (or ``SEC_MIXER_a_b``)
-    with the primary header ``PRI_MIXER_OUT_i`` / ``PRI_MIXER_PWM_i``; absent entries default."""
-    matrix = np.array(
+    """The custom mixer (id 11) stored in ``params``: the matrix ``PRI_MIXER_a_b`` (or
+    ``SEC_MIXER_a_b``) and the header ``PRI_MIXER_OUT_i`` / ``PRI_MIXER_PWM_i``; absent entries
+    take the firmware defaults. (The firmware has no secondary header: a custom secondary
+    contributes only its matrix, and the header always comes from the primary.)"""
+    matrix = custom_matrix(params, prefix)
+    return MixerTable("custom", CUSTOM_MIXER_ID, *_custom_header(params), matrix)
+
+
+def custom_matrix(params: ParamSet, prefix: Literal["PRI", "SEC"] = "PRI") -> NDArray[np.float32]:
+    """The 10x10 matrix (input x output) stored in ``PRI_MIXER_a_b`` or ``SEC_MIXER_a_b``."""
+    return np.array(
         [
             [params.float_value(mixer_param(prefix, a, b)) for b in range(N_MIXER_OUTPUTS)]
             for a in range(N_INPUTS)
         ],
         dtype=np.float32,
     )
-    return MixerTable("custom", CUSTOM_MIXER_ID, *_custom_header(params), matrix)
 
 
 def _custom_header(params: ParamSet) -> tuple[tuple[OutputType, ...], tuple[float, ...]]:
@@ -295,11 +303,14 @@ class Mixer:
     ) -> MixerTable | None:
         if 0 <= mixer_id < CUSTOM_MIXER_ID:
             return canned_mixer(mixer_id, as_secondary=as_secondary)
+        if mixer_id == CUSTOM_MIXER_ID and prefix == "SEC":
+            # No secondary header on the board: the matrix only, under a neutral header.
+            return MixerTable(
+                "custom", CUSTOM_MIXER_ID, (OutputType.AUX,) * N_MIXER_OUTPUTS,
+                (50.0,) * N_MIXER_OUTPUTS, custom_matrix(params, "SEC"),
+            )  # fmt: skip
         if mixer_id == CUSTOM_MIXER_ID:
-            table = custom_table(params, prefix)
-            if prefix == "SEC":  # no secondary header: keep the matrix only
-                return table
-            return table
+            return custom_table(params, prefix)
         return None
 
     @staticmethod
@@ -355,7 +366,7 @@ class Mixer:
                     OutputType.MOTOR: k.C_MIXER_MOTOR,
                 }.get(t, k.C_NONE)
             else:
-                t = OutputType(int(aux_types[i]))
+                t = OutputType(int(aux_types[i])) if self.mixing_enabled else OutputType.AUX
                 labels.append(t.label)
                 kinds[i] = {OutputType.SERVO: k.C_AUX_SERVO, OutputType.MOTOR: k.C_AUX_MOTOR}.get(
                     t, k.C_NONE
@@ -535,11 +546,13 @@ def _command_vector(u: ArrayLike) -> NDArray[np.float32]:
                 f"command: expected 6 or 10 values (Fx, Fy, Fz, Qx, Qy, Qz[, u6..u9]), got {len(u)}"
             )
         try:
-            finite = all(map(math.isfinite, u))
+            fits = all(-FLOAT32_MAX <= x <= FLOAT32_MAX for x in u)  # False for NaN and inf
         except TypeError:
             raise MixerError(f"command: expected numbers, got {list(u)!r}") from None
-        if not finite:
-            raise MixerError(f"command: every value must be finite, got {list(u)}")
+        if not fits:
+            raise MixerError(
+                f"command: every value must be a finite number that fits in float32, got {list(u)}"
+            )
         return np.array((u,), dtype=np.float32)
     try:
         a = np.asarray(u, dtype=np.float64)
@@ -550,8 +563,10 @@ def _command_vector(u: ArrayLike) -> NDArray[np.float32]:
             f"command: expected 6 or 10 values (Fx, Fy, Fz, Qx, Qy, Qz[, u6..u9]), "
             f"got shape {a.shape}"
         )
-    if not np.isfinite(a).all():
-        raise MixerError(f"command: every value must be finite, got {a.tolist()}")
+    if not (np.abs(a) <= FLOAT32_MAX).all():
+        raise MixerError(
+            f"command: every value must be a finite number that fits in float32, got {a.tolist()}"
+        )
     return a.astype(np.float32).reshape(1, -1)
 
 
@@ -564,11 +579,17 @@ def _command_matrix(commands: ArrayLike) -> NDArray[np.float32]:
         raise MixerError(f"commands: expected shape (N, 6) or (N, 10), got {a.shape}")
     if not np.issubdtype(a.dtype, np.number) or np.issubdtype(a.dtype, np.complexfloating):
         raise MixerError(f"commands: expected real numbers, got dtype {a.dtype}")
-    if np.issubdtype(a.dtype, np.floating):
+    if a.dtype == np.float32:
         bad = ~np.isfinite(a)
-        if bad.any():
-            row, col = np.argwhere(bad)[0]
-            raise MixerError(f"commands: row {row} input {col}: not finite ({a[row, col]})")
+    else:
+        with np.errstate(invalid="ignore"):
+            bad = ~(np.abs(a.astype(np.float64, copy=False)) <= FLOAT32_MAX)
+    if bad.any():
+        row, col = np.argwhere(bad)[0]
+        raise MixerError(
+            f"commands: row {row} input {col}: {float(a[row, col])!r} is not a finite number "
+            "that fits in float32"
+        )
     if a.dtype == np.float32 and a.flags.c_contiguous:
         return a
     return np.ascontiguousarray(a, dtype=np.float32)
