@@ -269,3 +269,93 @@ def test_readme_first_command_example_exists() -> None:
     readme = (ROOT / "README.md").read_text()
     assert "examples/params/quad_x.yaml" in readme
     assert load_params(ROOT / "examples" / "params" / "quad_x.yaml")["PRIMARY_MIXER"] == 2
+
+
+def test_custom_file_as_secondary_keeps_its_matrix(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    custom = tmp_path / "custom.yaml"
+    custom.write_text(
+        "- name: PRIMARY_MIXER\n  type: 6\n  value: 11\n"
+        "- name: PRI_MIXER_OUT_0\n  type: 6\n  value: 2\n"
+        "- name: PRI_MIXER_PWM_0\n  type: 9\n  value: 490\n"
+        "- name: PRI_MIXER_2_0\n  type: 9\n  value: -1\n"
+        "- name: PRI_MIXER_3_0\n  type: 9\n  value: 0.5\n"
+    )
+    out = tmp_path / "board.yaml"
+    code, _, err = run(
+        capsys, "params", "--mixer", "quad_x", "--secondary", str(custom), "-o", str(out)
+    )
+    assert code == 0, err
+    p = load_params(out)
+    assert p["SECONDARY_MIXER"] == 11
+    assert p["SEC_MIXER_2_0"] == -1.0 and p["SEC_MIXER_3_0"] == 0.5
+    assert p["PRI_MIXER_2_0"] == -1.0 and p["PRI_MIXER_OUT_0"] == 2  # quad X primary
+
+
+def test_params_sets_the_mode_of_the_mixer(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    for mixer, fixed_wing, axis in (("quad_x", 0, 2), ("fixedwing", 1, 0), ("vtail", 1, 0)):
+        out = tmp_path / f"{mixer}.yaml"
+        assert run(capsys, "params", "--mixer", mixer, "-o", str(out))[0] == 0
+        p = load_params(out)
+        assert (p["FIXED_WING"], p["RC_F_AXIS"]) == (fixed_wing, axis)
+
+
+def test_params_reports_what_the_firmware_would_say(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "p.yaml"
+    code, _, err = run(
+        capsys, "params", "--mixer", "quad_x", "--set", "USE_MOTOR_PARAM=1", "-o", str(out)
+    )
+    assert code == 0 and "warning: USE_MOTOR_PARAM = 1 with a canned primary" in err
+    code, _, err = run(capsys, "params", "--mixer", "quad_x", "--set", "PRIMARY_MIXER=255",
+                       "-o", str(tmp_path / "q.yaml"))  # fmt: skip
+    assert code == 1 and "Invalid mixer" in err
+
+
+def test_set_errors_do_not_blame_the_file(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    board = tmp_path / "board.yaml"
+    assert run(capsys, "params", "--mixer", "quad_x", "-o", str(board))[0] == 0
+    code, _, err = run(capsys, "mix", "--params", str(board), "--mixer", "custom",
+                       "--set", "PRI_MIXER_OUT_1=9")  # fmt: skip
+    assert code == 2
+    assert "PRI_MIXER_OUT_1: expected an integer 0..3" in err and str(board) not in err
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["mix", "--mixer", "quad_x", "--set", "MOTOR_IDLE_THR=1" + "0" * 400],
+        ["mix", "--mixer", "quad_x", "--set", "PRIMARY_MIXER=1_1"],
+        ["mix", "--mixer", "quad_x", "--rho", "1e39"],
+        ["mix", "--mixer", "quad_x", "--rho", "0"],
+        ["mix", "--mixer", "quad_x", "--battery", "1e39"],
+        ["mix", "--mixer", "quad_x", "--aux", "4:servo:1e39"],
+        ["mix", "--mixer", "quad_x", "--u", "0,0,1e39,0,0,0"],
+    ],
+)
+def test_out_of_range_values_are_bad_input(
+    argv: list[str], capsys: pytest.CaptureFixture[str]
+) -> None:
+    code, _, err = run(capsys, *argv)
+    assert code == 2, err
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+
+
+def test_overflowing_sum_gives_null_json_and_idle_pulse(capsys: pytest.CaptureFixture[str]) -> None:
+    code, out, _ = run(capsys, "mix", "--mixer", "quad_x", "--u", "0,0,-3e38,-3e38,0,0", "--json")
+    data = json.loads(out)  # valid JSON, no NaN literal
+    assert code == 0
+    assert all(o["pwm_us"] in range(1000, 2001) for o in data["outputs"])
+
+
+def test_motor_model_without_battery_says_so(capsys: pytest.CaptureFixture[str]) -> None:
+    code, _, err = run(capsys, "mix", "--set", "PRIMARY_MIXER=11", "--set", "USE_MOTOR_PARAM=1",
+                       "--set", "PRI_MIXER_OUT_0=2", "--u", "0,0,-1,0,0,0")  # fmt: skip
+    assert code == 0
+    assert "BATT_VOLT_MAX" in err

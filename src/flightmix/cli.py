@@ -18,9 +18,9 @@ import numpy as np
 from flightmix import __version__
 from flightmix.commands import read_commands, write_outputs
 from flightmix.errors import FlightmixError, MixerError, ParamError
-from flightmix.firmware.canned import CANNED_NAMES, canned_id, canned_mixer
-from flightmix.firmware.mixer import OVERRIDE_NAMES, BatchOutput, Mixer, MixOutput
-from flightmix.firmware.selection import selection_params
+from flightmix.firmware.canned import CANNED_NAMES, CUSTOM_MIXER_ID, canned_id, canned_mixer
+from flightmix.firmware.mixer import BatchOutput, Mixer, MixOutput
+from flightmix.firmware.selection import mode_params, selection_params
 from flightmix.firmware.tables import INPUT_LABELS, MixerTable, format_matrix
 from flightmix.params import load_params, save_params
 from flightmix.params.paramset import ParamSet
@@ -175,18 +175,30 @@ def _is_file_argument(text: str) -> bool:
 
 
 def resolve_params(mixer: str | None, params_file: str | None, sets: Sequence[str]) -> ParamSet:
-    """The parameter set named by ``--params``/``--mixer``/``--set`` on the command line."""
+    """The parameter set named by ``--params``/``--mixer``/``--set`` on the command line.
+
+    ``--params FILE`` alone: the file. ``--mixer MIXER`` alone: a canned mixer (with FIXED_WING
+    and RC_F_AXIS to match) or a parameter file. Both: the file with PRIMARY_MIXER set to the
+    canned id, or to 11 for ``custom``. ``--set`` applies last.
+    """
     if params_file is not None:
         params = load_params(params_file)
         if mixer is not None:
-            params = params.updated({"PRIMARY_MIXER": _mixer_id_or_file(mixer)})
+            if mixer.strip().lower() in ("11", "custom"):
+                mixer_id = CUSTOM_MIXER_ID
+            elif _is_canned(mixer):
+                mixer_id = canned_id(mixer)
+            else:
+                raise MixerError(
+                    f"--mixer {mixer!r} with --params: give a canned mixer name, an id 0..11 or "
+                    "custom (to use another file, give it as --params)"
+                )
+            params = params.updated({"PRIMARY_MIXER": mixer_id, **mode_params(mixer_id)})
     elif mixer is not None and not _is_canned(mixer):
         params = load_params(mixer)
     elif mixer is not None:
         mid = canned_id(mixer)
-        params = ParamSet.empty().updated({"PRIMARY_MIXER": mid, "FIXED_WING": int(mid in (9, 10))})
-        if mid in (9, 10):
-            params = params.updated({"RC_F_AXIS": 0})
+        params = ParamSet.empty().updated({"PRIMARY_MIXER": mid, **mode_params(mid)})
     else:
         params = ParamSet.empty()
     return params.updated(parse_sets(sets)) if sets else params
@@ -200,12 +212,6 @@ def _is_canned(text: str) -> bool:
             return False
         raise
     return True
-
-
-def _mixer_id_or_file(text: str) -> int:
-    if _is_canned(text):
-        return canned_id(text)
-    return load_params(text).int_value("PRIMARY_MIXER")
 
 
 def parse_sets(sets: Sequence[str]) -> dict[str, str]:
@@ -233,12 +239,13 @@ def _table_of(mixer: str) -> MixerTable:
 
 
 def _secondary_of(mixer: str) -> MixerTable:
+    """MIXER as the firmware applies it when it is the *secondary* mixer."""
     if _is_canned(mixer):
         return canned_mixer(mixer, as_secondary=True)
-    params = load_params(mixer)
-    return Mixer(
-        params.updated({"SECONDARY_MIXER": params.int_value("PRIMARY_MIXER")})
-    ).secondary or _table_of(mixer)
+    table = _table_of(mixer)
+    if table.id == CUSTOM_MIXER_ID:
+        return table  # the file's custom matrix (PRI_MIXER_a_b) becomes SEC_MIXER_a_b
+    return canned_mixer(table.id, as_secondary=True)
 
 
 def _print_json(data: Any, out: TextIO | None = None) -> None:
@@ -318,10 +325,18 @@ def _cmd_params(args: argparse.Namespace) -> int:
         params = params.merged_over(load_params(args.mixer))
     if args.set:
         params = params.updated(parse_sets(args.set))
-    Mixer(params)  # validate the result as the firmware would load it
+    mixer = Mixer(params)  # what the firmware would make of it
     save_params(params, args.output, force=args.force)
     print(f"wrote {len(params)} parameters to {args.output}", file=sys.stderr)
-    return EXIT_OK
+    _report(mixer.init_warnings, mixer.init_errors)
+    return EXIT_FIRMWARE_ERROR if mixer.init_errors else EXIT_OK
+
+
+def _report(warnings: Sequence[str], errors: Sequence[str]) -> None:
+    for w in warnings:
+        print(f"flightmix: warning: {w}", file=sys.stderr)
+    for e in errors:
+        print(f"flightmix: firmware error: {e}", file=sys.stderr)
 
 
 # -- mix ------------------------------------------------------------------------------------------
@@ -368,12 +383,18 @@ def mix_json(out: MixOutput) -> dict[str, Any]:
     """The stable JSON form of one mix (``flightmix mix --json``)."""
     return {
         "outputs": [
-            {"channel": i, "type": t, "raw": float(r), "pwm_us": int(p)}
+            {"channel": i, "type": t, "raw": _json_float(r), "pwm_us": int(p)}
             for i, (t, r, p) in enumerate(zip(out.types, out.raw, out.pwm_us, strict=True))
         ],
         "warnings": list(out.warnings),
         "errors": list(out.errors),
     }
+
+
+def _json_float(x: object) -> float | None:
+    """A float for JSON, or None (``null``) for NaN and infinities (not valid JSON)."""
+    v = float(x)  # type: ignore[arg-type]
+    return v if np.isfinite(v) else None
 
 
 def mix_text(out: MixOutput) -> str:
@@ -389,6 +410,12 @@ def _cmd_mix(args: argparse.Namespace) -> int:
     mixer = Mixer(params)
     aux = _parse_aux(args.aux)
     override: int | str = args.override
+    if args.battery is None and mixer.uses_motor_model:
+        print(
+            "flightmix: note: no --battery given: mixing at BATT_VOLT_MAX "
+            f"({params.float_value('BATT_VOLT_MAX'):g} V, a full battery)",
+            file=sys.stderr,
+        )
     if args.input is not None or args.output is not None:
         if args.input is None or args.output is None:
             raise MixerError("batch mode needs both --input CSV and --output CSV")
@@ -408,10 +435,7 @@ def _cmd_mix(args: argparse.Namespace) -> int:
         _print_json(mix_json(out))
     else:
         print(mix_text(out))
-    for w in out.warnings:
-        print(f"flightmix: warning: {w}", file=sys.stderr)
-    for e in out.errors:
-        print(f"flightmix: firmware error: {e}", file=sys.stderr)
+    _report(out.warnings, out.errors)
     return EXIT_FIRMWARE_ERROR if out.errors else EXIT_OK
 
 
@@ -461,15 +485,11 @@ def _mix_file(
         _print_json(summary)
     else:
         print(f"mixed {n} commands -> {args.output}", file=sys.stderr)
-    for w in batch.warnings:
-        print(f"flightmix: warning: {w}", file=sys.stderr)
-    for e in batch.errors:
-        print(f"flightmix: firmware error: {e}", file=sys.stderr)
+    _report(batch.warnings, batch.errors)
     return EXIT_FIRMWARE_ERROR if batch.errors else EXIT_OK
 
 
 _COMMANDS = {"show": _cmd_show, "params": _cmd_params, "mix": _cmd_mix}
-_ = OVERRIDE_NAMES  # documented in --override help
 
 if __name__ == "__main__":  # pragma: no cover
     sys.exit(main())

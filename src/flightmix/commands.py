@@ -19,7 +19,7 @@ from numpy.typing import NDArray
 from flightmix.atomic import atomic_output
 from flightmix.errors import CommandFileError, MixerError, located
 from flightmix.firmware.mixer import BatchOutput, parse_override
-from flightmix.firmware.schema import N_OUTPUTS
+from flightmix.firmware.schema import FLOAT32_MAX, N_OUTPUTS, short
 from flightmix.firmware.tables import INPUT_LABELS
 
 REQUIRED_COLUMNS: tuple[str, ...] = INPUT_LABELS[:6]
@@ -139,9 +139,11 @@ def _numbers(fields: list[list[str]], cols: list[int]) -> NDArray[np.float64] | 
     """The numeric columns of a block as float64, or None if any value is not a finite number."""
     try:
         block = np.array([[float(row[k]) for k in cols] for row in fields], dtype=np.float64)
-    except ValueError:
+    except (ValueError, OverflowError):
         return None
-    if block.size and not np.isfinite(block).all():
+    if block.size and not (np.abs(block) <= FLOAT32_MAX).all():
+        return None
+    if any("_" in row[k] for row in fields for k in cols):
         return None
     return block.reshape(len(fields), len(cols))
 
@@ -159,14 +161,20 @@ def _raise_first_bad(
         for k in cols:
             text = row[k].strip()
             try:
+                if "_" in text:
+                    raise ValueError(text)
                 x = float(text)
             except ValueError:
                 raise CommandFileError(
-                    located(source, lineno, f"{columns[k]}: expected a number, got {text!r}")
+                    located(source, lineno, f"{columns[k]}: expected a number, got {short(text)}")
                 ) from None
             if not math.isfinite(x):
                 raise CommandFileError(
                     located(source, lineno, f"{columns[k]}: expected a finite number, got {text!r}")
+                )
+            if not abs(x) <= FLOAT32_MAX:
+                raise CommandFileError(
+                    located(source, lineno, f"{columns[k]}: {text} does not fit in float32")
                 )
 
 

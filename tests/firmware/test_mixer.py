@@ -451,7 +451,9 @@ def test_fixed_wing_path_has_no_scaling_no_yaw_cut_no_motor_model():
     m = mixer.applied_matrix()
     qx = 0.5 / abs(float(m[3, 0]))
     out = mixer.mix([0, 0, -1, qx, 0, 0])  # unscaled 1.5 and 0.5
-    assert out.max_output == 1.0 and out.warnings == ()
+    assert out.max_output == 1.0
+    assert out.warnings == mixer.init_warnings  # no "Output from mixer" warning
+    assert any("FIXED_WING = 1 with the multirotor mixer" in w for w in mixer.init_warnings)
     assert sorted(out.pwm_us[:4].tolist()) == [1500, 1500, 2000, 2000]
     low = mixer.mix([0, 0, -0.05, 0, 0, 0.4])  # |Fz| below idle, yaw still mixed
     np.testing.assert_allclose(low.raw[:4], [0.15, 0.1, 0.15, 0.1], atol=1e-6)
@@ -670,12 +672,14 @@ def test_batch_per_row_arrays_are_checked():
         np.zeros(5, int),
         np.array([0, 1, 2, 1024]),
         np.array([0, -1, 0, 0]),
-        np.zeros(4, float),
+        np.array([0.0, 1.5, 0.0, 0.0]),
         np.array(["none"] * 3),
         np.array(["none", "sideways", "none", "none"]),
     ):
         with pytest.raises(MixerError, match="override"):
             mixer.mix_batch(cmds, override=override)
+    whole = mixer.mix_batch(cmds, override=np.array([0.0, 1.0, 2.0, 3.0]))  # integral floats ok
+    assert np.array_equal(whole.raw, mixer.mix_batch(cmds, override=np.arange(4)).raw)
     for armed in (np.ones(3, bool), np.ones(5, bool), np.array([0, 1, 2, 0]), np.full(4, 0.5)):
         with pytest.raises(MixerError, match="armed"):
             mixer.mix_batch(cmds, armed=armed)
@@ -794,3 +798,27 @@ def test_pure_python_fallback_gives_the_same_bits(example_cases):
         )
         assert _bits(b.raw).tolist() == b_raw, case.id
         assert b.pwm_us.tolist() == b_pwm, case.id
+
+
+def test_review_fixes_warnings_and_errors():
+    # K_V only matters where the motor model runs: not on the fixed-wing path
+    fw = Mixer({"PRIMARY_MIXER": 9, "FIXED_WING": 1, "USE_MOTOR_PARAM": 1, "MOTOR_KV": 0})
+    assert not any("MOTOR_KV" in e for e in fw.init_errors)
+    mr = Mixer({"PRIMARY_MIXER": 11, "USE_MOTOR_PARAM": 1, "MOTOR_KV": 0, "PRI_MIXER_OUT_0": 2})
+    assert any("MOTOR_KV" in e for e in mr.init_errors)
+    # a driven output at 0 Hz, DShot rates, ESC calibration, FIXED_WING mismatch
+    m = Mixer({"PRIMARY_MIXER": 11, "PRI_MIXER_OUT_0": 2, "PRI_MIXER_OUT_1": 1,
+               "PRI_MIXER_PWM_1": 600000})  # fmt: skip
+    assert any("PRI_MIXER_PWM_0 = 0" in w for w in m.init_warnings)
+    assert any("PRI_MIXER_PWM_1 = 600000 selects DShot" in w for w in m.init_warnings)
+    assert any("ESC calibration" in w for w in Mixer({"PRIMARY_MIXER": 0}).init_warnings)
+    assert any("FIXED_WING = 0" in w for w in Mixer({"PRIMARY_MIXER": 10}).init_warnings)
+    assert Mixer({"PRIMARY_MIXER": 2}).init_warnings == ()
+    # a custom secondary does not read the (primary's) header
+    sec = Mixer({"PRIMARY_MIXER": 2, "SECONDARY_MIXER": 11, "PRI_MIXER_OUT_3": 7})
+    assert sec.primary is not None and sec.primary.id == 2
+    # armed must be a flag, not any truthy value
+    with pytest.raises(MixerError, match="armed"):
+        Mixer({"PRIMARY_MIXER": 2}).mix([0, 0, -0.5, 0, 0, 0], armed="no")  # type: ignore[arg-type]
+    batch = Mixer({"PRIMARY_MIXER": 2}).mix_batch(np.zeros((3, 6)), armed=np.int64(0))
+    assert (batch.raw == 0).all()

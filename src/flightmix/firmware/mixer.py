@@ -28,9 +28,11 @@ from flightmix.firmware.schema import (
     N_INPUTS,
     N_MIXER_OUTPUTS,
     N_OUTPUTS,
+    SCHEMA,
     mixer_param,
     output_type_param,
     pwm_rate_param,
+    short,
 )
 from flightmix.firmware.tables import MixerTable, OutputType
 from flightmix.params.paramset import ParamSet
@@ -129,8 +131,11 @@ def parse_aux(aux: AuxLike | None) -> tuple[NDArray[np.int8], NDArray[np.float32
             raise MixerError(
                 f"aux channel {channel}: value must be a number, got {value!r}"
             ) from None
-        if not math.isfinite(x):
-            raise MixerError(f"aux channel {channel}: value must be finite, got {value!r}")
+        if not abs(x) <= FLOAT32_MAX:
+            raise MixerError(
+                f"aux channel {channel}: value must be a finite number that fits in float32, "
+                f"got {short(value)}"
+            )
         types[int(channel)] = int(t)
         values[int(channel)] = np.float32(x)
     return types, values
@@ -283,11 +288,26 @@ class Mixer:
                     "USE_MOTOR_PARAM = 0 and the outputs will be scaled incorrectly"
                 )
         kq = params.float_value("MOTOR_KV")
-        if use_motor_param and kq < 1e-7:
-            errors.append("MOTOR_KV is below 1e-7: every motor output is 0 (USE_MOTOR_PARAM = 1)")
+        self._use_motor_param = use_motor_param and not params.int_value("FIXED_WING")
+        if self._use_motor_param and primary is not None:
+            if kq < 1e-7:
+                errors.append(
+                    "MOTOR_KV is below 1e-7: every motor output is 0 (USE_MOTOR_PARAM = 1)"
+                )
+            warnings.append(
+                "USE_MOTOR_PARAM = 1: yaw is still cut while |u[RC_F_AXIS]| < MOTOR_IDLE_THR, "
+                "which then compares newtons with a throttle fraction"
+            )
+        if primary is not None:
+            warnings.extend(_header_warnings(params, primary))
+        unknown = [n for n in params if n not in SCHEMA]
+        if unknown:
+            warnings.append(
+                "parameters the board does not have (rosflight_io skips them): "
+                + ", ".join(unknown)
+            )
         self.init_errors: tuple[str, ...] = tuple(errors)
         self.init_warnings: tuple[str, ...] = tuple(warnings)
-        self._use_motor_param = use_motor_param and not params.int_value("FIXED_WING")
         self._m_pri = np.ascontiguousarray(m_pri, dtype=np.float32)
         self._m_sec = np.ascontiguousarray(m_sec, dtype=np.float32)
         self._mats = np.stack([self._rows_for(w) for w in range(4)])
@@ -375,6 +395,12 @@ class Mixer:
 
     # -- properties -----------------------------------------------------------------------------
     @property
+    def uses_motor_model(self) -> bool:
+        """True when motor outputs go through the motor model (custom or canned primary with
+        USE_MOTOR_PARAM = 1 on a multirotor): they then depend on the battery voltage."""
+        return self._use_motor_param and self.mixing_enabled
+
+    @property
     def mixing_enabled(self) -> bool:
         """False when PRIMARY_MIXER is invalid (the firmware disables mixing and arming)."""
         return self.primary is not None
@@ -418,7 +444,7 @@ class Mixer:
         else:
             which = k.matrix_index(parse_override(override))
         batt = self._battery(battery_voltage)
-        r = rho if type(rho) is float and rho == DEFAULT_RHO else _finite(rho, "rho")
+        r = rho if type(rho) is float and rho == DEFAULT_RHO else _finite(rho, "rho", positive=True)
         kinds, aux_values, types = self._default_channels if aux is None else self._channels(aux)
         raw = np.empty((1, N_OUTPUTS), dtype=np.float32)
         pwm = np.empty((1, N_OUTPUTS), dtype=np.int32)
@@ -431,7 +457,7 @@ class Mixer:
             aux_values,
             self._icfg,
             self._fcfg,
-            bool(armed),
+            _armed_flag(armed),
             batt,
             r,
             raw,
@@ -478,7 +504,7 @@ class Mixer:
             batt = np.array([self._battery(battery_voltage)], dtype=np.float32)  # type: ignore[arg-type]
         else:
             batt = _per_row_float(battery_voltage, n, "battery_voltage")
-        r = _finite(rho, "rho")
+        r = _finite(rho, "rho", positive=True)
         kinds, aux_values, types = self._default_channels if aux is None else self._channels(aux)
         raw = np.empty((n, N_OUTPUTS), dtype=np.float32)
         pwm = np.empty((n, N_OUTPUTS), dtype=np.int32)
@@ -529,13 +555,48 @@ class Mixer:
 _NO_BATTERY = "Battery voltage is below 1e-4 V: motor outputs are 0 (USE_MOTOR_PARAM = 1)"
 
 
-def _finite(x: object, name: str) -> float:
+def _header_warnings(params: ParamSet, primary: MixerTable) -> list[str]:
+    """What the firmware does silently with this header and mode that a user should know."""
+    out = []
+    for i, (t, rate) in enumerate(zip(primary.output_types, primary.pwm_rate_hz, strict=True)):
+        if t in (OutputType.SERVO, OutputType.MOTOR) and rate == 0:
+            out.append(
+                f"{pwm_rate_param(i)} = 0 on a {t.label} output: the STM32 driver divides by zero"
+            )
+        elif t in (OutputType.SERVO, OutputType.MOTOR) and rate >= DSHOT_MIN_RATE_HZ:
+            out.append(
+                f"{pwm_rate_param(i)} = {rate:g} selects DShot: the board sends "
+                "trunc(raw * 1999 + 48), not the pulse width shown"
+            )
+    fixed_wing_table = primary.id in FIXED_WING_IDS
+    if params.int_value("FIXED_WING") != int(fixed_wing_table) and primary.id != CUSTOM_MIXER_ID:
+        out.append(
+            f"FIXED_WING = {params.int_value('FIXED_WING')} with the "
+            f"{'fixed-wing' if fixed_wing_table else 'multirotor'} mixer {primary.name}: "
+            f"the {'fixed-wing' if params.int_value('FIXED_WING') else 'multirotor'} path is used"
+        )
+    if primary.id == 0:
+        out.append(
+            "ESC calibration mixes +Fz to every output while RC throttle arrives as -Fz: "
+            "the outputs stay at 0 or idle unless Fz is positive"
+        )
+    return out
+
+
+#: PWM rates at or above this select DShot on the STM32 boards (Hz).
+DSHOT_MIN_RATE_HZ = 150_000.0
+
+
+def _finite(x: object, name: str, *, positive: bool = False) -> float:
+    """``x`` as a float that fits in float32 (and is > 0 if ``positive``), else MixerError."""
     try:
         v = float(x)  # type: ignore[arg-type]
-    except (TypeError, ValueError):
-        raise MixerError(f"{name}: expected a number, got {x!r}") from None
-    if not math.isfinite(v):
-        raise MixerError(f"{name}: expected a finite number, got {x!r}")
+    except (TypeError, ValueError, OverflowError):
+        raise MixerError(f"{name}: expected a number, got {short(x)}") from None
+    if not abs(v) <= FLOAT32_MAX:
+        raise MixerError(f"{name}: expected a finite number that fits in float32, got {short(x)}")
+    if positive and not v > 0:
+        raise MixerError(f"{name}: expected a positive number, got {short(x)}")
     return v
 
 
@@ -597,14 +658,16 @@ def _command_matrix(commands: ArrayLike) -> NDArray[np.float32]:
 
 def _per_row_override(override: object, n: int) -> NDArray[np.int8]:
     """The kernel's matrix index for one override, or one per command."""
-    if isinstance(override, int | str | np.integer):
+    if isinstance(override, int | str | float | np.integer | np.floating):
         return np.array([k.matrix_index(parse_override(override))], dtype=np.int8)  # type: ignore[arg-type]
     a = np.asarray(override)
     if a.shape != (n,):
         raise MixerError(f"override: expected one value or {n} (one per command), got {a.shape}")
     if a.dtype.kind in "USO":
         bits = np.array([parse_override(str(x)) for x in a], dtype=np.int32)
-    elif a.dtype.kind in "iu":
+    elif a.dtype.kind in "iuf":
+        if a.dtype.kind == "f" and not np.array_equal(a, np.round(a)):
+            raise MixerError("override: per-command values must be integers 0..1023")
         if a.size and (a.min() < 0 or a.max() > 0x3FF):
             raise MixerError("override: per-command values must be integers 0..1023")
         bits = a.astype(np.int32)
@@ -616,9 +679,18 @@ def _per_row_override(override: object, n: int) -> NDArray[np.int8]:
     return index
 
 
+def _armed_flag(flag: object) -> bool:
+    """One armed flag: a bool or 0/1 (anything else is a mistake, not 'truthy')."""
+    if isinstance(flag, bool | np.bool_):
+        return bool(flag)
+    if isinstance(flag, int | np.integer) and int(flag) in (0, 1):
+        return bool(flag)
+    raise MixerError(f"armed: expected True/False (or 1/0), got {short(flag)}")
+
+
 def _per_row_flag(flag: object, n: int) -> NDArray[np.uint8]:
-    if isinstance(flag, bool | np.bool_ | int):
-        return np.array([1 if flag else 0], dtype=np.uint8)
+    if np.ndim(flag) == 0:  # type: ignore[arg-type]
+        return np.array([1 if _armed_flag(flag) else 0], dtype=np.uint8)
     a = np.asarray(flag)
     if a.shape != (n,):
         raise MixerError(f"armed: expected one value or {n} (one per command), got {a.shape}")
@@ -631,6 +703,9 @@ def _per_row_float(x: object, n: int, name: str) -> NDArray[np.float32]:
     a = np.asarray(x, dtype=np.float64)
     if a.shape != (n,):
         raise MixerError(f"{name}: expected one value or {n} (one per command), got {a.shape}")
-    if not np.isfinite(a).all():
-        raise MixerError(f"{name}: every value must be finite")
+    if not (np.abs(a) <= FLOAT32_MAX).all():
+        row = int(np.argmin(np.abs(a) <= FLOAT32_MAX))
+        raise MixerError(
+            f"{name}: row {row}: expected a finite number that fits in float32, got {a[row]!r}"
+        )
     return a.astype(np.float32)

@@ -140,11 +140,14 @@ def coerce_value(kind: ParamKind, value: object) -> ParamValue:
         if not isinstance(value, int):
             raise ParamError(f"expected an integer, got {value!r}")
         if not INT32_MIN <= value <= INT32_MAX:
-            raise ParamError(f"expected an integer that fits in int32, got {value}")
+            raise ParamError(f"expected an integer that fits in int32, got {short(value)}")
         return value
     if not isinstance(value, int | float):
         raise ParamError(f"expected a number, got {value!r}")
-    x = float(value)
+    try:
+        x = float(value)
+    except OverflowError:
+        raise ParamError(f"expected a number that fits in float32, got {short(value)}") from None
     if not math.isfinite(x):
         raise ParamError(f"expected a finite number, got {value!r}")
     # Overflow is decided by float32 rounding, not by comparing with FLT_MAX: the 16-digit text the
@@ -159,6 +162,9 @@ def coerce_value(kind: ParamKind, value: object) -> ParamValue:
 
 def _parse_number(kind: ParamKind, text: str) -> int | float | str:
     s = text.strip()
+    if "_" in s:  # Python accepts 1_000; parameter files and the board do not
+        what = "an integer" if kind == "int" else "a number"
+        raise ParamError(f"expected {what}, got {short(text)}")
     try:
         return int(s)
     except ValueError:
@@ -167,9 +173,19 @@ def _parse_number(kind: ParamKind, text: str) -> int | float | str:
         x = float(s)
     except ValueError:
         raise ParamError(
-            f"expected {'an integer' if kind == 'int' else 'a number'}, got {text!r}"
+            f"expected {'an integer' if kind == 'int' else 'a number'}, got {short(text)}"
         ) from None
     return x
+
+
+def short(value: object, limit: int = 40) -> str:
+    """``repr(value)``, cut to ``limit`` characters for one-line messages.
+
+    >>> short("x" * 100)
+    "'xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx..."
+    """
+    text = repr(value)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 def spec_of(name: str) -> ParamSpec:

@@ -27,9 +27,8 @@ def selection_params(primary: MixerTable, secondary: MixerTable | None = None) -
 
     Holds PRIMARY_MIXER, SECONDARY_MIXER (255 without a secondary), all 100 ``PRI_MIXER_a_b``
     and 100 ``SEC_MIXER_a_b`` entries (the secondary's applied matrix; without a secondary, the
-    primary's, which is what the firmware then uses), the 20 header values, and FIXED_WING
-    (1 for the fixed-wing mixers 9 and 10, else 0) with RC_F_AXIS = 0 for fixed wings (RC
-    throttle on Fx), so that the set is consistent.
+    primary's, which is what the firmware then uses), the 20 header values, and FIXED_WING and
+    RC_F_AXIS consistent with a canned primary (:func:`mode_params`).
 
     Parameters
     ----------
@@ -57,8 +56,22 @@ def selection_params(primary: MixerTable, secondary: MixerTable | None = None) -
     for i in range(N_MIXER_OUTPUTS):
         values[output_type_param(i)] = int(primary.output_types[i])
         values[pwm_rate_param(i)] = primary.pwm_rate_hz[i]
-    fixed_wing = primary.id in FIXED_WING_IDS
-    values["FIXED_WING"] = 1 if fixed_wing else 0
-    if fixed_wing:
-        values["RC_F_AXIS"] = 0
+    values.update(mode_params(primary.id))
     return ParamSet.from_mapping(values)
+
+
+def mode_params(mixer_id: int) -> dict[str, int]:
+    """FIXED_WING and RC_F_AXIS consistent with primary mixer ``mixer_id``.
+
+    Fixed wings (9, 10): FIXED_WING = 1 and RC throttle on Fx (RC_F_AXIS = 0); multirotors:
+    FIXED_WING = 0 and RC throttle on Fz (RC_F_AXIS = 2). A custom mixer (11) says nothing
+    about its kind: nothing is returned for it.
+
+    >>> mode_params(9), mode_params(2), mode_params(11)
+    ({'FIXED_WING': 1, 'RC_F_AXIS': 0}, {'FIXED_WING': 0, 'RC_F_AXIS': 2}, {})
+    """
+    if mixer_id in FIXED_WING_IDS:
+        return {"FIXED_WING": 1, "RC_F_AXIS": 0}
+    if 0 <= mixer_id < 11:
+        return {"FIXED_WING": 0, "RC_F_AXIS": 2}
+    return {}

@@ -4,11 +4,10 @@ from __future__ import annotations
 
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
-from typing import Any
+from types import MappingProxyType
 
 from flightmix.errors import ParamError
 from flightmix.firmware.schema import (
-    KIND_OF_CODE,
     SCHEMA,
     ParamValue,
     coerce_value,
@@ -48,6 +47,11 @@ class ParamSet(Mapping[str, ParamValue]):
     type_codes: Mapping[str, int]
     source: str | None = None
     lines: Mapping[str, int] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "data", MappingProxyType(dict(self.data)))
+        object.__setattr__(self, "type_codes", MappingProxyType(dict(self.type_codes)))
+        object.__setattr__(self, "lines", MappingProxyType(dict(self.lines)))
 
     # -- construction -------------------------------------------------------------------------
     @classmethod
@@ -93,15 +97,6 @@ class ParamSet(Mapping[str, ParamValue]):
         lines = {k: v for k, v in self.lines.items() if k not in changes}
         return ParamSet(data, codes, self.source, lines)
 
-    def without(self, names: set[str] | frozenset[str]) -> ParamSet:
-        """A new set without ``names``."""
-        return ParamSet(
-            {k: v for k, v in self.data.items() if k not in names},
-            {k: v for k, v in self.type_codes.items() if k not in names},
-            self.source,
-            {k: v for k, v in self.lines.items() if k not in names},
-        )
-
     def merged_over(self, base: ParamSet) -> ParamSet:
         """``base`` with every parameter of this set written over it (this set wins)."""
         return ParamSet(
@@ -135,12 +130,13 @@ class ParamSet(Mapping[str, ParamValue]):
         return [n for n in self.data if n not in SCHEMA]
 
     def where(self, name: str) -> str:
-        """``file:line: NAME`` (or as much as is known) for messages about ``name``."""
+        """``file:line: NAME`` for messages about ``name`` where it came from the file, else
+        ``NAME`` (a value set later, e.g. by ``--set``) or ``NAME (firmware default)``."""
         line = self.lines.get(name)
-        if self.source is None:
+        if name not in self.data:
+            return f"{name} (firmware default)"
+        if self.source is None or line is None:
             return name
-        if line is None:
-            return f"{self.source}: {name}"
         return f"{self.source}:{line}: {name}"
 
     # -- Mapping protocol -----------------------------------------------------------------------
@@ -167,7 +163,3 @@ class ParamSet(Mapping[str, ParamValue]):
         src = f", source={self.source!r}" if self.source else ""
         return f"ParamSet({len(self)} parameters{src})"
 
-
-def kind_of_code(code: int) -> Any:
-    """``"int"`` or ``"float"`` for MAVLink type code 6 or 9, else ``None``."""
-    return KIND_OF_CODE.get(code)
