@@ -4,6 +4,8 @@ Conventions: body frame NED; mixer inputs ``Fx, Fy, Fz, Qx, Qy, Qz, u6..u9``; ma
 input x output (``matrix[a, b]`` is ``PRI_MIXER_a_b``); rotor spin stated as seen from above.
 """
 
+from flightmix.check import CheckReport, Finding, check_file, check_params
+from flightmix.design import Airframe, Design, design_mixer, load_airframe
 from flightmix.errors import FlightmixError, MixerError, ParamError, ParamFileError
 from flightmix.firmware.canned import canned_mixer
 from flightmix.firmware.mixer import BatchOutput, Mixer, MixOutput
@@ -14,7 +16,11 @@ from flightmix.params.paramset import ParamSet
 __version__ = "0.1.0"
 
 __all__ = [
+    "Airframe",
     "BatchOutput",
+    "CheckReport",
+    "Design",
+    "Finding",
     "FlightmixError",
     "MixOutput",
     "Mixer",
@@ -26,6 +32,10 @@ __all__ = [
     "ParamSet",
     "__version__",
     "canned_mixer",
+    "check_file",
+    "check_params",
+    "design_mixer",
+    "load_airframe",
     "load_params",
     "save_params",
 ]

@@ -1,0 +1,36 @@
+"""Custom mixer design from airframe geometry and motor/propeller data.
+
+>>> from flightmix.design import load_airframe, design_mixer   # doctest: +SKIP
+>>> design = design_mixer(load_airframe("examples/airframes/quad_x.yaml"))  # doctest: +SKIP
+>>> design.table, design.params, design.report  # doctest: +SKIP
+"""
+
+from flightmix.design.airframe import (
+    Airframe,
+    AirframeError,
+    Motor,
+    Propeller,
+    Rotor,
+    Surface,
+    effectiveness,
+    ring_rotors,
+)
+from flightmix.design.airframe_file import load_airframe, loads_airframe
+from flightmix.design.design import Design, DesignError, DesignReport, design_mixer
+
+__all__ = [
+    "Airframe",
+    "AirframeError",
+    "Design",
+    "DesignError",
+    "DesignReport",
+    "Motor",
+    "Propeller",
+    "Rotor",
+    "Surface",
+    "design_mixer",
+    "effectiveness",
+    "load_airframe",
+    "loads_airframe",
+    "ring_rotors",
+]

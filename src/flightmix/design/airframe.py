@@ -1,0 +1,562 @@
+"""The airframe model: rotors, control surfaces, propellers, motors, battery, air, mass.
+
+Conventions: body frame NED (x forward, y right, z down), positions in metres from the centre of
+gravity. A rotor's ``axis`` is the unit vector along which its thrust pushes the vehicle:
+``(0, 0, -1)`` is straight up. Spin is stated as seen from above, that is looking at the rotor
+from the side its thrust points to: a ``"CCW"`` rotor turns counter-clockwise seen from there,
+its angular velocity points along ``axis``, and its drag torque on the vehicle points along
+``-axis`` (for an upright rotor: +Qz, nose-right, as in the canned tables). A pusher or puller
+propeller whose thrust points forward is seen from in front.
+
+ROSflight's convenience script (roscopter ``compute_multirotor_mixing_matrix.py``) writes the
+drag torque as ``+C_Q ... d e``: its ``d = -1`` is our ``"CCW"`` and ``d = +1`` our ``"CW"`` (its
+comment calls them the other way round, judging the spin from below).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field, replace
+from typing import Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+from flightmix.errors import FlightmixError, located
+from flightmix.firmware.schema import N_MIXER_OUTPUTS, SCHEMA
+
+Spin = Literal["CCW", "CW"]
+Vector = tuple[float, float, float]
+
+#: Wrench axis labels accepted in ``Airframe.allow_uncontrolled``.
+WRENCH_AXES: tuple[str, ...] = ("Fx", "Fy", "Fz", "Qx", "Qy", "Qz")
+#: An axis whose norm differs from 1 by more than this is normalised with a warning.
+UNIT_TOLERANCE = 1e-6
+#: The firmware outputs 0 on every motor when MOTOR_KV is below this (section 4).
+MIN_MOTOR_KV = 1e-7
+
+
+class AirframeError(FlightmixError):
+    """An airframe description is wrong (missing field, bad value, uncontrollable layout)."""
+
+
+@dataclass(frozen=True)
+class Propeller:
+    """A propeller: ``diameter_m`` (m) and the thrust and torque coefficients ``ct``, ``cq``
+    (thrust = ct rho D^4 Omega^2 / (4 pi^2), torque = cq rho D^5 Omega^2 / (4 pi^2))."""
+
+    diameter_m: float
+    ct: float
+    cq: float
+
+    @classmethod
+    def firmware_default(cls) -> Propeller:
+        """The firmware's default PROP_DIAMETER, PROP_CT, PROP_CQ."""
+        return cls(
+            float(SCHEMA["PROP_DIAMETER"].default),
+            float(SCHEMA["PROP_CT"].default),
+            float(SCHEMA["PROP_CQ"].default),
+        )
+
+    def thrust_gain(self, rho: float) -> float:
+        """Thrust per Omega^2, N s^2/rad^2: ``ct rho D^4 / (4 pi^2)``."""
+        return self.ct * rho * self.diameter_m**4 / (4.0 * math.pi**2)
+
+    def torque_gain(self, rho: float) -> float:
+        """Drag torque per Omega^2, N m s^2/rad^2: ``cq rho D^5 / (4 pi^2)``."""
+        return self.cq * rho * self.diameter_m**5 / (4.0 * math.pi**2)
+
+
+@dataclass(frozen=True)
+class Motor:
+    """A brushless motor: winding ``resistance_ohm``, back-EMF constant ``kv_v_s_per_rad``
+    (V s/rad, *not* rpm/V; rpm/V converts as ``60 / (2 pi kv_rpm_per_v)``), and the no-load
+    current ``no_load_current_a`` (A)."""
+
+    resistance_ohm: float
+    kv_v_s_per_rad: float
+    no_load_current_a: float
+
+    @classmethod
+    def firmware_default(cls) -> Motor:
+        """The firmware's default MOTOR_RESISTANCE, MOTOR_KV, NO_LOAD_CURRENT."""
+        return cls(
+            float(SCHEMA["MOTOR_RESISTANCE"].default),
+            float(SCHEMA["MOTOR_KV"].default),
+            float(SCHEMA["NO_LOAD_CURRENT"].default),
+        )
+
+    @classmethod
+    def from_rpm_per_volt(
+        cls, resistance_ohm: float, kv_rpm_per_v: float, no_load_current_a: float
+    ) -> Motor:
+        """A motor from its rating as sold (``kv_rpm_per_v`` in rpm/V)."""
+        return cls(resistance_ohm, cls.kv_from_rpm_per_volt(kv_rpm_per_v), no_load_current_a)
+
+    @staticmethod
+    def kv_from_rpm_per_volt(kv_rpm_per_v: float) -> float:
+        """Convert a motor constant in rpm/V (as sold) to the firmware's V s/rad.
+
+        >>> round(Motor.kv_from_rpm_per_volt(560.0), 6)
+        0.017052
+        """
+        return 60.0 / (2.0 * math.pi * kv_rpm_per_v)
+
+
+@dataclass(frozen=True)
+class Rotor:
+    """One rotor: position (m, from the CG, NED), unit thrust ``axis``, ``spin`` seen from
+    above, the mixer ``output`` channel 0..9 it is wired to, its PWM rate (Hz), and optionally
+    its own propeller and motor (else the airframe's) and a ``name`` for reports."""
+
+    position_m: Vector
+    axis: Vector
+    spin: Spin
+    output: int
+    pwm_rate_hz: float = 490.0
+    propeller: Propeller | None = None
+    motor: Motor | None = None
+    name: str | None = None
+
+    @property
+    def spin_sign(self) -> int:
+        """+1 for CCW, -1 for CW (seen from above): the sign of the angular velocity on axis."""
+        return 1 if self.spin == "CCW" else -1
+
+
+@dataclass(frozen=True)
+class Surface:
+    """A servo-driven control surface (or any servo) on mixer ``output`` 0..9: the torque
+    (N m) and force (N) on the vehicle per unit of servo command (+1 = full deflection)."""
+
+    name: str
+    output: int
+    torque_per_unit: Vector = (0.0, 0.0, 0.0)
+    force_per_unit: Vector = (0.0, 0.0, 0.0)
+    pwm_rate_hz: float = 50.0
+
+
+@dataclass(frozen=True)
+class Airframe:
+    """A vehicle as the mixer sees it.
+
+    Attributes
+    ----------
+    name
+        A label for reports and pictures.
+    rotors, surfaces
+        The actuators; each on its own output channel 0..9 (at most 10 in all).
+    propeller, motor
+        Shared by every rotor that does not name its own. These are the values written to the
+        board (PROP_*, MOTOR_*): the firmware has one motor model for every motor.
+    battery_max_v
+        Full battery voltage (BATT_VOLT_MAX), V.
+    air_density
+        kg/m^3 the mixer is designed for.
+    mass_kg
+        Vehicle mass, kg (for hover figures).
+    source
+        The file it was read from, for messages.
+    allow_uncontrolled
+        Torque axes (``"Qx"``, ``"Qy"``, ``"Qz"``) the airframe may leave uncontrolled, e.g.
+        ``("Qz",)`` for a flying wing without a rudder. Every other torque axis must be
+        controlled, and at least one force axis.
+    warnings
+        Remarks made while reading or checking the airframe (not compared).
+    lines
+        Field path (``"rotors[2].spin"``) -> line in ``source``, for messages (not compared).
+    """
+
+    name: str
+    rotors: tuple[Rotor, ...]
+    surfaces: tuple[Surface, ...] = ()
+    propeller: Propeller = field(default_factory=Propeller.firmware_default)
+    motor: Motor = field(default_factory=Motor.firmware_default)
+    battery_max_v: float = 25.0
+    air_density: float = 1.225
+    mass_kg: float = 1.0
+    source: str | None = None
+    allow_uncontrolled: tuple[str, ...] = ()
+    warnings: tuple[str, ...] = field(default=(), compare=False)
+    lines: Mapping[str, int] = field(default_factory=dict, compare=False, repr=False)
+
+    # -- construction ---------------------------------------------------------------------------
+    @classmethod
+    def from_file(cls, path: str | os.PathLike[str]) -> Airframe:
+        """Read an airframe file (flightmix format or roscopter's ``multirotor_frame_config``);
+        see :func:`flightmix.design.airframe_file.load_airframe`."""
+        from flightmix.design.airframe_file import load_airframe
+
+        return load_airframe(path)
+
+    @classmethod
+    def from_lists(
+        cls,
+        positions_m: Sequence[Sequence[float]],
+        spins: Sequence[str],
+        *,
+        axes: Sequence[Sequence[float]] | None = None,
+        outputs: Sequence[int] | None = None,
+        pwm_rate_hz: float = 490.0,
+        name: str = "airframe",
+        surfaces: Sequence[Surface] = (),
+        propeller: Propeller | None = None,
+        motor: Motor | None = None,
+        battery_max_v: float = 25.0,
+        air_density: float = 1.225,
+        mass_kg: float = 1.0,
+        allow_uncontrolled: Sequence[str] = (),
+    ) -> Airframe:
+        """An airframe from parallel lists, one entry per rotor.
+
+        Parameters
+        ----------
+        positions_m
+            Rotor positions (n, 3), m from the CG, NED.
+        spins
+            ``"CCW"`` or ``"CW"`` per rotor, seen from above.
+        axes
+            Thrust directions (n, 3); default straight up, ``(0, 0, -1)``.
+        outputs
+            Output channel of each rotor; default ``0..n-1``.
+        pwm_rate_hz, name, surfaces, propeller, motor, battery_max_v, air_density, mass_kg,
+        allow_uncontrolled
+            As in :class:`Airframe` (``pwm_rate_hz`` for every rotor).
+
+        Raises
+        ------
+        AirframeError
+            The lists do not have one entry per rotor.
+        """
+        n = len(positions_m)
+        for label, values in (("spins", spins), ("axes", axes), ("outputs", outputs)):
+            if values is not None and len(values) != n:
+                raise AirframeError(
+                    f"{label}: {len(values)} entries but positions_m has {n} (one per rotor)"
+                )
+        rotors = tuple(
+            Rotor(
+                _vector3(positions_m[i], f"positions_m[{i}]"),
+                (0.0, 0.0, -1.0) if axes is None else _vector3(axes[i], f"axes[{i}]"),
+                spins[i],  # type: ignore[arg-type]  # checked by Airframe.checked
+                i if outputs is None else outputs[i],
+                pwm_rate_hz,
+            )
+            for i in range(n)
+        )
+        return cls(
+            name,
+            rotors,
+            tuple(surfaces),
+            propeller or Propeller.firmware_default(),
+            motor or Motor.firmware_default(),
+            battery_max_v,
+            air_density,
+            mass_kg,
+            allow_uncontrolled=tuple(allow_uncontrolled),
+        )
+
+    # -- queries --------------------------------------------------------------------------------
+    @property
+    def n_actuators(self) -> int:
+        """Rotors plus surfaces."""
+        return len(self.rotors) + len(self.surfaces)
+
+    def outputs(self) -> list[int]:
+        """Output channel of each actuator: rotors first, then surfaces."""
+        return [r.output for r in self.rotors] + [s.output for s in self.surfaces]
+
+    def rotor_propeller(self, i: int) -> Propeller:
+        """The propeller of rotor ``i``."""
+        return self.rotors[i].propeller or self.propeller
+
+    def rotor_motor(self, i: int) -> Motor:
+        """The motor of rotor ``i``."""
+        return self.rotors[i].motor or self.motor
+
+    def actuator_labels(self) -> list[str]:
+        """A short label per actuator (rotors first): the rotor's name or ``rotor0``, ...;
+        the surface's name."""
+        rotors = [r.name or f"rotor{i}" for i, r in enumerate(self.rotors)]
+        return rotors + [s.name for s in self.surfaces]
+
+    def where(self, path: str) -> str:
+        """``file:line: path`` (as much as is known) for a message about field ``path``."""
+        line = None
+        probe = path
+        while probe:
+            if probe in self.lines:
+                line = self.lines[probe]
+                break
+            cut = max(probe.rfind("."), probe.rfind("["))
+            probe = probe[:cut] if cut > 0 else ""
+        prefix = located(self.source, line, "")
+        return f"{prefix}{path}" if path else prefix.rstrip(": ")
+
+    def error(self, path: str, message: str) -> AirframeError:
+        """An :class:`AirframeError` about field ``path``, located in the file."""
+        where = self.where(path)
+        return AirframeError(f"{where}: {message}" if where else message)
+
+    # -- validation -----------------------------------------------------------------------------
+    def checked(self) -> Airframe:
+        """This airframe validated, with thrust axes normalised and spins in upper case.
+
+        Remarks (an axis that was not a unit vector, a surface that does nothing, ...) are
+        added to :attr:`warnings`. Controllability is checked by the design
+        (:func:`flightmix.design.design_mixer`), which needs the whole effectiveness matrix.
+
+        Raises
+        ------
+        AirframeError
+            One line naming the file, line and field: no actuators, more than 10 outputs, an
+            output outside 0..9 or used twice, a spin other than CCW/CW, a zero or non-finite
+            axis, a non-positive diameter, C_T, K_V, voltage, density or mass, ...
+        """
+        warnings = list(self.warnings)
+        if not isinstance(self.name, str) or not self.name.strip():
+            raise self.error("name", f"expected a non-empty text, got {self.name!r}")
+        n = self.n_actuators
+        if n == 0:
+            raise self.error("rotors", "the airframe has no rotors and no surfaces")
+        if n > N_MIXER_OUTPUTS:
+            raise self.error(
+                "rotors" if len(self.rotors) > N_MIXER_OUTPUTS else "surfaces",
+                f"{len(self.rotors)} rotors and {len(self.surfaces)} surfaces: the mixer has "
+                f"at most {N_MIXER_OUTPUTS} outputs (0..9)",
+            )
+        propeller = self._checked_propeller(self.propeller, "propeller")
+        motor = self._checked_motor(self.motor, "motor")
+        battery = self._positive(self.battery_max_v, "battery_max_v", "V")
+        rho = self._positive(self.air_density, "air_density", "kg/m^3")
+        mass = self._positive(self.mass_kg, "mass_kg", "kg")
+        used: dict[int, str] = {}
+        rotors = []
+        for i, r in enumerate(self.rotors):
+            rotors.append(self._checked_rotor(r, i, used, warnings))
+        surfaces = []
+        for i, s in enumerate(self.surfaces):
+            surfaces.append(self._checked_surface(s, i, used, warnings))
+        for i, r in enumerate(rotors):
+            m = r.motor or motor
+            if battery <= m.resistance_ohm * m.no_load_current_a:
+                path = f"rotors[{i}].motor" if r.motor else "battery_max_v"
+                raise self.error(
+                    path,
+                    f"battery_max_v {battery:g} V is not above R i0 = "
+                    f"{m.resistance_ohm * m.no_load_current_a:g} V: the motor cannot turn",
+                )
+        allow = []
+        for k, axis in enumerate(self.allow_uncontrolled):
+            if axis not in WRENCH_AXES[3:]:
+                raise self.error(
+                    f"allow_uncontrolled[{k}]",
+                    f"expected one of Qx, Qy, Qz, got {axis!r}",
+                )
+            allow.append(axis)
+        return replace(
+            self,
+            name=self.name.strip(),
+            rotors=tuple(rotors),
+            surfaces=tuple(surfaces),
+            propeller=propeller,
+            motor=motor,
+            battery_max_v=battery,
+            air_density=rho,
+            mass_kg=mass,
+            allow_uncontrolled=tuple(allow),
+            warnings=tuple(dict.fromkeys(warnings)),
+        )
+
+    def _number(self, value: object, path: str) -> float:
+        if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
+            raise self.error(path, f"expected a number, got {value!r}")
+        x = float(value)
+        if not math.isfinite(x):
+            raise self.error(path, f"expected a finite number, got {value!r}")
+        return x
+
+    def _positive(self, value: object, path: str, unit: str) -> float:
+        x = self._number(value, path)
+        if x <= 0.0:
+            raise self.error(path, f"expected a positive number ({unit}), got {x:g}")
+        return x
+
+    def _non_negative(self, value: object, path: str, unit: str) -> float:
+        x = self._number(value, path)
+        if x < 0.0:
+            raise self.error(path, f"expected a number >= 0 ({unit}), got {x:g}")
+        return x
+
+    def _vector(self, value: object, path: str) -> Vector:
+        if isinstance(value, str) or not isinstance(value, Sequence | np.ndarray):
+            raise self.error(path, f"expected 3 numbers [x, y, z], got {value!r}")
+        if len(value) != 3:
+            raise self.error(path, f"expected 3 numbers [x, y, z], got {len(value)}")
+        x, y, z = (self._number(v, f"{path}[{k}]") for k, v in enumerate(value))
+        return (x, y, z)
+
+    def _output(self, value: object, path: str, label: str, used: dict[int, str]) -> int:
+        if isinstance(value, bool) or not isinstance(value, int | np.integer):
+            raise self.error(path, f"expected an output channel 0..9, got {value!r}")
+        out = int(value)
+        if not 0 <= out < N_MIXER_OUTPUTS:
+            raise self.error(path, f"expected an output channel 0..9, got {out}")
+        if out in used:
+            raise self.error(path, f"output {out} is already used by {used[out]}")
+        used[out] = label
+        return out
+
+    def _pwm(self, value: object, path: str) -> float:
+        rate = self._number(value, path)
+        if not (0.0 < rate <= 490.0 or 150_000.0 <= rate <= 1_200_000.0):
+            raise self.error(
+                path,
+                f"expected a PWM rate 1..490 Hz, or 150000..1200000 for DShot, got {rate:g}",
+            )
+        return rate
+
+    def _checked_propeller(self, prop: object, path: str) -> Propeller:
+        if not isinstance(prop, Propeller):
+            raise self.error(path, f"expected a Propeller, got {prop!r}")
+        return Propeller(
+            self._positive(prop.diameter_m, f"{path}.diameter_m", "m"),
+            self._positive(prop.ct, f"{path}.ct", "thrust coefficient"),
+            self._non_negative(prop.cq, f"{path}.cq", "torque coefficient"),
+        )
+
+    def _checked_motor(self, motor: object, path: str) -> Motor:
+        if not isinstance(motor, Motor):
+            raise self.error(path, f"expected a Motor, got {motor!r}")
+        kv = self._positive(motor.kv_v_s_per_rad, f"{path}.kv_v_s_per_rad", "V s/rad")
+        if kv < MIN_MOTOR_KV:
+            raise self.error(
+                f"{path}.kv_v_s_per_rad",
+                f"{kv:g} V s/rad is below {MIN_MOTOR_KV:g}: the firmware would output 0 on "
+                "every motor",
+            )
+        return Motor(
+            self._non_negative(motor.resistance_ohm, f"{path}.resistance_ohm", "ohm"),
+            kv,
+            self._non_negative(motor.no_load_current_a, f"{path}.no_load_current_a", "A"),
+        )
+
+    def _checked_rotor(self, r: Rotor, i: int, used: dict[int, str], warnings: list[str]) -> Rotor:
+        path = f"rotors[{i}]"
+        if not isinstance(r, Rotor):
+            raise self.error(path, f"expected a Rotor, got {r!r}")
+        output = self._output(r.output, f"{path}.output", path, used)
+        spin = r.spin.strip().upper() if isinstance(r.spin, str) else None
+        if spin not in ("CCW", "CW"):
+            raise self.error(
+                f"{path}.spin", f"expected CCW or CW (seen from above), got {r.spin!r}"
+            )
+        position = self._vector(r.position_m, f"{path}.position_m")
+        axis = self._vector(r.axis, f"{path}.axis")
+        norm = math.sqrt(sum(c * c for c in axis))
+        if norm == 0.0:
+            raise self.error(
+                f"{path}.axis",
+                "is a zero vector; expected the unit direction of the thrust, e.g. [0, 0, -1]",
+            )
+        unit = (axis[0] / norm, axis[1] / norm, axis[2] / norm)
+        if abs(norm - 1.0) > UNIT_TOLERANCE:
+            shown = ", ".join(f"{c:.6g}" for c in unit)
+            warnings.append(
+                f"{self.where(path + '.axis')}: not a unit vector (norm {norm:.6g}); "
+                f"normalised to [{shown}]"
+            )
+        return Rotor(
+            position,
+            unit,
+            spin,  # type: ignore[arg-type]
+            output,
+            self._pwm(r.pwm_rate_hz, f"{path}.pwm_rate_hz"),
+            None
+            if r.propeller is None
+            else self._checked_propeller(r.propeller, path + ".propeller"),
+            None if r.motor is None else self._checked_motor(r.motor, path + ".motor"),
+            r.name,
+        )
+
+    def _checked_surface(
+        self, s: Surface, i: int, used: dict[int, str], warnings: list[str]
+    ) -> Surface:
+        path = f"surfaces[{i}]"
+        if not isinstance(s, Surface):
+            raise self.error(path, f"expected a Surface, got {s!r}")
+        if not isinstance(s.name, str) or not s.name.strip():
+            raise self.error(f"{path}.name", f"expected a non-empty text, got {s.name!r}")
+        output = self._output(s.output, f"{path}.output", f"{path} ({s.name})", used)
+        torque = self._vector(s.torque_per_unit, f"{path}.torque_per_unit")
+        force = self._vector(s.force_per_unit, f"{path}.force_per_unit")
+        if not any(torque) and not any(force):
+            warnings.append(
+                f"{self.where(path)}: surface {s.name!r} gives no torque and no force: "
+                "the mixer will not use it"
+            )
+        return Surface(
+            s.name.strip(), output, torque, force, self._pwm(s.pwm_rate_hz, f"{path}.pwm_rate_hz")
+        )
+
+
+def _vector3(value: Sequence[float], path: str) -> Vector:
+    if len(value) != 3:
+        raise AirframeError(f"{path}: expected 3 numbers [x, y, z], got {len(value)}")
+    return (float(value[0]), float(value[1]), float(value[2]))
+
+
+def effectiveness(airframe: Airframe) -> NDArray[np.float64]:
+    """The 6 x n effectiveness matrix: wrench [Fx, Fy, Fz, Qx, Qy, Qz] per unit actuator command.
+
+    Rotor columns are per Omega^2 (rad^2/s^2): ``F = kT e``, ``Q = r x F - s kQ e`` with
+    ``kT``, ``kQ`` from :meth:`Propeller.thrust_gain` and :meth:`Propeller.torque_gain` and
+    ``s`` the spin sign (+1 CCW seen from above). Surface columns are per unit servo command.
+    Columns are in the order rotors, then surfaces (see :meth:`Airframe.outputs`).
+    """
+    rho = airframe.air_density
+    out = np.zeros((6, airframe.n_actuators), dtype=np.float64)
+    for i, rotor in enumerate(airframe.rotors):
+        prop = airframe.rotor_propeller(i)
+        ex, ey, ez = (float(c) for c in rotor.axis)
+        rx, ry, rz = (float(c) for c in rotor.position_m)
+        kt = prop.thrust_gain(rho)
+        kq = rotor.spin_sign * prop.torque_gain(rho)
+        fx, fy, fz = kt * ex, kt * ey, kt * ez
+        # Q = r x F - s kQ e
+        out[:, i] = (
+            fx,
+            fy,
+            fz,
+            ry * fz - rz * fy - kq * ex,
+            rz * fx - rx * fz - kq * ey,
+            rx * fy - ry * fx - kq * ez,
+        )
+    for j, s in enumerate(airframe.surfaces):
+        out[:3, len(airframe.rotors) + j] = s.force_per_unit
+        out[3:, len(airframe.rotors) + j] = s.torque_per_unit
+    return out
+
+
+def ring_rotors(
+    n: int,
+    arm_m: float,
+    first_angle_deg: float,
+    spins: Sequence[Spin],
+    *,
+    z_m: Sequence[float] | None = None,
+    angles_deg: Sequence[float] | None = None,
+) -> tuple[Rotor, ...]:
+    """Upright rotors on a ring of radius ``arm_m``, output i = rotor i, angles clockwise from
+    the nose (top view), starting at ``first_angle_deg`` every ``360 / n`` degrees."""
+    rotors = []
+    for i in range(n):
+        a = math.radians(angles_deg[i] if angles_deg is not None else first_angle_deg + i * 360 / n)
+        z = 0.0 if z_m is None else z_m[i]
+        pos = (round(arm_m * math.cos(a), 12), round(arm_m * math.sin(a), 12), z)
+        rotors.append(Rotor(pos, (0.0, 0.0, -1.0), spins[i], i))
+    if len(rotors) > N_MIXER_OUTPUTS:
+        raise AirframeError(f"at most {N_MIXER_OUTPUTS} outputs, got {len(rotors)} rotors")
+    return tuple(rotors)

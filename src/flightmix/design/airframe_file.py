@@ -1,0 +1,619 @@
+"""Airframe files: flightmix's YAML format, and roscopter's ``multirotor_frame_config.yaml``.
+
+The flightmix format is documented in ``docs/airframe-format.md``; in short::
+
+    name: quad-x-450              # optional, default the file name
+    mass_kg: 1.6
+    battery_max_v: 16.8           # BATT_VOLT_MAX
+    air_density: 1.225            # optional, kg/m^3
+    propeller: {diameter_m: 0.254, ct: 0.11, cq: 0.0068}     # or diameter_in
+    motor: {resistance_ohm: 0.12, kv_rpm_per_v: 920, no_load_current_a: 0.6}
+    rotors:                       # or kv_v_s_per_rad instead of kv_rpm_per_v
+      - {output: 0, position_m: [0.16, 0.16, 0], spin: CCW}  # axis default [0, 0, -1]
+      - {output: 1, arm_m: 0.226, angle_deg: 135, spin: CW, pwm_rate_hz: 490}
+    surfaces:                     # servos: torque (N m) / force (N) per unit command
+      - {name: aileron, output: 5, torque_per_unit: [1.8, 0, 0]}
+    allow_uncontrolled: []        # torque axes the airframe may leave uncontrolled
+
+A file whose top level has ``num_motors`` or ``motor_positions`` is read as roscopter's frame
+configuration (keys ``num_motors``, ``motor_positions``, ``motor_orientations``,
+``motor_directions``, ``vehicle_mass``, ``motor_resistance``, ``air_density``, ``motor_kv``
+(V s/rad), ``no_load_current``, ``prop_diameter``, ``max_voltage``, ``prop_ct``, ``prop_cq``):
+motor ``i`` on output ``i`` at 490 Hz, ``motor_directions`` -1 = CCW seen from above, +1 = CW
+(the sign the convenience script's maths gives; its comment names them from below).
+
+Errors are one line naming the file, the line and the field:
+``quad.yaml:14: rotors[2].spin: expected CCW or CW (seen from above), got 'cw?'``.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+import os
+import re
+from collections.abc import Iterator
+from typing import Any
+
+import yaml
+from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
+
+from flightmix.design.airframe import (
+    UNIT_TOLERANCE,
+    Airframe,
+    AirframeError,
+    Motor,
+    Propeller,
+    Rotor,
+    Surface,
+)
+from flightmix.errors import located
+from flightmix.firmware.schema import N_MIXER_OUTPUTS
+
+__all__ = ["ROSCOPTER_KEYS", "load_airframe", "loads_airframe"]
+
+#: The keys of roscopter's ``multirotor_frame_config.yaml``, all required.
+ROSCOPTER_KEYS: tuple[str, ...] = (
+    "num_motors",
+    "motor_positions",
+    "motor_orientations",
+    "motor_directions",
+    "vehicle_mass",
+    "motor_resistance",
+    "air_density",
+    "motor_kv",
+    "no_load_current",
+    "prop_diameter",
+    "max_voltage",
+    "prop_ct",
+    "prop_cq",
+)
+#: Format version written as ``flightmix_airframe: 1`` (optional in a file).
+FORMAT_VERSION = 1
+
+_TOP_KEYS = (
+    "flightmix_airframe",
+    "name",
+    "description",
+    "mass_kg",
+    "battery_max_v",
+    "air_density",
+    "propeller",
+    "motor",
+    "rotors",
+    "surfaces",
+    "allow_uncontrolled",
+)
+_ROTOR_KEYS = (
+    "name",
+    "output",
+    "spin",
+    "position_m",
+    "arm_m",
+    "angle_deg",
+    "z_m",
+    "axis",
+    "pwm_rate_hz",
+    "propeller",
+    "motor",
+)
+_SURFACE_KEYS = ("name", "output", "torque_per_unit", "force_per_unit", "pwm_rate_hz")
+_PROPELLER_KEYS = ("diameter_m", "diameter_in", "ct", "cq")
+_MOTOR_KEYS = ("resistance_ohm", "kv_v_s_per_rad", "kv_rpm_per_v", "no_load_current_a")
+_FLOAT_RE = re.compile(r"[-+]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?")
+_INCH = 0.0254
+
+
+# -- entry points -------------------------------------------------------------------------------
+def load_airframe(path: str | os.PathLike[str]) -> Airframe:
+    """Read the airframe file at ``path`` (flightmix format or roscopter's frame config).
+
+    Parameters
+    ----------
+    path
+        A YAML file. Messages name it as given.
+
+    Returns
+    -------
+    Airframe
+        As written in the file (not yet :meth:`~Airframe.checked`), with ``source`` set to
+        ``path``, ``lines`` to the line of each field and ``warnings`` to any remarks.
+
+    Raises
+    ------
+    AirframeError
+        The file cannot be read or is wrong; one line naming file, line and field.
+    """
+    source = os.fspath(path)
+    try:
+        with open(source, encoding="utf-8") as f:
+            text = f.read()
+    except UnicodeDecodeError as exc:
+        raise AirframeError(
+            located(source, None, f"cannot read: not UTF-8 text (byte {exc.start})")
+        ) from None
+    except OSError as exc:
+        raise AirframeError(located(source, None, f"cannot read: {exc.strerror or exc}")) from None
+    name = os.path.splitext(os.path.basename(source))[0]
+    return loads_airframe(text, source, default_name=name)
+
+
+def loads_airframe(
+    text: str, source: str = "<string>", *, default_name: str = "airframe"
+) -> Airframe:
+    """Read an airframe from ``text``; see :func:`load_airframe`. ``default_name`` is the name
+    used when the file gives none (roscopter files never do)."""
+    reader = _Reader(source)
+    root = reader.compose(text)
+    if not isinstance(root, MappingNode):
+        what = "nothing" if root is None else _describe(root)
+        raise AirframeError(
+            located(
+                source,
+                None if root is None else _line(root),
+                f"expected a mapping of airframe fields, got {what}",
+            )
+        )
+    data = reader.mapping(root, "")
+    if any(k in data.values for k in ("num_motors", "motor_positions")):
+        return _roscopter(reader, data, default_name)
+    return _flightmix(reader, data, default_name)
+
+
+# -- YAML with line numbers -----------------------------------------------------------------------
+class _Reader:
+    """Turns a YAML node tree into plain values, recording the line of every field path."""
+
+    def __init__(self, source: str) -> None:
+        self.source = source
+        self.lines: dict[str, int] = {}
+        self.warnings: list[str] = []
+        self._constructor = yaml.constructor.SafeConstructor()
+
+    def compose(self, text: str) -> Node | None:
+        try:
+            return yaml.compose(text, Loader=yaml.SafeLoader)
+        except yaml.MarkedYAMLError as exc:
+            mark = exc.problem_mark or exc.context_mark
+            line = mark.line + 1 if mark is not None else None
+            problem = " ".join((exc.problem or exc.context or "cannot parse").split())
+            raise AirframeError(located(self.source, line, f"malformed YAML: {problem}")) from None
+        except yaml.YAMLError as exc:
+            msg = " ".join(str(exc).split())
+            raise AirframeError(located(self.source, None, f"malformed YAML: {msg}")) from None
+        except RecursionError:
+            raise AirframeError(
+                located(self.source, None, "malformed YAML: nested too deeply")
+            ) from None
+
+    def error(self, path: str, message: str) -> AirframeError:
+        line = None
+        probe = path
+        while probe:
+            if probe in self.lines:
+                line = self.lines[probe]
+                break
+            cut = max(probe.rfind("."), probe.rfind("["))
+            probe = probe[:cut] if cut > 0 else ""
+        return AirframeError(located(self.source, line, f"{path}: {message}" if path else message))
+
+    def value(self, node: Node, path: str) -> Any:
+        self.lines.setdefault(path, _line(node))
+        if isinstance(node, MappingNode):
+            return self.mapping(node, path)
+        if isinstance(node, SequenceNode):
+            return _Seq(
+                [self.value(item, f"{path}[{i}]") for i, item in enumerate(node.value)], path
+            )
+        try:
+            return self._constructor.construct_object(node, deep=True)
+        except yaml.YAMLError:
+            return node.value
+
+    def mapping(self, node: MappingNode, path: str) -> _Map:
+        if path:
+            self.lines.setdefault(path, _line(node))
+        values: dict[str, Any] = {}
+        for key_node, value_node in node.value:
+            if not isinstance(key_node, ScalarNode) or not isinstance(key_node.value, str):
+                raise AirframeError(
+                    located(
+                        self.source, _line(key_node), f"{path or 'top level'}: keys must be names"
+                    )
+                )
+            key = str(key_node.value)
+            child = f"{path}.{key}" if path else key
+            if key in values:
+                raise AirframeError(
+                    located(
+                        self.source,
+                        _line(key_node),
+                        f"{child}: given twice (first at line {self.lines[child]})",
+                    )
+                )
+            self.lines[child] = _line(key_node)
+            values[key] = self.value(value_node, child)
+        return _Map(self, values, path)
+
+
+class _Seq(list[Any]):
+    """A list that remembers its field path."""
+
+    def __init__(self, items: list[Any], path: str) -> None:
+        super().__init__(items)
+        self.path = path
+
+
+class _Map:
+    """A mapping read from the file, with typed getters that raise located errors."""
+
+    def __init__(self, reader: _Reader, values: dict[str, Any], path: str) -> None:
+        self.reader = reader
+        self.values = values
+        self.path = path
+
+    def child(self, key: str) -> str:
+        return f"{self.path}.{key}" if self.path else key
+
+    def error(self, key: str, message: str) -> AirframeError:
+        return self.reader.error(self.child(key) if key else self.path, message)
+
+    def has(self, key: str) -> bool:
+        return key in self.values
+
+    def check_keys(self, allowed: tuple[str, ...], what: str) -> None:
+        for key in self.values:
+            if key not in allowed:
+                close = difflib.get_close_matches(key, allowed, n=1)
+                hint = f"; did you mean {close[0]!r}?" if close else ""
+                raise self.error(
+                    key, f"unknown field of {what}{hint} (fields: {', '.join(allowed)})"
+                )
+
+    def require(self, key: str, what: str) -> Any:
+        if key not in self.values:
+            if self.path:
+                raise self.reader.error(self.path, f"missing field {key!r} ({what})")
+            raise AirframeError(located(self.reader.source, None, f"{key}: missing ({what})"))
+        return self.values[key]
+
+    def number(self, key: str, what: str, default: float | None = None) -> float:
+        if key not in self.values:
+            if default is not None:
+                return default
+            self.require(key, what)
+        return _number(self.values[key], self.child(key), self.reader)
+
+    def positive(self, key: str, what: str, default: float | None = None) -> float:
+        x = self.number(key, what, default)
+        if x <= 0.0:
+            raise self.error(key, f"expected a positive number ({what}), got {x:g}")
+        return x
+
+    def integer(self, key: str, what: str) -> int:
+        raw = self.require(key, what)
+        if isinstance(raw, bool) or not isinstance(raw, int):
+            if isinstance(raw, float) and raw.is_integer():
+                return int(raw)
+            raise self.error(key, f"expected an integer ({what}), got {_show(raw)}")
+        return raw
+
+    def text(self, key: str, what: str, default: str | None = None) -> str:
+        if key not in self.values and default is not None:
+            return default
+        raw = self.require(key, what)
+        if not isinstance(raw, str) or not raw.strip():
+            raise self.error(key, f"expected a text ({what}), got {_show(raw)}")
+        return raw.strip()
+
+    def vector(
+        self, key: str, what: str, default: tuple[float, float, float] | None = None
+    ) -> tuple[float, float, float]:
+        if key not in self.values and default is not None:
+            return default
+        return _vector(self.require(key, what), self.child(key), self.reader)
+
+    def sub(self, key: str, what: str) -> _Map:
+        raw = self.require(key, what)
+        if not isinstance(raw, _Map):
+            raise self.error(key, f"expected a mapping ({what}), got {_show(raw)}")
+        return raw
+
+    def items(self, key: str, what: str) -> Iterator[tuple[Any, str]]:
+        if key not in self.values:
+            return iter(())
+        raw = self.values[key]
+        if raw is None:
+            return iter(())
+        if not isinstance(raw, _Seq):
+            raise self.error(key, f"expected a list ({what}), got {_show(raw)}")
+        return ((item, f"{raw.path}[{i}]") for i, item in enumerate(raw))
+
+
+def _line(node: Node) -> int:
+    return int(node.start_mark.line) + 1
+
+
+def _describe(node: Node) -> str:
+    if isinstance(node, SequenceNode):
+        return "a list"
+    if isinstance(node, MappingNode):
+        return "a mapping"
+    return repr(str(node.value))
+
+
+def _show(value: object) -> str:
+    if isinstance(value, _Map):
+        return "a mapping"
+    if isinstance(value, list):
+        return f"a list of {len(value)}"
+    if value is None:
+        return "nothing"
+    text = repr(value)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+def _number(raw: object, path: str, reader: _Reader) -> float:
+    if isinstance(raw, bool):
+        raise reader.error(path, f"expected a number, got {_show(raw)}")
+    if isinstance(raw, int | float):
+        x = float(raw)
+    elif isinstance(raw, str) and _FLOAT_RE.fullmatch(raw.strip()):
+        x = float(raw)  # PyYAML reads 1e-3 (no dot) as text
+    else:
+        raise reader.error(path, f"expected a number, got {_show(raw)}")
+    if not math.isfinite(x):
+        raise reader.error(path, f"expected a finite number, got {_show(raw)}")
+    return x
+
+
+def _vector(raw: object, path: str, reader: _Reader) -> tuple[float, float, float]:
+    if not isinstance(raw, list):
+        raise reader.error(path, f"expected a list of 3 numbers [x, y, z], got {_show(raw)}")
+    if len(raw) != 3:
+        raise reader.error(path, f"expected 3 numbers [x, y, z], got {len(raw)}")
+    x, y, z = (_number(v, f"{path}[{i}]", reader) for i, v in enumerate(raw))
+    return (x, y, z)
+
+
+def _output(raw: object, path: str, reader: _Reader) -> int:
+    if isinstance(raw, bool) or not isinstance(raw, int):
+        raise reader.error(path, f"expected an output channel 0..9, got {_show(raw)}")
+    return raw
+
+
+# -- the flightmix format -------------------------------------------------------------------------
+def _flightmix(reader: _Reader, top: _Map, default_name: str) -> Airframe:
+    top.check_keys(_TOP_KEYS, "an airframe")
+    if top.has("flightmix_airframe"):
+        version = top.integer("flightmix_airframe", "format version")
+        if version != FORMAT_VERSION:
+            raise top.error(
+                "flightmix_airframe",
+                f"format version {version} is not known (this is {FORMAT_VERSION})",
+            )
+    name = top.text("name", "airframe name", default=default_name)
+    if top.has("description"):
+        top.text("description", "free text")
+    mass = top.number("mass_kg", "vehicle mass, kg")
+    battery = top.number("battery_max_v", "full battery voltage, V (BATT_VOLT_MAX)")
+    rho = top.number("air_density", "kg/m^3", default=1.225)
+    rotors_raw = list(top.items("rotors", "the rotors"))
+    if rotors_raw or top.has("propeller"):
+        propeller = _propeller(top.sub("propeller", "the shared propeller: diameter_m, ct, cq"))
+    else:
+        propeller = Propeller.firmware_default()
+    if rotors_raw or top.has("motor"):
+        motor = _motor(
+            top.sub("motor", "the shared motor: resistance_ohm, kv_rpm_per_v, no_load_current_a")
+        )
+    else:
+        motor = Motor.firmware_default()
+    rotors = tuple(_rotor(item, path, reader) for item, path in rotors_raw)
+    surfaces = tuple(
+        _surface(item, path, reader) for item, path in top.items("surfaces", "the control surfaces")
+    )
+    allow: list[str] = []
+    for item, path in top.items("allow_uncontrolled", "torque axes, e.g. [Qz]"):
+        if not isinstance(item, str):
+            raise reader.error(path, f"expected Qx, Qy or Qz, got {_show(item)}")
+        allow.append(item.strip())
+    if not rotors and not surfaces:
+        raise AirframeError(
+            located(
+                reader.source,
+                reader.lines.get("rotors"),
+                "rotors: the airframe has no rotors and no surfaces",
+            )
+        )
+    return Airframe(
+        name=name,
+        rotors=rotors,
+        surfaces=surfaces,
+        propeller=propeller,
+        motor=motor,
+        battery_max_v=battery,
+        air_density=rho,
+        mass_kg=mass,
+        source=reader.source,
+        allow_uncontrolled=tuple(allow),
+        warnings=tuple(reader.warnings),
+        lines=dict(reader.lines),
+    )
+
+
+def _as_map(item: object, path: str, reader: _Reader, what: str) -> _Map:
+    if not isinstance(item, _Map):
+        raise reader.error(path, f"expected a mapping ({what}), got {_show(item)}")
+    return item
+
+
+def _propeller(m: _Map) -> Propeller:
+    m.check_keys(_PROPELLER_KEYS, "a propeller")
+    if m.has("diameter_m") and m.has("diameter_in"):
+        raise m.error("diameter_in", "give diameter_m or diameter_in, not both")
+    if m.has("diameter_in"):
+        diameter = m.positive("diameter_in", "propeller diameter, inches") * _INCH
+    else:
+        diameter = m.number("diameter_m", "propeller diameter, m")
+    return Propeller(
+        diameter, m.number("ct", "thrust coefficient C_T"), m.number("cq", "torque coefficient C_Q")
+    )
+
+
+def _motor(m: _Map) -> Motor:
+    m.check_keys(_MOTOR_KEYS, "a motor")
+    if m.has("kv_v_s_per_rad") and m.has("kv_rpm_per_v"):
+        raise m.error("kv_rpm_per_v", "give kv_v_s_per_rad or kv_rpm_per_v, not both")
+    if m.has("kv_rpm_per_v"):
+        kv = Motor.kv_from_rpm_per_volt(m.positive("kv_rpm_per_v", "motor rating, rpm/V"))
+    else:
+        kv = m.number("kv_v_s_per_rad", "back-EMF constant, V s/rad (or give kv_rpm_per_v)")
+    return Motor(
+        m.number("resistance_ohm", "winding resistance, ohm"),
+        kv,
+        m.number("no_load_current_a", "no-load current, A"),
+    )
+
+
+def _rotor(item: object, path: str, reader: _Reader) -> Rotor:
+    m = _as_map(item, path, reader, "a rotor: output, spin, position_m")
+    m.check_keys(_ROTOR_KEYS, "a rotor")
+    output = _output(m.require("output", "output channel 0..9"), m.child("output"), reader)
+    spin_raw = m.require("spin", "CCW or CW, seen from above")
+    if not isinstance(spin_raw, str) or spin_raw.strip().upper() not in ("CCW", "CW"):
+        raise m.error("spin", f"expected CCW or CW (seen from above), got {_show(spin_raw)}")
+    polar = [k for k in ("arm_m", "angle_deg") if m.has(k)]
+    if m.has("position_m"):
+        if polar or m.has("z_m"):
+            raise m.error(
+                "position_m", "give position_m, or arm_m and angle_deg (and z_m), not both"
+            )
+        position = m.vector("position_m", "[x, y, z] from the CG, m")
+    elif polar:
+        arm = m.number("arm_m", "distance from the CG in the x-y plane, m")
+        angle = math.radians(m.number("angle_deg", "from the nose, clockwise seen from above"))
+        z = m.number("z_m", "height, m, NED (negative is up)", default=0.0)
+        position = (round(arm * math.cos(angle), 12), round(arm * math.sin(angle), 12), z)
+    else:
+        m.require("position_m", "[x, y, z] from the CG, m; or arm_m and angle_deg")
+        raise AssertionError("unreachable")  # pragma: no cover
+    return Rotor(
+        position_m=position,
+        axis=m.vector("axis", "unit thrust direction", default=(0.0, 0.0, -1.0)),
+        spin=spin_raw.strip().upper(),  # type: ignore[arg-type]
+        output=output,
+        pwm_rate_hz=m.number("pwm_rate_hz", "Hz", default=490.0),
+        propeller=_propeller(m.sub("propeller", "diameter_m, ct, cq"))
+        if m.has("propeller")
+        else None,
+        motor=_motor(m.sub("motor", "resistance_ohm, kv, no_load_current_a"))
+        if m.has("motor")
+        else None,
+        name=m.text("name", "a label") if m.has("name") else None,
+    )
+
+
+def _surface(item: object, path: str, reader: _Reader) -> Surface:
+    m = _as_map(item, path, reader, "a surface: name, output, torque_per_unit")
+    m.check_keys(_SURFACE_KEYS, "a surface")
+    if not m.has("torque_per_unit") and not m.has("force_per_unit"):
+        raise reader.error(
+            path, "missing field 'torque_per_unit' (N m per unit command; or force_per_unit)"
+        )
+    return Surface(
+        name=m.text("name", "a label, e.g. aileron"),
+        output=_output(m.require("output", "output channel 0..9"), m.child("output"), reader),
+        torque_per_unit=m.vector("torque_per_unit", "[Qx, Qy, Qz] N m per unit", (0.0, 0.0, 0.0)),
+        force_per_unit=m.vector("force_per_unit", "[Fx, Fy, Fz] N per unit", (0.0, 0.0, 0.0)),
+        pwm_rate_hz=m.number("pwm_rate_hz", "Hz", default=50.0),
+    )
+
+
+# -- roscopter's multirotor_frame_config.yaml -----------------------------------------------------
+def _roscopter(reader: _Reader, top: _Map, default_name: str) -> Airframe:
+    for key in ROSCOPTER_KEYS:
+        if not top.has(key):
+            raise AirframeError(
+                located(reader.source, None, f"{key}: missing (roscopter frame configuration)")
+            )
+    for key in top.values:
+        if key not in ROSCOPTER_KEYS:
+            reader.warnings.append(
+                f"{located(reader.source, reader.lines.get(key), key)}: not a roscopter frame "
+                "key; ignored"
+            )
+    n = top.integer("num_motors", "number of motors")
+    if not 1 <= n <= N_MIXER_OUTPUTS:
+        raise top.error(
+            "num_motors", f"expected 1..{N_MIXER_OUTPUTS} motors (outputs 0..9), got {n}"
+        )
+    lists = {}
+    for key in ("motor_positions", "motor_orientations", "motor_directions"):
+        items = list(top.items(key, "one entry per motor"))
+        if len(items) != n:
+            raise top.error(key, f"{len(items)} entries but num_motors is {n}")
+        lists[key] = items
+    values = {
+        key: top.positive(key, unit)
+        for key, unit in (
+            ("vehicle_mass", "kg"),
+            ("air_density", "kg/m^3"),
+            ("motor_kv", "V s/rad"),
+            ("prop_diameter", "m"),
+            ("max_voltage", "V"),
+            ("prop_ct", "thrust coefficient"),
+        )
+    }
+    for key, unit in (
+        ("motor_resistance", "ohm"),
+        ("no_load_current", "A"),
+        ("prop_cq", "torque coefficient"),
+    ):
+        x = top.number(key, unit)
+        if x < 0.0:
+            raise top.error(key, f"expected a number >= 0 ({unit}), got {x:g}")
+        values[key] = x
+    rotors = []
+    for i in range(n):
+        pos = _vector(lists["motor_positions"][i][0], lists["motor_positions"][i][1], reader)
+        axis_path = lists["motor_orientations"][i][1]
+        axis = _vector(lists["motor_orientations"][i][0], axis_path, reader)
+        norm = math.sqrt(sum(c * c for c in axis))
+        if norm == 0.0:
+            raise reader.error(
+                axis_path,
+                "is a zero vector; expected the unit direction of the thrust, e.g. [0, 0, -1]",
+            )
+        direction = (axis[0] / norm, axis[1] / norm, axis[2] / norm)
+        if abs(norm - 1.0) > UNIT_TOLERANCE:
+            shown = ", ".join(f"{c:.6g}" for c in direction)
+            reader.warnings.append(
+                f"{located(reader.source, reader.lines.get(axis_path), axis_path)}: not a unit "
+                f"vector (norm {norm:.6g}); normalised to [{shown}]"
+            )
+        d_raw, d_path = lists["motor_directions"][i]
+        if isinstance(d_raw, bool) or not isinstance(d_raw, int | float) or d_raw not in (-1, 1):
+            raise reader.error(
+                d_path, f"expected -1 (CCW seen from above) or 1 (CW), got {_show(d_raw)}"
+            )
+        rotors.append(Rotor(pos, direction, "CCW" if d_raw == -1 else "CW", i, 490.0))
+    lines = dict(reader.lines)
+    for i in range(n):  # so that messages about rotors[i] point at the right lines
+        lines[f"rotors[{i}].position_m"] = reader.lines[f"motor_positions[{i}]"]
+        lines[f"rotors[{i}].axis"] = reader.lines[f"motor_orientations[{i}]"]
+        lines[f"rotors[{i}].spin"] = reader.lines[f"motor_directions[{i}]"]
+        lines[f"rotors[{i}]"] = reader.lines[f"motor_positions[{i}]"]
+    lines["rotors"] = reader.lines["motor_positions"]
+    return Airframe(
+        name=default_name,
+        rotors=tuple(rotors),
+        propeller=Propeller(values["prop_diameter"], values["prop_ct"], values["prop_cq"]),
+        motor=Motor(values["motor_resistance"], values["motor_kv"], values["no_load_current"]),
+        battery_max_v=values["max_voltage"],
+        air_density=values["air_density"],
+        mass_kg=values["vehicle_mass"],
+        source=reader.source,
+        warnings=tuple(reader.warnings),
+        lines=lines,
+    )

@@ -1,0 +1,94 @@
+"""``flightmix design``: an airframe file in, a complete parameter file and a report out.
+
+::
+
+    flightmix design AIRFRAME [-o params.yaml] [--secondary] [--normalised] [--merge saved.yaml]
+                              [--force] [--json]
+
+The report (text, or JSON with ``--json``) goes to stdout, warnings to stderr. Exit codes: 0 ok;
+1 the design was made but the vehicle cannot hover at its mass; 2 bad input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from typing import Any
+
+from flightmix.design.airframe_file import load_airframe
+from flightmix.design.design import design_mixer
+from flightmix.params import load_params, save_params
+
+EXIT_OK = 0
+EXIT_CANNOT_HOVER = 1
+
+
+def add_parser(subparsers: Any) -> None:
+    """Add the ``design`` subcommand to ``subparsers`` (an argparse subparsers action)."""
+    p = subparsers.add_parser(
+        "design",
+        help="design a custom mixer from an airframe file (geometry, motors, propellers)",
+        description=(
+            "Design a custom ROSflight mixer (PRIMARY_MIXER = 11) from an airframe file "
+            "(flightmix format or roscopter's multirotor_frame_config.yaml) and write the "
+            "complete parameter set: the mixer, its header and the motor parameters it was "
+            "computed with."
+        ),
+    )
+    p.add_argument("airframe", metavar="AIRFRAME", help="airframe file (YAML)")
+    p.add_argument(
+        "-o", "--output", metavar="FILE", help="parameter file to write (rosflight_io format)"
+    )
+    p.add_argument(
+        "--secondary",
+        action="store_true",
+        help="make it the secondary mixer (SECONDARY_MIXER = 11, SEC_MIXER_a_b)",
+    )
+    p.add_argument(
+        "--normalised",
+        "--normalized",
+        action="store_true",
+        help="throttle-fraction units like the canned mixers (USE_MOTOR_PARAM = 0)",
+    )
+    p.add_argument(
+        "--merge",
+        metavar="SAVED",
+        help="a parameter file saved from the board (param_save_to_file): keep its other values",
+    )
+    p.add_argument("--force", action="store_true", help="overwrite FILE if it exists")
+    p.add_argument("--json", action="store_true", help="print the report as JSON")
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``flightmix design`` with parsed ``args``; returns the exit code."""
+    airframe = load_airframe(args.airframe)
+    design = design_mixer(airframe, normalised=args.normalised, secondary=args.secondary)
+    params = design.params
+    warnings = list(design.warnings)
+    if args.merge is not None:
+        params, extra = design.merged_into(load_params(args.merge))
+        warnings.extend(extra)
+    if args.output is not None:
+        save_params(params, args.output, force=args.force)
+    report = design.report
+    if args.json:
+        from flightmix.cli import dumps_json
+
+        data = report.to_dict()
+        data["warnings"] = warnings
+        data["output"] = args.output
+        data["merged_from"] = args.merge
+        data["parameter_count"] = len(params)
+        print(dumps_json(data))
+    else:
+        print(report.text())
+        for w in warnings[len(design.warnings) :]:
+            print(f"  {w}")
+    for w in warnings:
+        print(f"flightmix: warning: {w}", file=sys.stderr)
+    if args.output is not None:
+        merged = f" (merged into {args.merge})" if args.merge else ""
+        print(f"wrote {len(params)} parameters to {args.output}{merged}", file=sys.stderr)
+    hover = report.hover
+    return EXIT_CANNOT_HOVER if hover is not None and not hover.feasible else EXIT_OK
