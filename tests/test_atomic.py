@@ -132,7 +132,7 @@ def test_directory_target_is_refused(tmp_path: pathlib.Path) -> None:
     (tmp_path / "d").mkdir()
     with pytest.raises(OutputExistsError):
         write_text_atomic(tmp_path / "d", "x\n")
-    with pytest.raises(OSError):
+    with pytest.raises(FlightmixError, match="not a regular file"):
         write_text_atomic(tmp_path / "d", "x\n", force=True)
     assert _names(tmp_path) == ["d"]
     assert _names(tmp_path / "d") == []
@@ -165,3 +165,25 @@ def test_overwrite_keeps_permissions(tmp_path: pathlib.Path) -> None:
     write_text_atomic(target, "new\n", force=True)
     assert stat.S_IMODE(target.stat().st_mode) == 0o750
     assert target.read_text(encoding="utf-8") == "new\n"
+
+
+def test_review_refuses_non_regular_targets_and_names_the_target(tmp_path: pathlib.Path) -> None:
+    import os
+
+    from flightmix.errors import OutputPathError
+
+    fifo = tmp_path / "fifo"
+    os.mkfifo(fifo)
+    with pytest.raises(OutputPathError, match="not a regular file"):
+        write_text_atomic(fifo, "x", force=True)
+    assert fifo.is_fifo()
+    folder = tmp_path / "adir.yaml"
+    folder.mkdir()
+    with pytest.raises(OutputPathError, match="not a regular file"):
+        write_text_atomic(folder, "x", force=True)
+    with pytest.raises(OSError) as info:
+        write_text_atomic(tmp_path / "missing" / "x.csv", "x")
+    assert info.value.filename == str(tmp_path / "missing" / "x.csv")
+    with pytest.raises(OutputPathError, match="empty"):
+        write_text_atomic("", "x")
+    assert [p.name for p in tmp_path.iterdir() if p.name.endswith(".tmp")] == []

@@ -14,9 +14,9 @@ import stat
 from collections.abc import Iterator
 from typing import TextIO
 
-from flightmix.errors import OutputExistsError
+from flightmix.errors import OutputExistsError, OutputPathError
 
-__all__ = ["atomic_output", "write_text_atomic"]
+__all__ = ["atomic_output", "write_bytes_atomic", "write_text_atomic"]
 
 _TEMP_ATTEMPTS = 100
 
@@ -81,21 +81,74 @@ def atomic_output(path: str | os.PathLike[str], *, force: bool = False) -> Itera
     >>> target.read_text()
     'a,b'
     """
+    with (
+        _atomic_replace(path, force=force) as tmp,
+        open(tmp, "w", encoding="utf-8", newline="") as f,
+    ):
+        yield f
+        f.flush()
+        os.fsync(f.fileno())
+
+
+def write_bytes_atomic(path: str | os.PathLike[str], data: bytes, *, force: bool = False) -> None:
+    """Write ``data`` to ``path`` atomically: the binary twin of :func:`write_text_atomic`.
+
+    Same guarantees (temporary file in the same directory, fsync, atomic move, refusal to
+    overwrite without ``force``); used for pictures (PNG, SVG).
+
+    Raises
+    ------
+    OutputExistsError
+        ``path`` exists and ``force`` is false.
+    OSError
+        As for :func:`write_text_atomic`.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> target = pathlib.Path(tempfile.mkdtemp()) / "out.bin"
+    >>> write_bytes_atomic(target, b"\\x89PNG")
+    >>> target.read_bytes()
+    b'\\x89PNG'
+    """
+    with _atomic_replace(path, force=force) as tmp, open(tmp, "wb") as f:
+        f.write(data)
+        f.flush()
+        os.fsync(f.fileno())
+
+
+@contextlib.contextmanager
+def _atomic_replace(path: str | os.PathLike[str], *, force: bool) -> Iterator[str]:
+    """A new temporary file next to ``path``, moved over ``path`` when the block ends.
+
+    The shared body of :func:`atomic_output` and :func:`write_bytes_atomic`: the caller opens
+    the yielded path, writes, flushes and fsyncs it (and closes it) inside the block. If the
+    block raises, the temporary file is removed and ``path`` is untouched.
+    """
     target = os.fspath(path)
+    if not target:
+        raise OutputPathError("the output file name is empty")
     if not force and os.path.lexists(target):
         raise _exists(target)
+    if force and os.path.exists(target) and not os.path.isfile(target):
+        raise OutputPathError(f"{target}: not a regular file; refusing to replace it")
     directory = os.path.dirname(os.path.abspath(target))
-    tmp = _create_temp(directory, os.path.basename(target))
     try:
-        with open(tmp, "w", encoding="utf-8", newline="") as f:
-            yield f
-            f.flush()
-            os.fsync(f.fileno())
-        if force:
-            _keep_mode(target, tmp)
-            os.replace(tmp, target)
-        else:
-            _move_no_clobber(tmp, target)
+        tmp = _create_temp(directory, os.path.basename(target))
+    except OSError as exc:
+        raise OSError(exc.errno, exc.strerror, target) from None
+    try:
+        yield tmp
+        try:
+            if force:
+                _keep_mode(target, tmp)
+                os.replace(tmp, target)
+            else:
+                _move_no_clobber(tmp, target)
+        except OutputExistsError:
+            raise
+        except OSError as exc:  # name the target, not the temporary file
+            raise OSError(exc.errno, exc.strerror, target) from None
     except BaseException:
         with contextlib.suppress(OSError):
             os.unlink(tmp)

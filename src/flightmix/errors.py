@@ -33,6 +33,10 @@ class OutputExistsError(FlightmixError):
     """An output file already exists and overwriting it was not asked for (no ``--force``)."""
 
 
+class OutputPathError(FlightmixError):
+    """An output path cannot be written as asked (empty name, a device or FIFO, a directory)."""
+
+
 def located(path: object, line: int | None, message: str) -> str:
     """Format ``message`` with a ``file:line:`` prefix where the location is known.
 

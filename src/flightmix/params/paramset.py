@@ -162,4 +162,3 @@ class ParamSet(Mapping[str, ParamValue]):
     def __repr__(self) -> str:
         src = f", source={self.source!r}" if self.source else ""
         return f"ParamSet({len(self)} parameters{src})"
-

@@ -1,0 +1,77 @@
+"""``flightmix plot SOURCE -o FILE [--authority] [--force]``: draw a mixer, parameters or airframe.
+
+Imports without matplotlib (only the command needs it); without it the command fails with one
+line, ``install flightmix[plot]``, and exit code 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from typing import Any
+
+from flightmix.atomic import write_bytes_atomic
+from flightmix.errors import OutputExistsError
+from flightmix.plot import PlotError
+
+#: The subcommand's help, one line.
+HELP = "draw a top view of a mixer, parameter file or airframe (PNG, SVG or PDF)"
+
+_SUFFIXES = (".png", ".svg", ".pdf")
+
+
+def add_parser(subparsers: Any) -> None:
+    """Add the ``plot`` subcommand to ``flightmix`` 's subparsers."""
+    p = subparsers.add_parser(
+        "plot",
+        help=HELP,
+        description=(
+            "Draw a top view, nose up: rotors to scale with their motor number and output "
+            "channel, spin (seen from above), coaxial pairs side by side, tilted thrust axes, "
+            "servos and surfaces. With --authority, add the roll/pitch/yaw torque the mixer "
+            "delivers exactly at hover thrust, firmware saturation included."
+        ),
+    )
+    p.add_argument(
+        "source",
+        metavar="MIXER|PARAMS|AIRFRAME",
+        help="a canned mixer name or id 0..10, a parameter file, or an airframe file",
+    )
+    p.add_argument(
+        "-o", "--output", required=True, metavar="FILE", help="picture to write (.png, .svg, .pdf)"
+    )
+    p.add_argument(
+        "--authority", action="store_true", help="add the torque authority at hover thrust"
+    )
+    p.add_argument("--force", action="store_true", help="overwrite FILE if it exists")
+    p.add_argument(
+        "--dpi", type=float, default=100.0, metavar="DPI", help="PNG resolution (default 100)"
+    )
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Draw ``args.source`` into ``args.output``; returns the exit code (0)."""
+    from flightmix.plot.draw import figure_bytes, render, require_matplotlib
+    from flightmix.plot.source import load_source
+
+    out = os.fspath(args.output)
+    suffix = os.path.splitext(out)[1].lower()
+    if suffix not in _SUFFIXES:
+        raise PlotError(f"{out}: expected a .png, .svg or .pdf file name")
+    if not args.dpi > 0:
+        raise PlotError(f"--dpi: expected a positive number, got {args.dpi:g}")
+    if not args.force and os.path.lexists(out):
+        raise OutputExistsError(f"{out}: exists; use --force to overwrite")
+    require_matplotlib()
+    source = load_source(args.source)
+    drawing = render(source, with_authority=args.authority)
+    data = figure_bytes(drawing.figure, suffix[1:], args.dpi)
+    write_bytes_atomic(out, data, force=args.force)
+    n = len(drawing.layout.rotors)
+    what = f"{n} rotor{'s' if n != 1 else ''}"
+    if drawing.layout.surfaces:
+        what += f", {len(drawing.layout.surfaces)} surfaces"
+    print(f"wrote {out} ({source.name}: {what})", file=sys.stderr)
+    return 0

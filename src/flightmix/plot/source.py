@@ -1,0 +1,242 @@
+"""What ``flightmix plot SOURCE`` names: a canned mixer, a parameter file or an airframe file.
+
+:func:`load_source` resolves the argument to a :class:`PlotSource`: the :class:`Layout` to draw,
+the firmware-equivalent :class:`~flightmix.Mixer` and the :class:`Plant` it acts on (for the
+authority plot), and the hover thrust. Pure: no matplotlib.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any, Literal
+
+import yaml
+
+from flightmix.errors import MixerError
+from flightmix.firmware.canned import FIXED_WING_IDS, canned_id
+from flightmix.firmware.mixer import DEFAULT_RHO, Mixer
+from flightmix.params import load_params
+from flightmix.params.paramset import ParamSet
+from flightmix.plot import PlotError
+from flightmix.plot.authority import (
+    Authority,
+    G,
+    Plant,
+    authority,
+    plant_of_airframe,
+    plant_of_mixer,
+)
+from flightmix.plot.geometry import Layout, airframe_layout, canned_layout, params_layout
+
+SourceKind = Literal["canned", "params", "airframe"]
+
+
+@dataclass(frozen=True, eq=False)
+class PlotSource:
+    """A thing to draw, resolved.
+
+    Attributes
+    ----------
+    kind
+        ``canned``, ``params`` or ``airframe``.
+    name
+        How to call it (the canned name, or the file's name).
+    layout
+        The top view.
+    mixer
+        The firmware-equivalent mixer (for an airframe: the one :func:`design_mixer` makes);
+        ``None`` when no mixer can be designed (the top view is still drawn).
+    plant
+        How the outputs act on the vehicle (``None`` without a mixer, or for a canned mixer
+        with ``USE_MOTOR_PARAM = 1``).
+    hover
+        Thrust command for the authority plot; ``None``: the motors at 0.5 throttle.
+    hover_note
+        How ``hover`` was chosen.
+    rho, battery_v
+        Air density and battery voltage to mix with.
+    mixer_error
+        Why there is no mixer or no plant, when there is none.
+    """
+
+    kind: SourceKind
+    name: str
+    layout: Layout
+    mixer: Mixer | None
+    plant: Plant | None
+    hover: float | None = None
+    hover_note: str | None = None
+    rho: float = DEFAULT_RHO
+    battery_v: float | None = None
+    mixer_error: str | None = None
+
+    def authority(self, directions: int = 180) -> Authority:
+        """The torque authority at hover (see :mod:`flightmix.plot.authority`).
+
+        Raises
+        ------
+        PlotError
+            There is no mixer (an airframe for which none can be designed), or no plant to act on
+        (a canned mixer with ``USE_MOTOR_PARAM = 1``).
+        """
+        if self.mixer is None or self.plant is None:
+            raise PlotError(f"{self.name}: no authority: {self.mixer_error}")
+        return authority(
+            self.mixer,
+            self.plant,
+            hover=self.hover,
+            hover_note=self.hover_note,
+            directions=directions,
+            rho=self.rho,
+            battery_v=self.battery_v,
+        )
+
+
+def canned_params(name_or_id: str | int) -> ParamSet:
+    """The parameters of a board flying canned mixer ``name_or_id`` (fixed wings: FIXED_WING = 1
+    and RC_F_AXIS = 0, throttle on Fx)."""
+    mid = canned_id(name_or_id)
+    params = ParamSet.empty().updated(
+        {"PRIMARY_MIXER": mid, "FIXED_WING": int(mid in FIXED_WING_IDS)}
+    )
+    if mid in FIXED_WING_IDS:
+        params = params.updated({"RC_F_AXIS": 0})
+    return params
+
+
+def canned_source(name_or_id: str | int) -> PlotSource:
+    """A canned mixer, with its nominal layout."""
+    mixer = Mixer(canned_params(name_or_id))
+    assert mixer.primary is not None
+    return PlotSource(
+        "canned", mixer.primary.name, canned_layout(name_or_id), mixer, plant_of_mixer(mixer)
+    )
+
+
+def params_source(params: ParamSet, name: str = "parameters") -> PlotSource:
+    """A parameter set: its primary mixer, canned layout or rotors inferred from the matrix."""
+    layout = params_layout(params, name=name)
+    mixer = Mixer(params)
+    plant: Plant | None = None
+    error: str | None = None
+    try:
+        plant = plant_of_mixer(mixer)
+    except PlotError as exc:
+        error = str(exc)
+    return PlotSource("params", name, layout, mixer, plant, mixer_error=error)
+
+
+def airframe_source(airframe: Any, name: str | None = None) -> PlotSource:
+    """An airframe: drawn to scale, the mixer designed for it, hover at its weight."""
+    from flightmix.design.airframe import Airframe
+
+    if not isinstance(airframe, Airframe):
+        raise TypeError(f"expected an Airframe, got {type(airframe).__name__}")
+    from flightmix.design.airframe import AirframeError
+
+    mixer: Mixer | None = None
+    error: str | None = None
+    try:
+        mixer = Mixer(_designed_params(airframe))
+    except AirframeError as exc:
+        error = f"no mixer can be designed: {exc}"
+    weight = airframe.mass_kg * G
+    multirotor = any(-r.axis[2] > 0.5 for r in airframe.rotors)
+    hover: float | None = -weight if multirotor else None
+    note = f"Fz = {-weight:.4g} N: the weight of {airframe.mass_kg:g} kg" if multirotor else None
+    layout = airframe_layout(airframe)
+    if error is not None:
+        layout = replace(layout, notes=(*layout.notes, error))
+    return PlotSource(
+        "airframe",
+        name or airframe.name,
+        layout,
+        mixer,
+        plant_of_airframe(airframe) if mixer is not None else None,
+        hover,
+        note,
+        rho=airframe.air_density,
+        battery_v=airframe.battery_max_v,
+        mixer_error=error,
+    )
+
+
+def _designed_params(airframe: Any) -> ParamSet:
+    """The parameters ``flightmix.design.design_mixer`` writes for ``airframe``."""
+    try:
+        from flightmix import design
+    except ImportError as exc:  # pragma: no cover - design is part of the package
+        raise PlotError(f"airframes need flightmix.design: {exc}") from None
+    design_mixer = getattr(design, "design_mixer", None)
+    if design_mixer is None:
+        raise PlotError("this flightmix has no flightmix.design.design_mixer: cannot mix")
+    result = design_mixer(airframe)
+    params = getattr(result, "params", result)
+    if isinstance(params, ParamSet):
+        return params
+    if callable(params):
+        params = params()
+    if isinstance(params, ParamSet):
+        return params
+    raise PlotError(f"design_mixer returned {type(result).__name__}, expected parameters")
+
+
+def load_source(text: str | os.PathLike[str]) -> PlotSource:
+    """Resolve ``flightmix plot`` 's SOURCE argument.
+
+    A canned mixer name or id 0..10; else a file: a YAML *sequence* is a parameter file
+    (``rosflight_io`` format), anything else an airframe file
+    (:func:`flightmix.design.load_airframe`).
+
+    Raises
+    ------
+    MixerError
+        Neither a canned mixer nor an existing file.
+    PlotError
+        The file cannot be drawn (invalid primary mixer; airframes unsupported).
+    ParamFileError
+        A malformed parameter file (from :func:`flightmix.load_params`).
+    """
+    arg = os.fspath(text)
+    path = Path(arg)
+    if not path.exists():
+        try:
+            return canned_source(canned_id(arg))
+        except MixerError:
+            if os.sep in arg or path.suffix:
+                raise PlotError(f"{arg}: no such file") from None
+            raise
+    if path.is_dir():
+        raise PlotError(f"{arg}: is a directory, expected a mixer, a parameter file or an airframe")
+    if _looks_like_params(path):
+        return params_source(load_params(path), name=path.name)
+    return airframe_source(_load_airframe(path), name=path.name)
+
+
+def _looks_like_params(path: Path) -> bool:
+    """A parameter file is a YAML sequence; an airframe file is not (a mapping, TOML, ...)."""
+    try:
+        doc = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except (yaml.YAMLError, UnicodeDecodeError):
+        return path.suffix.lower() in (".yaml", ".yml") and not _has_airframe_loader()
+    return isinstance(doc, list) or (doc is None and not _has_airframe_loader())
+
+
+def _has_airframe_loader() -> bool:
+    from flightmix import design
+
+    return callable(getattr(design, "load_airframe", None))
+
+
+def _load_airframe(path: Path) -> Any:
+    from flightmix import design
+
+    loader = getattr(design, "load_airframe", None)
+    if not callable(loader):
+        raise PlotError(
+            f"{path}: not a parameter file, and this flightmix cannot read airframe files "
+            "(no flightmix.design.load_airframe)"
+        )
+    return loader(path)
