@@ -1,0 +1,439 @@
+"""Rules comparing the primary mixer with an airframe: the mistakes that flip a vehicle on
+take-off (motors swapped between outputs, a spin reversed, a roll or pitch sign flipped, a motor
+on the wrong output), and motor parameters that differ from the airframe's.
+
+The comparison is on signs and proportions: each wrench row (Fx..Qz) of the board's mixer and of
+the gains the airframe needs (the canned table of a layout name, or the pseudo-inverse of an
+airframe file's effectiveness) is divided by its largest entry, and entries then compare within
+:data:`TOLERANCE`. On the fixed-wing path the REV_* reversals are applied to the board's rows
+first, as the firmware negates the torque inputs.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Sequence
+
+import numpy as np
+from numpy.typing import NDArray
+
+from flightmix.check.airframes import Actuator, ExpectedAirframe
+from flightmix.check.context import Context, input_label
+from flightmix.check.findings import Finding, make
+from flightmix.firmware.schema import mixer_param, output_type_param
+from flightmix.firmware.tables import OutputType
+
+#: Row-normalised gains closer than this (relative above 1) count as equal.
+TOLERANCE = 0.25
+#: Relative difference above which a motor or propeller parameter differs from the airframe's.
+PARAM_TOLERANCE = 0.01
+
+_REV = {3: "REV_AILERON", 4: "REV_ELEVATOR", 5: "REV_RUDDER"}
+_SIGN_RULE = {3: "airframe-roll-sign", 4: "airframe-pitch-sign", 5: "airframe-spin-reversed"}
+_KIND_TYPE = {"motor": OutputType.MOTOR, "servo": OutputType.SERVO}
+
+
+def _applies_rev(ctx: Context) -> bool:
+    """REV_* count only against an airframe file (its surfaces' torque signs say how each servo
+    is mounted); a canned layout says nothing about servo directions."""
+    air = ctx.airframe
+    return ctx.fixed_wing_flag and air is not None and air.airframe is not None
+
+
+def _board_rows(ctx: Context) -> NDArray[np.float64]:
+    """The primary's rows Fx..Qz as they act: REV_* negate Qx/Qy/Qz on the fixed-wing path."""
+    m = np.array(ctx.primary[:6], dtype=np.float64)
+    if _applies_rev(ctx):
+        for row, name in _REV.items():
+            if ctx.params.int_value(name):
+                m[row] = -m[row]
+    return m
+
+
+def _row_scales(
+    m: NDArray[np.float64], reference: NDArray[np.float64], cols: Sequence[int]
+) -> NDArray[np.float64]:
+    """Per row, the median |entry| of ``m`` over the columns where ``reference`` (the airframe's
+    gains) is significant: robust to one wrong entry and to small trim entries."""
+    scale = np.zeros(m.shape[0])
+    if not cols:
+        return scale
+    for r in range(m.shape[0]):
+        ref = np.abs(reference[r, list(cols)])
+        if ref.max() <= 0:
+            v = np.abs(m[r, list(cols)])
+            scale[r] = float(v.max())
+            continue
+        picked = [c for c, e in zip(cols, ref, strict=True) if e > 0.2 * ref.max()]
+        v = np.abs(m[r, picked])
+        scale[r] = (
+            float(np.median(v)) if np.median(v) > 0 else float(np.abs(m[r, list(cols)]).max())
+        )
+    return scale
+
+
+def _normalise(m: NDArray[np.float64], scale: NDArray[np.float64]) -> NDArray[np.float64]:
+    safe = np.where(scale > 0, scale, 1.0)
+    return m / safe[:, None]
+
+
+def _near(a: NDArray[np.float64] | float, b: NDArray[np.float64] | float) -> bool:
+    """Row-normalised gains ``a`` close to ``b``: within :data:`TOLERANCE` x max(1, |b|)."""
+    diff = np.abs(np.asarray(a) - np.asarray(b))
+    return bool(np.all(diff <= TOLERANCE * np.maximum(1.0, np.abs(np.asarray(b)))))
+
+
+def airframe_rules(ctx: Context) -> Iterator[Finding]:
+    """``airframe-output``, ``airframe-swapped``, ``airframe-spin-reversed``,
+    ``airframe-roll-sign``, ``airframe-pitch-sign``, ``airframe-mismatch``, ``airframe-gain``."""
+    air = ctx.airframe
+    if air is None or ctx.mixer is None:
+        return
+    lines = ctx.lines
+    board_outs = sorted(ctx.motors + ctx.servos)
+    air_outs = sorted(a.output for a in air.actuators if ctx.board.has_output(a.output))
+    p = _board_rows(ctx)
+    gains = air.gains_for(ctx.physical)
+    x_scale = _row_scales(p, gains, board_outs)
+    x = _normalise(p, x_scale)
+    y = _normalise(gains, _row_scales(gains, gains, air_outs))
+    big = float(np.abs(gains).max()) if gains.size else 0.0
+    rows = [
+        r for r in range(6)
+        if x_scale[r] > 0 and (np.abs(gains[r]).max() > 1e-9 * big or r in (2, 3, 4, 5))
+    ]  # fmt: skip
+
+    def close(b: int, c: int) -> bool:
+        return _near(x[rows, b], y[rows, c])
+
+    # -- outputs: the same actuator kind on both sides ----------------------------------------
+    common: list[int] = []
+    unmatched_air: list[Actuator] = []
+    for a in air.actuators:
+        if not ctx.board.has_output(a.output):
+            continue  # output-not-on-board reports the mixer's side
+        if ctx.types[a.output] == _KIND_TYPE[a.kind]:
+            common.append(a.output)
+        else:
+            unmatched_air.append(a)
+    unmatched_board = [b for b in board_outs if air.actuator_at(b) is None]
+    for a in unmatched_air:
+        twin = next((b for b in unmatched_board if close(b, a.output)), None)
+        driven = ctx.types[a.output].label
+        if twin is not None:
+            message = (
+                f"the airframe's {a.label} is on output {a.output}, but the mixer drives output "
+                f"{a.output} as {driven} and mixes output {twin} like that rotor: it never gets "
+                f"the commands meant for it"
+            )
+            fix = (
+                f"plug it into output {twin}, or move column {twin} of the matrix to output "
+                f"{a.output} with {output_type_param(a.output)} = {int(_KIND_TYPE[a.kind])}"
+            )
+        else:
+            message = (
+                f"the airframe's {a.label} is on output {a.output}, but the mixer drives output "
+                f"{a.output} as {driven}: it never gets a {a.kind} command"
+            )
+            fix = (
+                f"set {output_type_param(a.output)} = {int(_KIND_TYPE[a.kind])} and fill its column"
+            )
+        yield make(
+            "airframe-output",
+            message,
+            fix,
+            [output_type_param(a.output), *(mixer_param("PRI", r, a.output) for r in rows)],
+            lines=lines,
+        )
+    for b in unmatched_board:
+        if not np.any(p[:, b] != 0):
+            continue
+        if any(a.output != b and close(b, a.output) for a in unmatched_air):
+            continue  # reported above with its twin
+        yield make(
+            "airframe-output",
+            f"the mixer drives output {b} as a {ctx.types[b].label}, but the airframe "
+            f"{air.name} has nothing on output {b}",
+            f"set {output_type_param(b)} = 0 and zero its column, or add the actuator to the "
+            "airframe",
+            [output_type_param(b), *(mixer_param("PRI", r, b) for r in rows)],
+            lines=lines,
+        )
+    if not common or not rows:
+        return
+
+    # -- whole rows with the wrong sign ----------------------------------------------------------
+    for r in rows:
+        sig = [b for b in common if abs(y[r, b]) > TOLERANCE]
+        if len(sig) < 2:
+            continue
+        same = _near(x[r, common], y[r, common])
+        flipped = _near(-x[r, common], y[r, common])
+        if same or not flipped:
+            continue
+        x[r] = -x[r]
+        yield _row_flip(ctx, air, r, common)
+
+    # -- per output ------------------------------------------------------------------------------
+    wrong = [b for b in common if not close(b, b)]
+    done: set[int] = set()
+    for i, b in enumerate(wrong):
+        for c in wrong[i + 1 :]:
+            if b in done or c in done or ctx.types[b] != ctx.types[c]:
+                continue
+            if close(b, c) and close(c, b):
+                done.update((b, c))
+                ab, ac = air.actuator_at(b), air.actuator_at(c)
+                assert ab is not None and ac is not None
+                yield make(
+                    "airframe-swapped",
+                    f"outputs {b} and {c} are swapped: the mixer drives output {b} as the "
+                    f"airframe's {ac.label} and output {c} as its {ab.label}",
+                    f"swap the signal plugs of outputs {b} and {c}"
+                    + (
+                        f" (or exchange columns {b} and {c} of PRI_MIXER_a_b)"
+                        if ctx.primary_is_custom
+                        else ""
+                    ),
+                    [
+                        *(mixer_param("PRI", r, b) for r in rows),
+                        *(mixer_param("PRI", r, c) for r in rows),
+                    ],
+                    lines=lines,
+                )
+    generic: list[int] = []
+    for b in wrong:
+        if b in done:
+            continue
+        found = _explain(ctx, air, b, rows, x, y, x_scale, common)
+        if found is None:
+            generic.append(b)
+        else:
+            yield found
+    if len(generic) >= 3 and len(generic) > len(common) / 2:
+        yield make(
+            "airframe-mismatch",
+            f"the mixer does not match the airframe {air.name}: {len(generic)} of {len(common)} "
+            f"outputs ({', '.join(map(str, generic))}) have other gains than it needs",
+            f"is it the right mixer? Choose the mixer of the {air.name} layout, or design one "
+            "from the airframe",
+            [mixer_param("PRI", r, b) for b in generic for r in rows],
+            lines=lines,
+        )
+    else:
+        for b in generic:
+            yield _mismatch(ctx, air, b, rows, x, y, x_scale)
+
+
+def _expected(y: NDArray[np.float64], scale: NDArray[np.float64], r: int, b: int) -> float:
+    return float(y[r, b] * scale[r])
+
+
+def _rev_fix(ctx: Context, r: int) -> str | None:
+    """On the fixed-wing path a torque row's sign is REV_*: the fix is to toggle it."""
+    if _applies_rev(ctx) and r in _REV:
+        rev = _REV[r]
+        return f"set {rev} = {0 if ctx.params.int_value(rev) else 1} (or reverse the servo)"
+    return None
+
+
+_CANNED_FIX = (
+    "a canned mixer's gains cannot be changed: wire the actuators as its layout has them "
+    "(`flightmix plot` draws it), or use a custom mixer (PRIMARY_MIXER = 11)"
+)
+
+
+def _row_fix(ctx: Context, r: int, common: list[int]) -> str:
+    rev = _rev_fix(ctx, r)
+    if rev is not None:
+        return rev
+    if not ctx.primary_is_custom:
+        return _CANNED_FIX
+    return f"negate row {r} (PRI_MIXER_{r}_b for outputs {', '.join(map(str, common))})"
+
+
+def _entry_fix(ctx: Context, r: int, b: int, want: float) -> str:
+    rev = _rev_fix(ctx, r)
+    if rev is not None:
+        return rev
+    if not ctx.primary_is_custom:
+        return f"check what is wired to output {b}; " + _CANNED_FIX
+    return f"set {mixer_param('PRI', r, b)} = {want:.4g}"
+
+
+def _row_flip(ctx: Context, air: ExpectedAirframe, r: int, common: list[int]) -> Finding:
+    names = [mixer_param("PRI", r, b) for b in common]
+    fix = _row_fix(ctx, r, common)
+    if _applies_rev(ctx) and r in _REV:
+        rev = _REV[r]
+        return make(
+            _SIGN_RULE[r] if r != 5 else "airframe-mismatch",
+            f"{input_label(r)} is reversed on every surface against the airframe {air.name}: a "
+            f"command moves the vehicle the other way (with {rev} = {ctx.params.int_value(rev)})",
+            fix,
+            [rev, *names],
+            lines=ctx.lines,
+        )
+    if r == 5:
+        return make(
+            "airframe-spin-reversed",
+            f"every rotor spins the other way than the mixer expects for the airframe {air.name} "
+            "(the yaw row has the opposite sign on every motor): yaw is reversed and the "
+            "vehicle spins up on take-off",
+            "reverse every motor and propeller"
+            + (", or negate row 5 (PRI_MIXER_5_b)" if ctx.primary_is_custom else ""),
+            names,
+            lines=ctx.lines,
+        )
+    if r in (3, 4):
+        what = "roll" if r == 3 else "pitch"
+        return make(
+            _SIGN_RULE[r],
+            f"{what} is reversed on every output against the airframe {air.name}: the controller "
+            f"pushes the vehicle further over and it flips on take-off",
+            fix,
+            names,
+            lines=ctx.lines,
+        )
+    return make(
+        "airframe-mismatch",
+        f"{input_label(r)} is reversed on every output against the airframe {air.name}",
+        fix,
+        names,
+        lines=ctx.lines,
+    )
+
+
+def _explain(
+    ctx: Context,
+    air: ExpectedAirframe,
+    b: int,
+    rows: list[int],
+    x: NDArray[np.float64],
+    y: NDArray[np.float64],
+    scale: NDArray[np.float64],
+    common: list[int],
+) -> Finding | None:
+    """A single sign flip at output ``b``, or output ``b`` mixed like another actuator."""
+    a = air.actuator_at(b)
+    assert a is not None
+    diff = [r for r in rows if not _near(x[r, b], y[r, b])]
+    flips = [r for r in diff if _near(-x[r, b], y[r, b]) and abs(y[r, b]) > TOLERANCE]
+    if len(diff) == 1 and flips == diff and diff[0] in _SIGN_RULE:
+        r = diff[0]
+        name = mixer_param("PRI", r, b)
+        want = _expected(y, scale, r, b)
+        have = float(ctx.primary[r, b])
+        if r == 5 and a.kind == "motor" and a.spin is not None:
+            mixer_spin = "CCW" if x[5, b] > 0 else "CW"
+            return make(
+                "airframe-spin-reversed",
+                f"output {b}: the mixer expects a {mixer_spin} rotor (yaw gain {have:+.3g}), but "
+                f"the airframe has its {a.label} there: the yaw torques do not cancel and the "
+                "vehicle spins up on take-off",
+                f"make that rotor spin {mixer_spin} (swap two of its three motor wires and fit a "
+                f"{mixer_spin} propeller), or fix the airframe file",
+                [name],
+                lines=ctx.lines,
+            )
+        what = {3: "roll", 4: "pitch", 5: "yaw"}[r]
+        rev = _REV.get(r)
+        outcome = "turns the wrong way" if r == 5 else "flips on take-off"
+        if rev and _applies_rev(ctx) and ctx.params.int_value(rev):
+            acts = f"{name} = {have:+.3g} acts as {-have:+.3g} with {rev} = 1"
+        else:
+            acts = f"{name} = {have:+.3g}"
+        return make(
+            _SIGN_RULE[r] if r != 5 else "airframe-mismatch",
+            f"output {b} ({a.label}): the {what} gain {acts}, the wrong sign for the airframe "
+            f"{air.name} (it needs about {want:+.3g}): the vehicle {outcome}",
+            _entry_fix(ctx, r, b, want),
+            [name],
+            lines=ctx.lines,
+        )
+    like = [c for c in common if c != b and _near(x[rows, b], y[rows, c])]
+    if like:
+        c = like[0]
+        other = air.actuator_at(c)
+        assert other is not None
+        return make(
+            "airframe-swapped",
+            f"output {b} is mixed as the airframe's {other.label} (on output {c}), but its "
+            f"{a.label} is on output {b}: the vehicle flips on take-off",
+            f"give column {b} the gains of the {a.label} (or move the plugs to match)",
+            [mixer_param("PRI", r, b) for r in rows],
+            lines=ctx.lines,
+        )
+    return None
+
+
+def _mismatch(
+    ctx: Context,
+    air: ExpectedAirframe,
+    b: int,
+    rows: list[int],
+    x: NDArray[np.float64],
+    y: NDArray[np.float64],
+    scale: NDArray[np.float64],
+) -> Finding:
+    a = air.actuator_at(b)
+    assert a is not None
+    diff = [r for r in rows if not _near(x[r, b], y[r, b])]
+    names = [mixer_param("PRI", r, b) for r in diff]
+    shown = ", ".join(
+        f"{mixer_param('PRI', r, b)} = {float(ctx.primary[r, b]):+.3g} "
+        f"(needs about {_expected(y, scale, r, b):+.3g})"
+        for r in diff
+    )
+    signs_differ = any(
+        np.sign(round(x[r, b], 6)) != np.sign(round(y[r, b], 6))
+        and max(abs(x[r, b]), abs(y[r, b])) > TOLERANCE
+        for r in diff
+    )
+    if signs_differ:
+        return make(
+            "airframe-mismatch",
+            f"output {b} ({a.label}) does not match the airframe {air.name}: {shown}",
+            "rebuild the matrix from the airframe, or check which actuator is on this output",
+            names,
+            lines=ctx.lines,
+        )
+    return make(
+        "airframe-gain",
+        f"output {b} ({a.label}) has the airframe's signs but not its proportions: {shown}",
+        "rebuild the matrix from the airframe geometry",
+        names,
+        lines=ctx.lines,
+    )
+
+
+def motor_params_airframe(ctx: Context) -> Iterator[Finding]:
+    """``motor-params-airframe``: board motor and propeller parameters vs the airframe file."""
+    air = ctx.airframe
+    if air is None or air.airframe is None or not ctx.use_motor_param or ctx.mixer is None:
+        return
+    model = air.airframe
+    pairs = {
+        "MOTOR_KV": model.motor.kv_v_s_per_rad,
+        "MOTOR_RESISTANCE": model.motor.resistance_ohm,
+        "NO_LOAD_CURRENT": model.motor.no_load_current_a,
+        "PROP_DIAMETER": model.propeller.diameter_m,
+        "PROP_CT": model.propeller.ct,
+        "PROP_CQ": model.propeller.cq,
+        "BATT_VOLT_MAX": model.battery_max_v,
+    }
+    differ = []
+    for name, want in pairs.items():
+        have = ctx.value(name)
+        if abs(have - want) > PARAM_TOLERANCE * max(abs(want), 1e-9):
+            differ.append((name, have, want))
+    if not differ:
+        return
+    shown = ", ".join(f"{n} = {h:.4g} (airframe {w:.4g})" for n, h, w in differ)
+    yield make(
+        "motor-params-airframe",
+        f"USE_MOTOR_PARAM = 1 computes throttle from the board's motor parameters, and they "
+        f"differ from the airframe {air.name}'s: {shown}",
+        "set them to the airframe's values",
+        [n for n, _, _ in differ],
+        lines=ctx.lines,
+    )

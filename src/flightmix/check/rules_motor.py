@@ -1,0 +1,213 @@
+"""Rules about the motor model, hover and arming: motor and propeller parameters that are not
+physical, NUM_MOTORS, hover throttle, FAILSAFE_THR and MOTOR_IDLE_THR."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator
+
+import numpy as np
+
+from flightmix.check.context import GRAVITY, Context, rotor_thrusts
+from flightmix.check.findings import Finding, make
+from flightmix.firmware.schema import N_MIXER_OUTPUTS
+
+#: A back-EMF constant above this (V s/rad) is a motor rated in rpm/V (>= 1 rpm/V is 9.5 V s/rad
+#: only for absurd motors; real ones are 0.002..0.1 V s/rad).
+KV_RPM_PER_V_ABOVE = 1.0
+#: A propeller diameter above this (m) is a diameter in inches (or millimetres above 40).
+DIAMETER_INCHES_ABOVE = 2.0
+#: Hover throttle above this leaves no margin to manoeuvre.
+HOVER_THROTTLE_LIMIT = 0.8
+
+
+def motor_constants(ctx: Context) -> Iterator[Finding]:
+    """``motor-kv-units``, ``prop-diameter-units``, ``motor-resistance``, ``motor-constants``
+    (only with USE_MOTOR_PARAM = 1: otherwise the firmware does not use them)."""
+    if not ctx.use_motor_param:
+        return
+    lines = ctx.lines
+    kv = ctx.value("MOTOR_KV")
+    if kv > KV_RPM_PER_V_ABOVE:
+        yield make(
+            "motor-kv-units",
+            f"MOTOR_KV = {kv:g} looks like rpm/V, but the firmware wants the back-EMF constant "
+            "in V s/rad: the motor model is off by a factor of thousands",
+            f"set MOTOR_KV = {60.0 / (2.0 * math.pi * kv):.5g} (60 / (2 pi x {kv:g}))",
+            ["MOTOR_KV"],
+            lines=lines,
+        )
+    elif kv < 1e-7:
+        yield make(
+            "motor-constants",
+            f"MOTOR_KV = {kv:g}: below 1e-7 the firmware logs an error and every motor output is 0",
+            "set MOTOR_KV to the motor's back-EMF constant in V s/rad (60 / (2 pi x rpm/V))",
+            ["MOTOR_KV"],
+            lines=lines,
+        )
+    d = ctx.value("PROP_DIAMETER")
+    if d > DIAMETER_INCHES_ABOVE:
+        unit, metres = ("inches", d * 0.0254) if d <= 40 else ("millimetres", d / 1000.0)
+        yield make(
+            "prop-diameter-units",
+            f"PROP_DIAMETER = {d:g} looks like {unit}, but the firmware wants metres: thrust "
+            "and torque (D^4, D^5) are off by orders of magnitude",
+            f"set PROP_DIAMETER = {metres:.4g}",
+            ["PROP_DIAMETER"],
+            lines=lines,
+        )
+    r = ctx.value("MOTOR_RESISTANCE")
+    if r <= 0:
+        yield make(
+            "motor-resistance",
+            f"MOTOR_RESISTANCE = {r:g} is not physical: the motor model loses its torque term",
+            "set the winding resistance in ohms (from the motor's data sheet, typically 0.02..0.5)",
+            ["MOTOR_RESISTANCE"],
+            lines=lines,
+        )
+    for name, what in (
+        ("PROP_CT", "a positive thrust coefficient"),
+        ("PROP_CQ", "a positive torque coefficient"),
+        ("PROP_DIAMETER", "a positive diameter in metres"),
+        ("BATT_VOLT_MAX", "the full battery voltage"),
+    ):
+        value = ctx.value(name)
+        if value <= 0:
+            yield make(
+                "motor-constants",
+                f"{name} = {value:g} is not physical: the motor model needs {what}",
+                f"set {name} to {what}",
+                [name],
+                lines=lines,
+            )
+    i0 = ctx.value("NO_LOAD_CURRENT")
+    if i0 < 0:
+        yield make(
+            "motor-constants",
+            f"NO_LOAD_CURRENT = {i0:g} A is not physical",
+            "set the motor's no-load current in amperes (0 if unknown)",
+            ["NO_LOAD_CURRENT"],
+            lines=lines,
+        )
+
+
+def num_motors(ctx: Context) -> Iterator[Finding]:
+    """``num-motors``: T_max (newtons per unit throttle) is computed with NUM_MOTORS."""
+    if ctx.mixer is None or not ctx.use_motor_param or not ctx.motors:
+        return
+    n = ctx.params.int_value("NUM_MOTORS")
+    if n != len(ctx.motors):
+        yield make(
+            "num-motors",
+            f"NUM_MOTORS = {n} but the mixer drives {len(ctx.motors)} motors: with "
+            "USE_MOTOR_PARAM = 1 the firmware scales throttle to newtons by NUM_MOTORS, so full "
+            f"stick asks for {n}/{len(ctx.motors)} of the thrust the motors have",
+            f"set NUM_MOTORS = {len(ctx.motors)}",
+            ["NUM_MOTORS"],
+            lines=ctx.lines,
+        )
+
+
+def hover_throttle(ctx: Context) -> Iterator[Finding]:
+    """``hover-impossible``, ``hover-throttle-high`` (need the airframe's mass)."""
+    hover = ctx.hover
+    air = ctx.airframe
+    if hover is None or hover.basis != "mass" or air is None or air.airframe is None:
+        return
+    model = air.airframe
+    weight = model.mass_kg * GRAVITY
+    lines = ctx.lines
+    battery = ctx.value("BATT_VOLT_MAX")
+    if not hover.reachable:
+        if ctx.physical:
+            msg = (
+                f"to hover the {model.mass_kg:g} kg airframe ({weight:.3g} N) the motors would "
+                f"need output {hover.max_output:.3g} at BATT_VOLT_MAX = {battery:g} V: more than "
+                "full throttle, so the vehicle cannot take off"
+            )
+        else:
+            assert ctx.probe is not None
+            u = np.zeros(10)
+            u[ctx.throttle_axis] = ctx.throttle_sign
+            out = ctx.probe.mix(u, override="both", armed=True)
+            full = rotor_thrusts(
+                model, out.raw[:N_MIXER_OUTPUTS].astype(np.float64), model.battery_max_v
+            )
+            msg = (
+                f"at full throttle the airframe's motors lift {full:.3g} N at "
+                f"{model.battery_max_v:g} V, less than the {weight:.3g} N the {model.mass_kg:g} kg "
+                "airframe weighs: the vehicle cannot take off"
+            )
+        yield make(
+            "hover-impossible",
+            msg,
+            "use bigger motors or propellers, a higher battery voltage or less mass (and check the "
+            "motor and propeller parameters)",
+            ["BATT_VOLT_MAX", "MOTOR_KV", "PROP_DIAMETER", "PROP_CT"],
+            lines=lines,
+        )
+        return
+    throttle = max(float(hover.outputs[m]) for m in ctx.motors)
+    if throttle > HOVER_THROTTLE_LIMIT:
+        yield make(
+            "hover-throttle-high",
+            f"the {model.mass_kg:g} kg airframe hovers at throttle {throttle:.2f} at full battery "
+            f"(above {HOVER_THROTTLE_LIMIT:g}): no margin to climb or manoeuvre, none at all as "
+            "the battery drains",
+            "use bigger motors or propellers, a higher battery voltage or less mass",
+            ["BATT_VOLT_MAX", "MOTOR_KV", "PROP_DIAMETER"],
+            lines=lines,
+        )
+
+
+def failsafe(ctx: Context) -> Iterator[Finding]:
+    """``failsafe-throttle``."""
+    if ctx.fixed_wing_flag:
+        return
+    value = ctx.value("FAILSAFE_THR")
+    if 0.0 <= value <= 1.0:
+        return
+    given = "" if "FAILSAFE_THR" in ctx.present else " (the default)"
+    yield make(
+        "failsafe-throttle",
+        f"FAILSAFE_THR = {value:g}{given} with FIXED_WING = 0 (the multirotor path): the board "
+        "refuses to arm until it is set in 0..1",
+        "set FAILSAFE_THR to the throttle for an RC loss, a little below hover",
+        ["FAILSAFE_THR"],
+        lines=ctx.lines,
+    )
+
+
+def idle_throttle(ctx: Context) -> Iterator[Finding]:
+    """``idle-above-hover``: the idle floor lifts the vehicle, or the yaw cut covers hover."""
+    hover = ctx.hover
+    if hover is None or not ctx.motors:
+        return
+    idle = ctx.value("MOTOR_IDLE_THR")
+    spin = ctx.params.int_value("ARM_SPIN_MOTORS") != 0
+    lifting = [m for m in ctx.motors if hover.dot[m] > 0]
+    if not lifting:
+        return
+    lowest = min(float(hover.outputs[m]) for m in lifting)
+    problems = []
+    if spin and idle >= lowest and idle > 0:
+        problems.append(
+            f"armed, the motors idle at {idle:g}, at or above the hover throttle ({lowest:.3g} "
+            f"at {hover.describe(ctx.physical)}): the vehicle lifts off on arming or cannot descend"
+        )
+    command = abs(float(hover.u[ctx.throttle_axis]))
+    if command < idle:
+        problems.append(
+            f"the firmware zeroes yaw while |u[RC_F_AXIS]| < MOTOR_IDLE_THR, and at "
+            f"{hover.describe(ctx.physical)} |u[RC_F_AXIS]| = {command:.3g}: no yaw control in "
+            "the hover"
+        )
+    if problems:
+        yield make(
+            "idle-above-hover",
+            f"MOTOR_IDLE_THR = {idle:g}: " + "; ".join(problems),
+            "set MOTOR_IDLE_THR to the lowest throttle that keeps the motors turning (about "
+            "0.05..0.15), well below hover",
+            ["MOTOR_IDLE_THR", "ARM_SPIN_MOTORS"],
+            lines=ctx.lines,
+        )
