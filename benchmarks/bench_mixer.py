@@ -78,6 +78,8 @@ def main() -> None:
         print(
             f"{name:7s} mix_batch:    best {best:6.1f} M/s  median {med:6.1f} M/s  (target >= 20)"
         )
+        best, med = bench_batch(mixer, commands.astype(np.float64), args.repeat)
+        print(f"{name:7s} float64 input:      best {best:6.1f} M/s  median {med:6.1f} M/s")
         best, med = bench_batch(mixer, commands, args.repeat, override=overrides)
         print(f"{name:7s} + per-row override: best {best:6.1f} M/s  median {med:6.1f} M/s")
         peak, arrays = peak_memory(mixer, commands)

@@ -50,6 +50,9 @@ F_MOTOR_K0 = 2  # R i0 (V)
 F_MOTOR_KV = 3  # K_V (V s/rad)
 N_FCFG = 4
 
+#: The largest float32 (a command beyond it cannot reach the board).
+FLOAT32_MAX = float(np.finfo(np.float32).max)
+
 ATTITUDE_OVERRIDE_MASK = 0x1DD
 THROTTLE_OVERRIDE_MASK = 0x222
 
@@ -216,7 +219,12 @@ def mix_one(
     raw: np.ndarray,
     pwm: np.ndarray,
 ) -> float:
-    """Mix the single command ``u_in[0]``; returns the firmware's max_output (see mix_many)."""
+    """Mix the single command ``u_in[0]`` (float64, rounded to float32 here, as a batch is
+    rounded); returns the firmware's max_output (see :func:`mix_many`), or ``-(j + 1)`` without
+    mixing when input ``j`` is not a finite number that fits in float32."""
+    for j in range(u_in.shape[1]):
+        if not abs(u_in[0, j]) <= FLOAT32_MAX:
+            return float(-(j + 1))
     u = np.empty(10, dtype=np.float32)
     out = np.empty(10, dtype=np.float32)
     return float(
@@ -267,6 +275,14 @@ def _mix_chunk(
     u = np.empty(10, dtype=np.float32)
     out = np.empty(10, dtype=np.float32)
     for n in range(c * CHUNK_ROWS, min(n_rows, (c + 1) * CHUNK_ROWS)):
+        bad = -1
+        for j in range(u_in.shape[1]):
+            if not abs(u_in[n, j]) <= FLOAT32_MAX:
+                bad = j
+                break
+        if bad >= 0:  # not mixed: flagged for the caller, which raises
+            max_output[n] = -(bad + 1)
+            continue
         w = which[n] if which.shape[0] > 1 else which[0]
         a = (armed[n] if armed.shape[0] > 1 else armed[0]) != 0
         b = battery[n] if battery.shape[0] > 1 else battery[0]
@@ -310,8 +326,9 @@ def mix_many(
 
     Parameters
     ----------
-    u_in : float32 (N, 6) or (N, 10)
-        Commands Fx, Fy, Fz, Qx, Qy, Qz[, u6..u9] (missing pass-through inputs are 0).
+    u_in : float32 or float64 (N, 6) or (N, 10)
+        Commands Fx, Fy, Fz, Qx, Qy, Qz[, u6..u9] (missing pass-through inputs are 0),
+        rounded to float32 as the board receives them.
     mats : float32 (4, 10, 10)
         The applied matrix (input x output) for each :func:`matrix_index`.
     live_rows : int8 (4, 11)
@@ -333,7 +350,8 @@ def mix_many(
         Air density (kg/m^3), rounded to float32.
     raw : float32 (N, 14), pwm : int32 (N, 14), max_output : float32 (N,)
         Raw output values, STM32 pulse widths (us), and the firmware's max_output (the
-        saturation divisor, >= 1) of each row.
+        saturation divisor, >= 1) of each row; ``-(j + 1)`` for a row that was not mixed
+        because its input ``j`` is not a finite number that fits in float32.
     """
     n_chunks = (u_in.shape[0] + CHUNK_ROWS - 1) // CHUNK_ROWS
     rho32 = np.float32(rho)

@@ -34,7 +34,7 @@ from flightmix.firmware.schema import (
     pwm_rate_param,
     short,
 )
-from flightmix.firmware.tables import MixerTable, OutputType
+from flightmix.firmware.tables import INPUT_LABELS, MixerTable, OutputType
 from flightmix.params.paramset import ParamSet
 
 #: Names accepted for the RC override, with the firmware bitfield they stand for.
@@ -457,12 +457,18 @@ class Mixer:
             aux_values,
             self._icfg,
             self._fcfg,
-            _armed_flag(armed),
+            armed if armed is True or armed is False else _armed_flag(armed),
             batt,
             r,
             raw,
             pwm,
         )
+        if peak < 0:
+            j = int(-peak) - 1
+            raise MixerError(
+                f"command: {INPUT_LABELS[j]}: expected a finite number that fits in float32, "
+                f"got {float(vec[0, j])!r}"
+            )
         warnings = self.init_warnings
         if peak > OUTPUT_WARNING_LEVEL:
             warnings = (*warnings, f"Output from mixer is {peak:.6g}! Check mixer")
@@ -526,6 +532,13 @@ class Mixer:
                 raw,
                 pwm,
                 peak,
+            )
+        if n and peak.min() < 0:
+            row = int(np.argmax(peak < 0))
+            j = int(-peak[row]) - 1
+            raise MixerError(
+                f"commands: row {row} input {j} ({INPUT_LABELS[j]}): {float(cmd[row, j])!r} is "
+                "not a finite number that fits in float32"
             )
         warnings = list(self.init_warnings)
         over = int(np.count_nonzero(peak > OUTPUT_WARNING_LEVEL))
@@ -600,60 +613,35 @@ def _finite(x: object, name: str, *, positive: bool = False) -> float:
     return v
 
 
-def _command_vector(u: ArrayLike) -> NDArray[np.float32]:
-    if isinstance(u, list | tuple):
-        if len(u) not in (6, N_INPUTS):
-            raise MixerError(
-                f"command: expected 6 or 10 values (Fx, Fy, Fz, Qx, Qy, Qz[, u6..u9]), got {len(u)}"
-            )
-        try:
-            fits = all(-FLOAT32_MAX <= x <= FLOAT32_MAX for x in u)  # False for NaN and inf
-        except TypeError:
-            raise MixerError(f"command: expected numbers, got {list(u)!r}") from None
-        if not fits:
-            raise MixerError(
-                f"command: every value must be a finite number that fits in float32, got {list(u)}"
-            )
-        return np.array((u,), dtype=np.float32)
+def _command_vector(u: ArrayLike) -> NDArray[np.float64]:
+    """One command as a (1, 6) or (1, 10) float64 array; the kernel checks the values."""
     try:
-        a = np.asarray(u, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise MixerError(f"command: expected 6 or 10 numbers, got {u!r}") from None
-    if a.ndim != 1 or a.shape[0] not in (6, N_INPUTS):
+        a = np.array((u,), dtype=np.float64)
+    except (TypeError, ValueError, OverflowError):
+        raise MixerError(f"command: expected 6 or 10 numbers, got {short(u)}") from None
+    if a.ndim != 2 or a.shape[1] not in (6, N_INPUTS):
+        shape = np.shape(u)
         raise MixerError(
             f"command: expected 6 or 10 values (Fx, Fy, Fz, Qx, Qy, Qz[, u6..u9]), "
-            f"got shape {a.shape}"
+            f"got shape {shape}"
         )
-    if not (np.abs(a) <= FLOAT32_MAX).all():
-        raise MixerError(
-            f"command: every value must be a finite number that fits in float32, got {a.tolist()}"
-        )
-    return a.astype(np.float32).reshape(1, -1)
+    return a
 
 
-def _command_matrix(commands: ArrayLike) -> NDArray[np.float32]:
+def _command_matrix(commands: ArrayLike) -> NDArray[np.floating]:
+    """Commands as a C-contiguous float32 or float64 (N, 6|10) array; the kernel checks the
+    values (and rounds them to float32) without copying a float array."""
     try:
         a = np.asarray(commands)
     except (TypeError, ValueError):
         raise MixerError("commands: expected an (N, 6) or (N, 10) array of numbers") from None
     if a.ndim != 2 or a.shape[1] not in (6, N_INPUTS):
         raise MixerError(f"commands: expected shape (N, 6) or (N, 10), got {a.shape}")
-    if not np.issubdtype(a.dtype, np.number) or np.issubdtype(a.dtype, np.complexfloating):
+    if a.dtype.kind not in "iuf" or a.dtype == np.float16:
         raise MixerError(f"commands: expected real numbers, got dtype {a.dtype}")
-    if a.dtype == np.float32:
-        bad = ~np.isfinite(a)
-    else:
-        with np.errstate(invalid="ignore"):
-            bad = ~(np.abs(a.astype(np.float64, copy=False)) <= FLOAT32_MAX)
-    if bad.any():
-        row, col = np.argwhere(bad)[0]
-        raise MixerError(
-            f"commands: row {row} input {col}: {float(a[row, col])!r} is not a finite number "
-            "that fits in float32"
-        )
-    if a.dtype == np.float32 and a.flags.c_contiguous:
+    if a.dtype in (np.float32, np.float64) and a.flags.c_contiguous:
         return a
-    return np.ascontiguousarray(a, dtype=np.float32)
+    return np.ascontiguousarray(a, dtype=np.float64)
 
 
 def _per_row_override(override: object, n: int) -> NDArray[np.int8]:
