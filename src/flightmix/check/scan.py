@@ -26,7 +26,6 @@ import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
-import yaml
 from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 
 from flightmix.check.findings import Finding, make
@@ -38,6 +37,8 @@ from flightmix.firmware.schema import (
     coerce_value,
 )
 from flightmix.params.paramset import ParamSet
+from flightmix.textio import clip, read_text
+from flightmix.yamlnodes import compose, describe, node_line
 
 
 class CheckInputError(ParamFileError):
@@ -108,18 +109,7 @@ def scan_file(path: str | os.PathLike[str]) -> ScanResult:
     CheckInputError
         The file cannot be read, is not UTF-8, is malformed YAML or is not a parameter list.
     """
-    source = os.fspath(path)
-    try:
-        with open(source, encoding="utf-8") as f:
-            text = f.read()
-    except UnicodeDecodeError as exc:
-        raise CheckInputError(
-            located(source, None, f"cannot read: not UTF-8 text (byte {exc.start})")
-        ) from None
-    except OSError as exc:
-        raise CheckInputError(
-            located(source, None, f"cannot read: {exc.strerror or exc}")
-        ) from None
+    source, text = read_text(path, CheckInputError)
     return scan_text(text, source)
 
 
@@ -144,14 +134,14 @@ def scan_text(text: str, source: str = "<string>") -> ScanResult:
         Malformed YAML, a top level that is not a list, or a non-empty list none of whose
         entries is a mapping with a name.
     """
-    root = _compose(text, source)
+    root = compose(text, source, CheckInputError)
     if root is None:
         return ScanResult(ParamSet({}, {}, source, {}), (), frozenset())
     if not isinstance(root, SequenceNode):
         raise CheckInputError(
             located(
                 source,
-                _line(root),
+                node_line(root),
                 "not a parameter file: expected a list of {name, type, value} entries",
             )
         )
@@ -160,7 +150,7 @@ def scan_text(text: str, source: str = "<string>") -> ScanResult:
         raise CheckInputError(
             located(
                 source,
-                _line(root),
+                node_line(root),
                 "not a parameter file: no entry is a {name, type, value} mapping",
             )
         )
@@ -198,13 +188,13 @@ class EntryChecker:
         self.findings.append(make(rule, message, fix, [name] if name else [], line=line))
 
     def entry(self, index: int, node: Node) -> None:
-        line = _line(node)
+        line = node_line(node)
         where = f"entry {index + 1}"
         if not isinstance(node, MappingNode):
             self.add(
                 "param-bad-entry",
-                f"{where} is {_describe(node)}, not a {{name, type, value}} mapping: "
-                "rosflight_io cannot load it",
+                f"{where} is {describe(node, empty='nothing')}, "
+                "not a {name, type, value} mapping: rosflight_io cannot load it",
                 "write it as - {name: NAME, type: 6 or 9, value: VALUE}",
                 None,
                 line,
@@ -217,7 +207,7 @@ class EntryChecker:
             if isinstance(key, str) and key in _ENTRY_KEYS and key not in fields:
                 fields[key] = value_node
             else:
-                extra.append(str(key) if key is not None else _describe(key_node))
+                extra.append(str(key) if key is not None else describe(key_node, empty="nothing"))
         name_node = fields.get("name")
         name = _scalar_text(name_node) if name_node is not None else None
         if name is not None and name_node is not None and name_node.tag != _STR_TAG:
@@ -254,8 +244,8 @@ class EntryChecker:
         if type_text is None or not _INT_RE.fullmatch(type_text.strip()):
             self.add(
                 "param-bad-entry",
-                f"{name}: type {type_text or _describe(type_node)!s} is not a number: "
-                "rosflight_io cannot load this entry",
+                f"{name}: type {type_text or describe(type_node, empty='nothing')!s} "
+                "is not a number: rosflight_io cannot load this entry",
                 f"set type: {spec.type_code} ({_TYPE_NAMES[spec.type_code]})",
                 name,
                 line,
@@ -356,7 +346,7 @@ class EntryChecker:
         if text is None:
             self.add(
                 "param-bad-value",
-                f"{name}: the value is {_describe(node)}, not {wanted}",
+                f"{name}: the value is {describe(node, empty='nothing')}, not {wanted}",
                 f"give {wanted}",
                 name,
                 line,
@@ -375,7 +365,7 @@ class EntryChecker:
             fits = "an integer that fits in int32" if kind == "int" else "a float32 number"
             self.add(
                 "param-bad-value",
-                f"{name} = {_short(t)!s} is not {fits}: rosflight_io cannot load it as the "
+                f"{name} = {clip(t)!s} is not {fits}: rosflight_io cannot load it as the "
                 "board's type",
                 f"give {fits}",
                 name,
@@ -416,41 +406,8 @@ def _looks_like_entry(node: Node) -> bool:
     return any(isinstance(k, ScalarNode) and k.value == "name" for k, _ in node.value)
 
 
-def _compose(text: str, source: str) -> Node | None:
-    try:
-        return yaml.compose(text, Loader=yaml.SafeLoader)
-    except yaml.MarkedYAMLError as exc:
-        mark = exc.problem_mark or exc.context_mark
-        line = mark.line + 1 if mark is not None else None
-        problem = " ".join((exc.problem or exc.context or "cannot parse").split())
-        raise CheckInputError(located(source, line, f"malformed YAML: {problem}")) from None
-    except yaml.YAMLError as exc:
-        raise CheckInputError(
-            located(source, None, f"malformed YAML: {' '.join(str(exc).split())}")
-        ) from None
-    except RecursionError:
-        raise CheckInputError(located(source, None, "malformed YAML: nested too deeply")) from None
-
-
 def _scalar_text(node: Node | None) -> str | None:
     if isinstance(node, ScalarNode):
         text: str = node.value
         return text
     return None
-
-
-def _line(node: Node) -> int:
-    return int(node.start_mark.line) + 1
-
-
-def _describe(node: Node) -> str:
-    if isinstance(node, SequenceNode):
-        return "a list"
-    if isinstance(node, MappingNode):
-        return "a mapping"
-    text = str(node.value)
-    return "nothing" if text == "" else repr(_short(text))
-
-
-def _short(text: str) -> str:
-    return text if len(text) <= 40 else text[:37] + "..."

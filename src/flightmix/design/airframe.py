@@ -38,6 +38,38 @@ UNIT_TOLERANCE = 1e-6
 MIN_MOTOR_KV = 1e-7
 
 
+def field_line(lines: Mapping[str, int], path: str) -> int | None:
+    """The line of field ``path`` in ``lines``, else of the nearest field that contains it.
+
+    Parameters
+    ----------
+    lines
+        Field path -> line, as in :attr:`Airframe.lines`.
+    path
+        A field path such as ``"rotors[2].axis[1]"``; it falls back to ``"rotors[2].axis"``,
+        ``"rotors[2]"`` and ``"rotors"``.
+
+    Returns
+    -------
+    int or None
+        The line, or ``None`` when neither the field nor any field containing it has one.
+
+    Examples
+    --------
+    >>> field_line({"rotors": 7, "rotors[2]": 9}, "rotors[2].axis[1]")
+    9
+    >>> field_line({"rotors": 7}, "mass_kg") is None
+    True
+    """
+    probe = path
+    while probe:
+        if probe in lines:
+            return lines[probe]
+        cut = max(probe.rfind("."), probe.rfind("["))
+        probe = probe[:cut] if cut > 0 else ""
+    return None
+
+
 class AirframeError(FlightmixError):
     """An airframe description is wrong (missing field, bad value, uncontrollable layout)."""
 
@@ -284,15 +316,7 @@ class Airframe:
 
     def where(self, path: str) -> str:
         """``file:line: path`` (as much as is known) for a message about field ``path``."""
-        line = None
-        probe = path
-        while probe:
-            if probe in self.lines:
-                line = self.lines[probe]
-                break
-            cut = max(probe.rfind("."), probe.rfind("["))
-            probe = probe[:cut] if cut > 0 else ""
-        prefix = located(self.source, line, "")
+        prefix = located(self.source, field_line(self.lines, path), "")
         return f"{prefix}{path}" if path else prefix.rstrip(": ")
 
     def error(self, path: str, message: str) -> AirframeError:

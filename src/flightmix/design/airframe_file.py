@@ -46,9 +46,12 @@ from flightmix.design.airframe import (
     Propeller,
     Rotor,
     Surface,
+    field_line,
 )
 from flightmix.errors import located
-from flightmix.firmware.schema import N_MIXER_OUTPUTS
+from flightmix.firmware.schema import N_MIXER_OUTPUTS, short
+from flightmix.textio import read_text
+from flightmix.yamlnodes import compose, describe, node_line
 
 __all__ = ["ROSCOPTER_KEYS", "load_airframe", "loads_airframe"]
 
@@ -124,16 +127,7 @@ def load_airframe(path: str | os.PathLike[str]) -> Airframe:
     AirframeError
         The file cannot be read or is wrong; one line naming file, line and field.
     """
-    source = os.fspath(path)
-    try:
-        with open(source, encoding="utf-8") as f:
-            text = f.read()
-    except UnicodeDecodeError as exc:
-        raise AirframeError(
-            located(source, None, f"cannot read: not UTF-8 text (byte {exc.start})")
-        ) from None
-    except OSError as exc:
-        raise AirframeError(located(source, None, f"cannot read: {exc.strerror or exc}")) from None
+    source, text = read_text(path, AirframeError)
     name = os.path.splitext(os.path.basename(source))[0]
     return loads_airframe(text, source, default_name=name)
 
@@ -144,13 +138,13 @@ def loads_airframe(
     """Read an airframe from ``text``; see :func:`load_airframe`. ``default_name`` is the name
     used when the file gives none (roscopter files never do)."""
     reader = _Reader(source)
-    root = reader.compose(text)
+    root = compose(text, source, AirframeError)
     if not isinstance(root, MappingNode):
-        what = "nothing" if root is None else _describe(root)
+        what = "nothing" if root is None else describe(root, empty="quoted", limit=None)
         raise AirframeError(
             located(
                 source,
-                None if root is None else _line(root),
+                None if root is None else node_line(root),
                 f"expected a mapping of airframe fields, got {what}",
             )
         )
@@ -170,35 +164,12 @@ class _Reader:
         self.warnings: list[str] = []
         self._constructor = yaml.constructor.SafeConstructor()
 
-    def compose(self, text: str) -> Node | None:
-        try:
-            return yaml.compose(text, Loader=yaml.SafeLoader)
-        except yaml.MarkedYAMLError as exc:
-            mark = exc.problem_mark or exc.context_mark
-            line = mark.line + 1 if mark is not None else None
-            problem = " ".join((exc.problem or exc.context or "cannot parse").split())
-            raise AirframeError(located(self.source, line, f"malformed YAML: {problem}")) from None
-        except yaml.YAMLError as exc:
-            msg = " ".join(str(exc).split())
-            raise AirframeError(located(self.source, None, f"malformed YAML: {msg}")) from None
-        except RecursionError:
-            raise AirframeError(
-                located(self.source, None, "malformed YAML: nested too deeply")
-            ) from None
-
     def error(self, path: str, message: str) -> AirframeError:
-        line = None
-        probe = path
-        while probe:
-            if probe in self.lines:
-                line = self.lines[probe]
-                break
-            cut = max(probe.rfind("."), probe.rfind("["))
-            probe = probe[:cut] if cut > 0 else ""
+        line = field_line(self.lines, path)
         return AirframeError(located(self.source, line, f"{path}: {message}" if path else message))
 
     def value(self, node: Node, path: str) -> Any:
-        self.lines.setdefault(path, _line(node))
+        self.lines.setdefault(path, node_line(node))
         if isinstance(node, MappingNode):
             return self.mapping(node, path)
         if isinstance(node, SequenceNode):
@@ -212,13 +183,15 @@ class _Reader:
 
     def mapping(self, node: MappingNode, path: str) -> _Map:
         if path:
-            self.lines.setdefault(path, _line(node))
+            self.lines.setdefault(path, node_line(node))
         values: dict[str, Any] = {}
         for key_node, value_node in node.value:
             if not isinstance(key_node, ScalarNode) or not isinstance(key_node.value, str):
                 raise AirframeError(
                     located(
-                        self.source, _line(key_node), f"{path or 'top level'}: keys must be names"
+                        self.source,
+                        node_line(key_node),
+                        f"{path or 'top level'}: keys must be names",
                     )
                 )
             key = str(key_node.value)
@@ -227,11 +200,11 @@ class _Reader:
                 raise AirframeError(
                     located(
                         self.source,
-                        _line(key_node),
+                        node_line(key_node),
                         f"{child}: given twice (first at line {self.lines[child]})",
                     )
                 )
-            self.lines[child] = _line(key_node)
+            self.lines[child] = node_line(key_node)
             values[key] = self.value(value_node, child)
         return _Map(self, values, path)
 
@@ -330,18 +303,6 @@ class _Map:
         return ((item, f"{raw.path}[{i}]") for i, item in enumerate(raw))
 
 
-def _line(node: Node) -> int:
-    return int(node.start_mark.line) + 1
-
-
-def _describe(node: Node) -> str:
-    if isinstance(node, SequenceNode):
-        return "a list"
-    if isinstance(node, MappingNode):
-        return "a mapping"
-    return repr(str(node.value))
-
-
 def _show(value: object) -> str:
     if isinstance(value, _Map):
         return "a mapping"
@@ -349,8 +310,7 @@ def _show(value: object) -> str:
         return f"a list of {len(value)}"
     if value is None:
         return "nothing"
-    text = repr(value)
-    return text if len(text) <= 40 else text[:37] + "..."
+    return short(value)
 
 
 def _number(raw: object, path: str, reader: _Reader) -> float:

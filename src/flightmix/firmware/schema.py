@@ -26,6 +26,7 @@ from typing import Literal
 import numpy as np
 
 from flightmix.errors import ParamError
+from flightmix.textio import clip
 
 ParamKind = Literal["int", "float"]
 ParamValue = int | float
@@ -184,8 +185,7 @@ def short(value: object, limit: int = 40) -> str:
     >>> short("x" * 100)
     "'xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx..."
     """
-    text = repr(value)
-    return text if len(text) <= limit else text[: limit - 3] + "..."
+    return clip(repr(value), limit)
 
 
 def spec_of(name: str) -> ParamSpec:

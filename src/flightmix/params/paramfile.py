@@ -45,6 +45,8 @@ from flightmix.firmware.schema import (
     coerce_value,
 )
 from flightmix.params.paramset import ParamSet
+from flightmix.textio import clip, read_text
+from flightmix.yamlnodes import compose, describe, node_line
 
 __all__ = ["dumps_params", "load_params", "loads_params", "save_params"]
 
@@ -107,17 +109,7 @@ def load_params(path: str | os.PathLike[str]) -> ParamSet:
         The file cannot be read (``"path: cannot read: reason"``), or its contents are wrong (see
         :func:`loads_params`).
     """
-    source = os.fspath(path)
-    try:
-        with open(source, encoding="utf-8") as f:
-            text = f.read()
-    except UnicodeDecodeError as exc:
-        raise ParamFileError(
-            located(source, None, f"cannot read: not UTF-8 text (byte {exc.start})")
-        ) from None
-    except OSError as exc:
-        reason = exc.strerror or str(exc)
-        raise ParamFileError(located(source, None, f"cannot read: {reason}")) from None
+    source, text = read_text(path, ParamFileError)
     return loads_params(text, source)
 
 
@@ -158,15 +150,15 @@ def loads_params(text: str, source: str = "<string>") -> ParamSet:
     flightmix.errors.ParamFileError: params.yaml:1: PRIMARY_MIXER: type 9 (REAL32) but the board \
 stores it as 6 (INT32); rosflight_io would silently skip it
     """
-    root = _compose(text, source)
+    root = compose(text, source, ParamFileError, detailed=True)
     if root is None:
         return ParamSet({}, {}, source, {})
     if not isinstance(root, SequenceNode):
         raise ParamFileError(
             located(
                 source,
-                _line(root),
-                f"expected a list of {{name, type, value}} entries, got {_describe(root)}",
+                node_line(root),
+                f"expected a list of {{name, type, value}} entries, got {describe(root)}",
             )
         )
     data: dict[str, ParamValue] = {}
@@ -177,7 +169,7 @@ stores it as 6 (INT32); rosflight_io would silently skip it
             name, code, value = _read_entry(entry, index)
         except _EntryError as exc:
             raise ParamFileError(located(source, exc.line, exc.message)) from None
-        line = _line(entry)
+        line = node_line(entry)
         if name in lines:
             raise ParamFileError(
                 located(
@@ -193,52 +185,25 @@ stores it as 6 (INT32); rosflight_io would silently skip it
     return ParamSet(data, codes, source, lines)
 
 
-def _compose(text: str, source: str) -> Node | None:
-    """Parse ``text`` into a YAML node tree (None for an empty document); errors located."""
-    try:
-        return yaml.compose(text, Loader=yaml.SafeLoader)
-    except yaml.MarkedYAMLError as exc:
-        mark = exc.problem_mark or exc.context_mark
-        line = mark.line + 1 if mark is not None else None
-        problem = " ".join((exc.problem or exc.context or "cannot parse").split())
-        if exc.context and exc.problem and exc.context_mark is not None:
-            context = f"{exc.context} at line {exc.context_mark.line + 1}"
-            if problem.startswith("but "):
-                problem = f"{context}, {problem}"
-            else:
-                problem = f"{problem} ({context})"
-        raise ParamFileError(located(source, line, f"malformed YAML: {problem}")) from None
-    except yaml.reader.ReaderError as exc:
-        line = text.count("\n", 0, exc.position) + 1
-        char = f"#x{exc.character:04x}" if isinstance(exc.character, int) else repr(exc.character)
-        msg = f"malformed YAML: unacceptable character {char}: {exc.reason}"
-        raise ParamFileError(located(source, line, msg)) from None
-    except yaml.YAMLError as exc:  # pragma: no cover - PyYAML raises the two above
-        msg = " ".join(str(exc).split())
-        raise ParamFileError(located(source, None, f"malformed YAML: {msg}")) from None
-    except RecursionError:
-        raise ParamFileError(located(source, None, "malformed YAML: nested too deeply")) from None
-
-
 def _read_entry(entry: Node, index: int) -> tuple[str, int, ParamValue]:
     """Name, type code and value of one list entry, or :class:`_EntryError`."""
-    line = _line(entry)
+    line = node_line(entry)
     if not isinstance(entry, MappingNode):
         raise _EntryError(
             line,
             f"entry {index + 1}: expected a mapping with keys name, type and value, "
-            f"got {_describe(entry)}",
+            f"got {describe(entry)}",
         )
     fields: dict[str, Node] = {}
     extra: list[str] = []
     for key_node, value_node in entry.value:
         key = key_node.value if isinstance(key_node, ScalarNode) else None
         if key in fields:
-            raise _EntryError(_line(key_node), f"entry {index + 1}: key '{key}' given twice")
+            raise _EntryError(node_line(key_node), f"entry {index + 1}: key '{key}' given twice")
         if isinstance(key, str) and key in ENTRY_KEYS:
             fields[key] = value_node
         else:
-            extra.append(repr(_short(key)) if key is not None else _describe(key_node))
+            extra.append(repr(clip(key)) if key is not None else describe(key_node))
 
     name: str | None = None
     if "name" in fields:
@@ -266,10 +231,10 @@ def _read_entry(entry: Node, index: int) -> tuple[str, int, ParamValue]:
 
 def _read_name(node: Node, index: int) -> str:
     if not isinstance(node, ScalarNode) or node.tag != _STR_TAG or not node.value:
-        got = _describe(node)
+        got = describe(node)
         if isinstance(node, ScalarNode) and node.value and node.tag.startswith(_YAML_TAG):
             got += f", which YAML reads as {node.tag[len(_YAML_TAG) :]}"
-        raise _EntryError(_line(node), f"entry {index + 1}: name must be a string, got {got}")
+        raise _EntryError(node_line(node), f"entry {index + 1}: name must be a string, got {got}")
     name: str = node.value
     return name
 
@@ -278,21 +243,21 @@ def _read_type(node: Node, name: str) -> int:
     text = node.value.strip() if isinstance(node, ScalarNode) else None
     if text is None or not _INT_RE.fullmatch(text):
         raise _EntryError(
-            _line(node),
-            f"{name}: type must be 6 (INT32) or 9 (REAL32), got {_describe(node)}",
+            node_line(node),
+            f"{name}: type must be 6 (INT32) or 9 (REAL32), got {describe(node)}",
         )
     code = int(text)
     if code not in KIND_OF_CODE:
         known = MAV_PARAM_TYPE_NAMES.get(code)
         shown = f"{code} ({known})" if known else str(code)
         raise _EntryError(
-            _line(node),
+            node_line(node),
             f"{name}: type {shown} is not a type of board parameters (6 = INT32, 9 = REAL32)",
         )
     spec = SCHEMA.get(name)
     if spec is not None and spec.type_code != code:
         raise _EntryError(
-            _line(node),
+            node_line(node),
             f"{name}: type {code} ({MAV_PARAM_TYPE_NAMES[code]}) but the board stores it as "
             f"{spec.type_code} ({MAV_PARAM_TYPE_NAMES[spec.type_code]}); "
             "rosflight_io would silently skip it",
@@ -301,15 +266,15 @@ def _read_type(node: Node, name: str) -> int:
 
 
 def _read_value(node: Node, name: str, kind: ParamKind) -> ParamValue:
-    line = _line(node)
+    line = node_line(node)
     wanted = "an integer" if kind == "int" else "a number"
     if not isinstance(node, ScalarNode):
-        raise _EntryError(line, f"{name}: expected {wanted}, got {_describe(node)}")
+        raise _EntryError(line, f"{name}: expected {wanted}, got {describe(node)}")
     text = node.value.strip()
     if _NON_FINITE_RE.fullmatch(text):
         raise _EntryError(line, f"{name}: expected a finite number, got {text}")
     if not _FLOAT_RE.fullmatch(text):  # _FLOAT_RE also matches every integer
-        raise _EntryError(line, f"{name}: expected {wanted}, got {_describe(node)}")
+        raise _EntryError(line, f"{name}: expected {wanted}, got {describe(node)}")
     number: int | float
     if kind == "float":
         # Through a double, as rosflight_io reads it (``as<double>``) before the float32 cast;
@@ -328,27 +293,7 @@ def _read_value(node: Node, name: str, kind: ParamKind) -> ParamValue:
         return coerce_value(kind, number)
     except ParamError:
         fits = "an integer that fits in int32" if kind == "int" else "a number that fits in float32"
-        raise _EntryError(line, f"{name}: expected {fits}, got {_short(text)}") from None
-
-
-def _line(node: Node) -> int:
-    return int(node.start_mark.line) + 1
-
-
-def _describe(node: Node) -> str:
-    """A short, one-line description of a node for messages."""
-    if isinstance(node, SequenceNode):
-        return "a list"
-    if isinstance(node, MappingNode):
-        return "a mapping"
-    text = str(node.value)
-    if text == "" and isinstance(node, ScalarNode) and node.style is None:
-        return "nothing"
-    return repr(_short(text))
-
-
-def _short(text: str) -> str:
-    return text if len(text) <= 40 else text[:37] + "..."
+        raise _EntryError(line, f"{name}: expected {fits}, got {clip(text)}") from None
 
 
 # -- writing ------------------------------------------------------------------------------------
