@@ -5,8 +5,11 @@ flightmix_airframe: 1
 name: quadplane
 description: >
   Quadplane: four lift motors in an X (outputs 0..3), aileron, elevator and rudder servos
-  (outputs 4..6, 50 Hz), and a pusher motor with its own motor and propeller on output 8
-  (its own PWM timer on Varmint boards). Output 7 is unused. The surface figures hold at cruise
+  (outputs 4..6, 50 Hz), and a pusher on output 8 (its own PWM timer on Varmint boards). Output
+  7 is unused. The pusher has the lift rotors' motor and propeller: with USE_MOTOR_PARAM = 1
+  (the physical design) the firmware turns every motor output into a throttle with the one
+  shared motor model. A pusher with its own motor or propeller needs the rotor's own
+  `propeller:` and `motor:` here and a --normalised design. The surface figures hold at cruise
   airspeed; in hover they give little, and the lift motors carry the attitude control.
 mass_kg: 4.5
 battery_max_v: 25.2
@@ -24,8 +27,6 @@ rotors:
     axis: [1, 0, 0]
     spin: CW
     pwm_rate_hz: 490
-    propeller: {diameter_in: 11, ct: 0.09, cq: 0.005}
-    motor: {resistance_ohm: 0.08, kv_rpm_per_v: 600, no_load_current_a: 0.8}
 surfaces:
   - {name: aileron, output: 4, torque_per_unit: [6.0, 0, 0]}
   - {name: elevator, output: 5, torque_per_unit: [0, 5.0, 0]}

@@ -141,3 +141,46 @@ def test_cannot_hover_exits_1(
     code, out, err = run(capsys, "design", str(path))
     assert code == 1
     assert "motors SATURATE" in out and "cannot hover at 20 kg" in err
+
+
+def test_secondary_merged_over_a_primary_in_other_units_exits_2(
+    capsys: pytest.CaptureFixture[str], airframes_dir: Path, tmp_path: Path
+) -> None:
+    primary = tmp_path / "primary.yaml"
+    code, _, err = run(
+        capsys, "design", str(airframes_dir / "hex_x.yaml"), "--normalised", "-o", str(primary)
+    )
+    assert code == 0, err
+    out_file = tmp_path / "merged.yaml"
+    code, _, err = run(
+        capsys,
+        "design",
+        str(airframes_dir / "quad_x.yaml"),
+        "--secondary",
+        "--merge",
+        str(primary),
+        "-o",
+        str(out_file),
+    )
+    assert code == 2 and "the saved custom primary" in err and "with --normalised" in err
+    assert not out_file.exists()
+
+
+def test_merge_into_an_empty_file_warns(
+    capsys: pytest.CaptureFixture[str], airframes_dir: Path, tmp_path: Path
+) -> None:
+    empty = tmp_path / "empty.yaml"
+    empty.write_text("", encoding="utf-8")
+    code, _, err = run(capsys, "design", str(airframes_dir / "quad_x.yaml"), "--merge", str(empty))
+    assert code == 0
+    assert f"warning: {empty}: holds no saved parameters" in err
+
+
+def test_a_physical_fixed_wing_says_what_the_multirotor_path_does(
+    capsys: pytest.CaptureFixture[str], airframes_dir: Path
+) -> None:
+    code, _, err = run(capsys, "design", str(airframes_dir / "fixedwing_aetr.yaml"))
+    assert code == 0
+    (said,) = [w for w in err.splitlines() if "FIXED_WING = 0" in w]
+    assert "angle/rate setpoints for the multirotor PID loops" in said
+    assert "not passed through" in said and "--normalised" in said

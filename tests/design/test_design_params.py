@@ -119,13 +119,66 @@ def test_merge_keeps_every_other_parameter(airframes_dir: Path) -> None:
     assert warnings == ()  # the saved SECONDARY_MIXER is 255
 
 
-def test_merge_keeps_and_warns_about_a_canned_secondary(airframes_dir: Path) -> None:
+def test_merge_replaces_a_canned_secondary_under_a_physical_design(airframes_dir: Path) -> None:
+    # USE_MOTOR_PARAM = 1 applies to both mixers: a canned secondary's throttle-sized rows would
+    # be read as Omega^2 whenever offboard control is active, and the vehicle drops.
     saved = load_params(SAVED).updated({"SECONDARY_MIXER": 2})
     d = flightmix.design_mixer(flightmix.load_airframe(airframes_dir / "quad_x.yaml"))
     merged, warnings = d.merged_into(saved)
+    assert merged["SECONDARY_MIXER"] == 255 and merged["USE_MOTOR_PARAM"] == 1
+    assert len(warnings) == 1 and "SECONDARY_MIXER = 2 (quad_x) is replaced by" in warnings[0]
+    assert "throttle units" in warnings[0] and "Omega^2" in warnings[0]
+
+
+def test_merge_keeps_a_canned_secondary_under_a_normalised_design(airframes_dir: Path) -> None:
+    saved = load_params(SAVED).updated({"SECONDARY_MIXER": 2})
+    quad = flightmix.load_airframe(airframes_dir / "quad_x.yaml")
+    merged, warnings = flightmix.design_mixer(quad, normalised=True).merged_into(saved)
     assert merged["SECONDARY_MIXER"] == 2
-    assert len(warnings) == 1 and "SECONDARY_MIXER" in warnings[0]
-    assert "throttle units" in warnings[0]
+    assert len(warnings) == 1 and "SECONDARY_MIXER = 2 is kept" in warnings[0]
+
+
+@pytest.mark.parametrize("normalised", [False, True], ids=["physical", "normalised"])
+def test_merge_keeps_a_custom_secondary_only_in_the_design_s_units(
+    airframes_dir: Path, normalised: bool
+) -> None:
+    quad = flightmix.load_airframe(airframes_dir / "quad_x.yaml")
+    design = flightmix.design_mixer(quad, normalised=normalised)
+    for sec_normalised, kept in ((normalised, True), (not normalised, False)):
+        board = flightmix.design_mixer(quad, normalised=sec_normalised, secondary=True).params
+        merged, warnings = design.merged_into(board.updated({"FAILSAFE_THR": 0.3}))
+        assert merged["SECONDARY_MIXER"] == (11 if kept else 255), sec_normalised
+        assert merged["USE_MOTOR_PARAM"] == (0 if normalised else 1)
+        (said,) = warnings
+        assert ("= 11 is kept" in said) == kept, said
+        assert ("= 11 is replaced by SECONDARY_MIXER = 255" in said) == (not kept), said
+
+
+@pytest.mark.parametrize("normalised", [False, True], ids=["physical", "normalised"])
+def test_secondary_over_a_custom_primary_of_the_other_units_is_an_error(
+    airframes_dir: Path, normalised: bool
+) -> None:
+    # The secondary's USE_MOTOR_PARAM applies to the saved custom primary too: a normalised
+    # primary read as Omega^2 barely turns the motors, a physical one read as throttle saturates.
+    hexa = flightmix.load_airframe(airframes_dir / "hex_x.yaml")
+    quad = flightmix.load_airframe(airframes_dir / "quad_x.yaml")
+    primary = flightmix.design_mixer(hexa, normalised=not normalised).params
+    with pytest.raises(DesignError, match=r"PRIMARY_MIXER is 11: the saved custom primary"):
+        flightmix.design_mixer(quad, normalised=normalised, secondary=True).merged_into(primary)
+    same = flightmix.design_mixer(hexa, normalised=normalised).params
+    merged, _ = flightmix.design_mixer(quad, normalised=normalised, secondary=True).merged_into(
+        same
+    )
+    assert merged["PRIMARY_MIXER"] == 11 and merged["SECONDARY_MIXER"] == 11
+
+
+def test_merge_into_an_empty_set_warns(airframes_dir: Path, tmp_path: Path) -> None:
+    empty = tmp_path / "empty.yaml"
+    empty.write_text("", encoding="utf-8")
+    d = flightmix.design_mixer(flightmix.load_airframe(airframes_dir / "quad_x.yaml"))
+    merged, warnings = d.merged_into(load_params(empty))
+    assert merged == d.params
+    assert any(w.startswith(f"{empty}: holds no saved parameters") for w in warnings), warnings
 
 
 def test_secondary_against_canned_primary(airframes_dir: Path) -> None:
@@ -165,6 +218,8 @@ def test_merge_warns_when_the_board_will_not_arm(airframes_dir: Path) -> None:
     merged, warnings = d.merged_into(board)
     assert merged["RC_ARM_THRESHOLD"] == board["RC_ARM_THRESHOLD"]
     assert any(
-        w.startswith("FAILSAFE_THR (firmware default) is -1: ") and "will not arm" in w
+        w.startswith("FAILSAFE_THR (firmware default) is -1: ")
+        and "will not arm" in w
+        and "keeps the board's own value" in w
         for w in warnings
     )

@@ -5,6 +5,8 @@
 >>> [(f.rule, f.severity.value) for f in findings]
 [('secondary-invalid', 'info')]
 >>> [f.rule for f in check_params(ParamSet.from_mapping({"PRIMARY_MIXER": 2}))]
+['failsafe-throttle-unset', 'secondary-invalid']
+>>> [f.rule for f in check_params({"PRIMARY_MIXER": 2, "FAILSAFE_THR": -1})]
 ['failsafe-throttle', 'secondary-invalid']
 """
 

@@ -338,13 +338,22 @@ RULES: Mapping[str, Rule] = _rules(
         "pwm-group-conflict",
         W,
         "header",
-        "outputs of one timer group at different rates: names the group and the rate that wins",
+        "outputs of one timer group at different rates, harmlessly: names the group and the rate "
+        "that wins",
+    ),
+    Rule(
+        "pwm-group-harmful",
+        E,
+        "header",
+        "a timer group's winning rate changes what an actuator gets: a multirotor motor down to "
+        "50 Hz or less, a servo above 330 Hz or on DShot, a motor on DShot instead of PWM or "
+        "the other way",
     ),
     Rule(
         "motor-rate-low",
         W,
         "header",
-        "multirotor motors at 50 Hz or less: slow attitude response",
+        "multirotor motors set to 50 Hz or less: slow attitude response",
     ),
     Rule(
         "servo-rate-high",
@@ -467,7 +476,8 @@ RULES: Mapping[str, Rule] = _rules(
         "motor-params-airframe",
         W,
         "airframe",
-        "with USE_MOTOR_PARAM = 1, board motor or propeller parameters differ from the airframe's",
+        "with USE_MOTOR_PARAM = 1, board motor or propeller parameters differ from the "
+        "airframe's, or a rotor has its own motor or propeller (the firmware's model is shared)",
     ),
     # -- motors, hover and arming ------------------------------------------------------------------
     Rule(
@@ -518,7 +528,14 @@ RULES: Mapping[str, Rule] = _rules(
         "failsafe-throttle",
         E,
         "motor",
-        "FAILSAFE_THR outside 0..1 (left at -1) on a multirotor: the board cannot arm",
+        "FAILSAFE_THR set outside 0..1 (e.g. -1) on a multirotor: the board cannot arm",
+    ),
+    Rule(
+        "failsafe-throttle-unset",
+        W,
+        "motor",
+        "no FAILSAFE_THR in the file on a multirotor: loading keeps the board's own value, which "
+        "must be in 0..1 to arm (the firmware default -1 is not)",
     ),
     Rule(
         "idle-above-hover",

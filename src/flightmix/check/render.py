@@ -55,7 +55,7 @@ def render_text(report: CheckReport, *, colour: bool = False) -> str:
     >>> r = check_text("- {name: PRIMARY_MIXER, type: 6, value: 12}", "p.yaml")
     >>> lines = render_text(r).splitlines()
     >>> lines[0], lines[-1]
-    ('p.yaml (board varmint)', '2 errors, 0 warnings, 0 info: fix the errors before arming')
+    ('p.yaml (board varmint)', '1 error, 1 warning, 0 info: fix the errors before arming')
     >>> lines[1].split()[:4]
     ['error', 'primary-invalid', '1', 'PRIMARY_MIXER']
     """

@@ -4,21 +4,32 @@ on the wrong output), and motor parameters that differ from the airframe's.
 
 The comparison is on signs and proportions: each wrench row (Fx..Qz) of the board's mixer and of
 the gains the airframe needs (the canned table of a layout name, or the pseudo-inverse of an
-airframe file's effectiveness) is divided by its largest entry, and entries then compare within
+airframe file's effectiveness) is divided by a typical entry, and entries then compare within
 :data:`TOLERANCE`. On the fixed-wing path the REV_* reversals are applied to the board's rows
 first, as the firmware negates the torque inputs.
+
+A physical mixer (USE_MOTOR_PARAM = 1) has motor columns in Omega^2 (thousands per N m) and servo
+columns in deflections (hundredths per N m): before the rows are compared its motor columns are
+divided by the full-scale Omega_max^2 of the shared motor model (the airframe's, or the board's
+without an airframe file), so that every column is in actuator-normalised units and a servo
+gain counts as much as a motor's.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterator, Sequence
+from dataclasses import replace
 
 import numpy as np
 from numpy.typing import NDArray
 
-from flightmix.check.airframes import Actuator, ExpectedAirframe
-from flightmix.check.context import Context, input_label
+from flightmix.check.airframes import Actuator, ExpectedAirframe, from_airframe
+from flightmix.check.context import RHO, Context, input_label, motor_speed
 from flightmix.check.findings import Finding, make
+from flightmix.design.airframe import Airframe, Spin
+from flightmix.design.maths import omega_for_voltage
+from flightmix.errors import FlightmixError
 from flightmix.firmware.schema import mixer_param, output_type_param
 from flightmix.firmware.tables import OutputType
 
@@ -47,6 +58,53 @@ def _board_rows(ctx: Context) -> NDArray[np.float64]:
             if ctx.params.int_value(name):
                 m[row] = -m[row]
     return m
+
+
+def _motor_full_scale(ctx: Context, air: ExpectedAirframe) -> float | None:
+    """Omega_max^2 (rad^2/s^2) of the shared motor model at full battery: the airframe file's
+    (what a mixer designed from it was scaled with), else the board's MOTOR_*/PROP_* values;
+    None when they give no speed."""
+    model = air.airframe
+    if model is not None:
+        omega = omega_for_voltage(
+            model.propeller, model.motor, model.air_density, model.battery_max_v
+        )
+    else:
+        found = motor_speed(
+            ctx.value("BATT_VOLT_MAX"),
+            ctx.value("MOTOR_RESISTANCE"),
+            ctx.value("MOTOR_KV"),
+            ctx.value("NO_LOAD_CURRENT"),
+            ctx.value("PROP_DIAMETER"),
+            ctx.value("PROP_CQ"),
+            RHO,
+        )
+        omega = 0.0 if found is None else found
+    full = omega * omega
+    return full if math.isfinite(full) and full > 0 else None
+
+
+def _column_scales(
+    ctx: Context, air: ExpectedAirframe
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """What each column of the board's mixer and of the airframe's gains is divided by to bring
+    them to actuator-normalised units: Omega_max^2 for the motor columns of a physical mixer
+    (and of the airframe's physical gains), 1 elsewhere. Returns (board, airframe) scales."""
+    n = ctx.primary.shape[1]
+    board = np.ones(n)
+    expected = np.ones(n)
+    if not ctx.physical:
+        return board, expected
+    full = _motor_full_scale(ctx, air)
+    if full is None:
+        return board, expected
+    for b in range(n):
+        if ctx.types[b] == OutputType.MOTOR:
+            board[b] = full
+        a = air.actuator_at(b)
+        if air.airframe is not None and a is not None and a.kind == "motor":
+            expected[b] = full  # a canned layout's table is in throttle units already
+    return board, expected
 
 
 def _row_scales(
@@ -91,11 +149,14 @@ def airframe_rules(ctx: Context) -> Iterator[Finding]:
     lines = ctx.lines
     board_outs = sorted(ctx.motors + ctx.servos)
     air_outs = sorted(a.output for a in air.actuators if ctx.board.has_output(a.output))
-    p = _board_rows(ctx)
-    gains = air.gains_for(ctx.physical)
+    board_cols, air_cols = _column_scales(ctx, air)
+    p = _board_rows(ctx) / board_cols[None, :]
+    gains = air.gains_for(ctx.physical) / air_cols[None, :]
     x_scale = _row_scales(p, gains, board_outs)
     x = _normalise(p, x_scale)
     y = _normalise(gains, _row_scales(gains, gains, air_outs))
+    # What a normalised entry (row r, column b) is in the board's units.
+    scale = x_scale[:, None] * board_cols[None, :]
     big = float(np.abs(gains).max()) if gains.size else 0.0
     rows = [
         r for r in range(6)
@@ -200,11 +261,16 @@ def airframe_rules(ctx: Context) -> Iterator[Finding]:
                     ],
                     lines=lines,
                 )
+    if len(wrong) - len(done) >= 2:
+        cause = _spin_cause(ctx, air, common, rows, p, air_cols)
+        if cause is not None:
+            yield cause
+            return
     generic: list[int] = []
     for b in wrong:
         if b in done:
             continue
-        found = _explain(ctx, air, b, rows, x, y, x_scale, common)
+        found = _explain(ctx, air, b, rows, x, y, scale, common)
         if found is None:
             generic.append(b)
         else:
@@ -221,11 +287,12 @@ def airframe_rules(ctx: Context) -> Iterator[Finding]:
         )
     else:
         for b in generic:
-            yield _mismatch(ctx, air, b, rows, x, y, x_scale)
+            yield _mismatch(ctx, air, b, rows, x, y, scale)
 
 
 def _expected(y: NDArray[np.float64], scale: NDArray[np.float64], r: int, b: int) -> float:
-    return float(y[r, b] * scale[r])
+    """The board-unit gain the airframe needs at (``r``, ``b``): ``scale`` is per entry."""
+    return float(y[r, b] * scale[r, b])
 
 
 def _rev_fix(ctx: Context, r: int) -> str | None:
@@ -274,13 +341,23 @@ def _row_flip(ctx: Context, air: ExpectedAirframe, r: int, common: list[int]) ->
             lines=ctx.lines,
         )
     if r == 5:
+        if ctx.primary_is_custom:
+            fix = (
+                "correct the mixer: negate row 5 (PRI_MIXER_5_b for outputs "
+                f"{', '.join(map(str, common))}), or redesign it from the airframe "
+                "(flightmix design AIRFRAME)"
+            )
+        else:
+            fix = (
+                "the canned mixer expects every rotor the other way round: reverse every motor "
+                "(swap two of its three wires) and propeller"
+            )
         return make(
             "airframe-spin-reversed",
-            f"every rotor spins the other way than the mixer expects for the airframe {air.name} "
-            "(the yaw row has the opposite sign on every motor): yaw is reversed and the "
-            "vehicle spins up on take-off",
-            "reverse every motor and propeller"
-            + (", or negate row 5 (PRI_MIXER_5_b)" if ctx.primary_is_custom else ""),
+            f"the yaw row has the opposite sign on every motor against the airframe {air.name}: "
+            "the mixer drives every rotor as if it spun the other way, so yaw is reversed and "
+            "the vehicle spins up on take-off",
+            fix,
             names,
             lines=ctx.lines,
         )
@@ -301,6 +378,105 @@ def _row_flip(ctx: Context, air: ExpectedAirframe, r: int, common: list[int]) ->
         names,
         lines=ctx.lines,
     )
+
+
+def _other_spin(spin: str) -> Spin:
+    return "CW" if spin == "CCW" else "CCW"
+
+
+def _spin_entry(
+    ctx: Context,
+    air: ExpectedAirframe,
+    a: Actuator,
+    b: int,
+    name: str,
+    have: float,
+    want: float,
+    normalised_gain: float,
+) -> Finding:
+    """One rotor's yaw gain with the wrong sign. The mixer (not the rotor) is wrong for a custom
+    primary: a corrupted entry, whatever the rotor does; a canned mixer cannot be changed, so
+    there the rotor must spin as its layout has it."""
+    assert a.spin is not None
+    other = _other_spin(a.spin)
+    # A positive yaw gain is what a CCW rotor needs (its drag torque is clockwise, +Qz, seen
+    # from above); say which spin the gain belongs to only when it is not the rotor's own.
+    gain_spin = "CCW" if normalised_gain > 0 else "CW"
+    like = f": the mixer drives it like a {other} rotor" if gain_spin == other else ""
+    message = (
+        f"output {b} ({a.label}): the yaw gain {name} = {have:+.3g} has the wrong sign for the "
+        f"airframe {air.name} (it needs about {want:+.3g}){like}: the yaw torques do not cancel "
+        "and the vehicle spins up on take-off"
+    )
+    if ctx.primary_is_custom:
+        fix = (
+            f"correct the mixer: set {name} = {want:.4g}, or redesign it from the airframe "
+            "(flightmix design AIRFRAME)"
+        )
+    elif gain_spin == other:
+        fix = (
+            f"the canned mixer expects a {other} rotor on output {b}: make that rotor spin "
+            f"{other} (swap two of its three motor wires and fit a {other} propeller), or wire "
+            "the rotors as its layout has them (`flightmix plot` draws it)"
+        )
+    else:
+        fix = f"check what is wired to output {b}; " + _CANNED_FIX
+    return make("airframe-spin-reversed", message, fix, [name], lines=ctx.lines)
+
+
+def _spin_cause(
+    ctx: Context,
+    air: ExpectedAirframe,
+    common: list[int],
+    rows: list[int],
+    p: NDArray[np.float64],
+    air_cols: NDArray[np.float64],
+) -> Finding | None:
+    """The mixer is the airframe's own design but for one rotor spinning the other way (it was
+    designed from an airframe file with that spin wrong): name that rotor."""
+    model = air.airframe
+    if model is None or len(model.rotors) < 2:
+        return None
+    air_outs = sorted(a.output for a in air.actuators if ctx.board.has_output(a.output))
+    board_outs = sorted(ctx.motors + ctx.servos)
+    for i, rotor in enumerate(model.rotors):
+        if rotor.output not in common:
+            continue
+        other = _other_spin(rotor.spin)
+        flipped_rotors = list(model.rotors)
+        flipped_rotors[i] = replace(rotor, spin=other)
+        try:
+            flipped = from_airframe(replace(model, rotors=tuple(flipped_rotors)))
+        except FlightmixError:
+            continue
+        g = flipped.gains_for(ctx.physical) / air_cols[None, :]
+        y = _normalise(g, _row_scales(g, g, air_outs))
+        x = _normalise(p, _row_scales(p, g, board_outs))
+        if not all(_near(x[rows, b], y[rows, b]) for b in common):
+            continue
+        a = air.actuator_at(rotor.output)
+        assert a is not None
+        if ctx.primary_is_custom:
+            fix = (
+                f"redesign the mixer from the airframe (flightmix design AIRFRAME); if that "
+                f"rotor really spins {other}, correct {model.where(f'rotors[{i}].spin')} instead"
+            )
+        else:
+            fix = (
+                f"the canned mixer expects it {other}: make that rotor spin {other} (swap two "
+                f"of its three motor wires and fit a {other} propeller)"
+            )
+        return make(
+            "airframe-spin-reversed",
+            f"the mixer is the one for the airframe {air.name} with its {a.label} on output "
+            f"{rotor.output} spinning {other}, but the airframe has that rotor {rotor.spin}: "
+            "every output's gains are off, the yaw torques do not cancel and the vehicle spins "
+            "up on take-off",
+            fix,
+            [mixer_param("PRI", 5, b) for b in common],
+            lines=ctx.lines,
+        )
+    return None
 
 
 def _explain(
@@ -324,17 +500,7 @@ def _explain(
         want = _expected(y, scale, r, b)
         have = float(ctx.primary[r, b])
         if r == 5 and a.kind == "motor" and a.spin is not None:
-            mixer_spin = "CCW" if x[5, b] > 0 else "CW"
-            return make(
-                "airframe-spin-reversed",
-                f"output {b}: the mixer expects a {mixer_spin} rotor (yaw gain {have:+.3g}), but "
-                f"the airframe has its {a.label} there: the yaw torques do not cancel and the "
-                "vehicle spins up on take-off",
-                f"make that rotor spin {mixer_spin} (swap two of its three motor wires and fit a "
-                f"{mixer_spin} propeller), or fix the airframe file",
-                [name],
-                lines=ctx.lines,
-            )
+            return _spin_entry(ctx, air, a, b, name, have, want, float(x[5, b]))
         what = {3: "roll", 4: "pitch", 5: "yaw"}[r]
         rev = _REV.get(r)
         outcome = "turns the wrong way" if r == 5 else "flips on take-off"
@@ -421,6 +587,7 @@ def motor_params_airframe(ctx: Context) -> Iterator[Finding]:
         "PROP_CQ": model.propeller.cq,
         "BATT_VOLT_MAX": model.battery_max_v,
     }
+    yield from _own_rotor_models(ctx, air, model)
     differ = []
     for name, want in pairs.items():
         have = ctx.value(name)
@@ -437,3 +604,51 @@ def motor_params_airframe(ctx: Context) -> Iterator[Finding]:
         [n for n, _, _ in differ],
         lines=ctx.lines,
     )
+
+
+def _own_rotor_models(ctx: Context, air: ExpectedAirframe, model: Airframe) -> Iterator[Finding]:
+    """Rotors with their own motor or propeller: USE_MOTOR_PARAM = 1 converts every motor
+    output with the one shared model, so their speed (and thrust) is not what the mixer asks."""
+    rho, volts = model.air_density, model.battery_max_v
+    shared = omega_for_voltage(model.propeller, model.motor, rho, volts)
+    for i, rotor in enumerate(model.rotors):
+        prop, motor = model.rotor_propeller(i), model.rotor_motor(i)
+        own = [
+            what
+            for what, mine, common in (
+                ("motor", motor, model.motor),
+                ("propeller", prop, model.propeller),
+            )
+            if not _same_model(mine, common)
+        ]
+        if not own:
+            continue
+        a = air.actuator_at(rotor.output)
+        label = a.label if a is not None else f"rotor {i + 1}"
+        speed = omega_for_voltage(prop, motor, rho, volts)
+        ratio = (speed / shared) ** 2 if shared > 0 else math.inf
+        yield make(
+            "motor-params-airframe",
+            f"the airframe's {label} on output {rotor.output} has its own "
+            f"{' and '.join(own)}, but USE_MOTOR_PARAM = 1 turns every motor output into a "
+            "throttle with the one shared MOTOR_*/PROP_* model: at full throttle it turns at "
+            f"{speed:.0f} rad/s where that model says {shared:.0f} rad/s, so it gives "
+            f"{ratio:.2f} times the thrust the mixer asks of it",
+            "design the mixer with --normalised (USE_MOTOR_PARAM = 0: the mixer accounts for "
+            "each rotor's motor and propeller), or fit that rotor with the shared motor and "
+            "propeller",
+            ["USE_MOTOR_PARAM", *(mixer_param("PRI", r, rotor.output) for r in range(6))],
+            lines=ctx.lines,
+        )
+
+
+def _same_model(a: object, b: object) -> bool:
+    """Two motors or propellers equal within :data:`PARAM_TOLERANCE` field by field."""
+    if type(a) is not type(b):
+        return False
+    fields = getattr(a, "__dataclass_fields__", {})
+    for name in fields:
+        x, y = float(getattr(a, name)), float(getattr(b, name))
+        if abs(x - y) > PARAM_TOLERANCE * max(abs(y), 1e-9):
+            return False
+    return True

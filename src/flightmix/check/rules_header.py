@@ -104,13 +104,51 @@ def pwm_rates(ctx: Context) -> Iterator[Finding]:
         )
 
 
+#: What a harmful timer-group rate does to one kind of output: (asked, verb, got, why).
+_Harm = tuple[str, str, str, str]
+
+
+def _harm(ctx: Context, i: int, asked: float, win: float) -> _Harm | None:
+    """What the winning rate ``win`` of its timer group does to output ``i`` (which asked for
+    ``asked``) when it changes what the hardware does, as (the rate it asks for, ``run at`` or
+    ``get``, what it gets, why that matters); None when it is harmless."""
+    kind = ctx.types[i]
+    if win == 0.0 or "invalid" in (rate_kind(asked), rate_kind(win)):
+        return None  # pwm-rate-zero / pwm-rate-invalid report these
+    if kind == OutputType.MOTOR:
+        if rate_kind(asked) != rate_kind(win):
+            why = "an ESC set up for one does not understand the other"
+            return _protocol(asked), "get", _protocol(win), why
+        if ctx.multirotor and win <= MOTOR_SLOW_HZ < asked:
+            why = "too slow for a multirotor's attitude control"
+            return _hz(asked), "run at", _hz(win), why
+    if kind == OutputType.SERVO and win > SERVO_MAX_HZ >= asked:
+        if rate_kind(win) == "dshot":
+            return _hz(asked), "get", f"DShot ({_hz(win)})", "servos do not understand DShot"
+        return _hz(asked), "run at", _hz(win), "servos overheat or jitter above 330 Hz"
+    return None
+
+
+def _said(label: str, outs: Sequence[int], harm: _Harm) -> str:
+    """``motor outputs 0-2 ask for 490 Hz but run at 50 Hz: too slow ...``."""
+    asked, verb, got, why = harm
+    one = len(outs) == 1
+    verb = verb.replace("run", "runs").replace("get", "gets") if one else verb
+    return f"{label} {_outputs(outs)} ask{'s' if one else ''} for {asked} but {verb} {got}: {why}"
+
+
+def _protocol(rate: float) -> str:
+    return f"DShot ({_hz(rate)})" if rate_kind(rate) == "dshot" else f"PWM at {_hz(rate)}"
+
+
 def timer_groups(ctx: Context) -> Iterator[Finding]:
-    """``pwm-group-conflict``, ``motor-rate-low``, ``servo-rate-high``."""
+    """``pwm-group-harmful``, ``pwm-group-conflict``, ``motor-rate-low``, ``servo-rate-high``."""
     if ctx.mixer is None:
         return
     board = ctx.board
     lines = ctx.lines
     rates = ctx.rates
+    reported: set[int] = set()  # outputs a harmful conflict already covers
     for group in board.timer_groups:
         requested = {rates[i] for i in group}
         if len(requested) < 2:
@@ -119,20 +157,45 @@ def timer_groups(ctx: Context) -> Iterator[Finding]:
         win = rates[setter]
         losers = [i for i in group if rates[i] != win]
         asked = ", ".join(f"{i} ({ctx.types[i].label}) {_hz(rates[i])}" for i in losers)
-        yield make(
-            "pwm-group-conflict",
+        conflict = (
             f"timer group {board.group_label(group)} of the {board.label} asks for "
             f"{', '.join(_hz(r) for r in sorted(requested))}: output {setter} is written last, so "
-            f"the whole group runs at {_hz(win)} (output {asked})",
+            f"the whole group runs at {_hz(win)}"
+        )
+        names = [pwm_rate_param(i) for i in (setter, *losers)]
+        harms: dict[tuple[str, _Harm], list[int]] = {}
+        for i in losers:
+            harm = _harm(ctx, i, rates[i], win)
+            if harm is not None:
+                harms.setdefault((ctx.types[i].label, harm), []).append(i)
+        if harms:
+            reported.update(group)
+            hurt = sorted(i for outs in harms.values() for i in outs)
+            said = "; ".join(_said(label, outs, harm) for (label, harm), outs in harms.items())
+            yield make(
+                "pwm-group-harmful",
+                f"{conflict}: {said}",
+                f"give {compact_names(pwm_rate_param(i) for i in group)} the rate of "
+                f"{_outputs(hurt)} ({', '.join(sorted({_hz(rates[i]) for i in hurt}))}), or "
+                "move the actuators so that each timer group drives one kind at one rate",
+                [*(pwm_rate_param(i) for i in hurt), pwm_rate_param(setter)],
+                lines=lines,
+            )
+            continue
+        yield make(
+            "pwm-group-conflict",
+            f"{conflict} (output {asked})",
             f"give {compact_names(pwm_rate_param(i) for i in group)} one rate",
-            [pwm_rate_param(i) for i in (setter, *losers)],
+            names,
             lines=lines,
         )
     effective = board.effective_rates(list(rates))
     slow = [
         i
         for i in ctx.motors
-        if 0.0 < effective[i] <= MOTOR_SLOW_HZ and rate_kind(effective[i]) == "pwm"
+        if 0.0 < effective[i] <= MOTOR_SLOW_HZ
+        and rate_kind(effective[i]) == "pwm"
+        and i not in reported
     ]
     if slow and ctx.multirotor:
         names = [pwm_rate_param(i) for i in slow]
@@ -144,7 +207,7 @@ def timer_groups(ctx: Context) -> Iterator[Finding]:
             names,
             lines=lines,
         )
-    fast = [i for i in ctx.servos if effective[i] > SERVO_MAX_HZ]
+    fast = [i for i in ctx.servos if effective[i] > SERVO_MAX_HZ and i not in reported]
     if fast:
         names = [pwm_rate_param(i) for i in fast]
         yield make(

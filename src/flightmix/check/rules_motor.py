@@ -161,16 +161,30 @@ def hover_throttle(ctx: Context) -> Iterator[Finding]:
 
 
 def failsafe(ctx: Context) -> Iterator[Finding]:
-    """``failsafe-throttle``."""
+    """``failsafe-throttle`` (the file sets FAILSAFE_THR outside 0..1) and
+    ``failsafe-throttle-unset`` (the file does not set it: param_load_from_file keeps the
+    board's own value, which may or may not be in 0..1)."""
     if ctx.fixed_wing_flag:
+        return
+    if "FAILSAFE_THR" not in ctx.params:  # not in the file, or an entry the board skips
+        default = ctx.value("FAILSAFE_THR")
+        yield make(
+            "failsafe-throttle-unset",
+            "the file does not set FAILSAFE_THR: loading it keeps the board's own value, and "
+            "with FIXED_WING = 0 (the multirotor path) the board refuses to arm unless that is "
+            f"in 0..1 (the firmware default is {default:g})",
+            "add FAILSAFE_THR to the file (the throttle for an RC loss, a little below hover), "
+            "or check the board's value",
+            ["FAILSAFE_THR"],
+            lines=ctx.lines,
+        )
         return
     value = ctx.value("FAILSAFE_THR")
     if 0.0 <= value <= 1.0:
         return
-    given = "" if "FAILSAFE_THR" in ctx.present else " (the default)"
     yield make(
         "failsafe-throttle",
-        f"FAILSAFE_THR = {value:g}{given} with FIXED_WING = 0 (the multirotor path): the board "
+        f"FAILSAFE_THR = {value:g} with FIXED_WING = 0 (the multirotor path): the board "
         "refuses to arm until it is set in 0..1",
         "set FAILSAFE_THR to the throttle for an RC loss, a little below hover",
         ["FAILSAFE_THR"],

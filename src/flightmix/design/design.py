@@ -496,11 +496,15 @@ class Design:
         """``saved`` (a board's saved parameters) with this design written over it.
 
         Every parameter the design does not set keeps its saved value. For a primary design the
-        saved SECONDARY_MIXER is kept (with a warning if it will not work with this design);
-        for a secondary design the saved primary is checked: a canned primary must drive the
-        same outputs (the firmware always uses the primary's header) and cannot be combined
-        with ``USE_MOTOR_PARAM = 1`` (quirk 4); a custom primary's header is replaced by this
-        design's, with a warning where it changes.
+        saved SECONDARY_MIXER is kept (with a warning) unless its units cannot work with this
+        design's USE_MOTOR_PARAM, which applies to both mixers: a canned secondary under a
+        physical design, or a custom secondary whose gains have the other form's size, is
+        replaced by ``SECONDARY_MIXER = 255`` (offboard commands use this mixer), with a
+        warning. For a secondary design the saved primary is checked: a canned primary must
+        drive the same outputs (the firmware always uses the primary's header) and cannot be
+        combined with ``USE_MOTOR_PARAM = 1`` (quirk 4); a custom primary must have gains of
+        this design's form (else :class:`DesignError`), and its header is replaced by this
+        design's, with a warning where it changes. An empty ``saved`` gets a warning.
 
         Returns
         -------
@@ -515,26 +519,59 @@ class Design:
         ours = self.params
         warnings: list[str] = []
         where = saved.source or "saved parameters"
+        form = "normalised" if self.normalised else "physical"
+        use_mp = 0 if self.normalised else 1
+        if len(saved) == 0:
+            empty_file = f"{saved.source}: holds" if saved.source else "the saved set holds"
+            warnings.append(
+                f"{empty_file} no saved parameters: the result is the design alone, and "
+                "loading it keeps every other value the board has (save the board's parameters "
+                "with param_save_to_file to merge into them)"
+            )
         if not self.secondary:
             if "SECONDARY_MIXER" in saved:
                 ours = _without(ours, {"SECONDARY_MIXER"})
                 sec = saved.int_value("SECONDARY_MIXER")
-                if 0 <= sec < CUSTOM_MIXER_ID:
+                if 0 <= sec < CUSTOM_MIXER_ID and not self.normalised:
+                    # A canned mixer is in throttle units; USE_MOTOR_PARAM = 1 (this design)
+                    # reads its outputs as Omega^2, so offboard control would drop the vehicle.
+                    ours = ours.updated({"SECONDARY_MIXER": NO_SECONDARY_ID})
+                    warnings.append(
+                        f"{saved.where('SECONDARY_MIXER')} = {sec} ({CANNED_NAMES[sec]}) is "
+                        f"replaced by SECONDARY_MIXER = {NO_SECONDARY_ID}: a canned mixer is in "
+                        "throttle units, and with this design's USE_MOTOR_PARAM = 1 the "
+                        "firmware would read its outputs as Omega^2 whenever offboard control "
+                        "is active (the motors barely turn); offboard commands now use this "
+                        "mixer; design a secondary with `flightmix design --secondary` if you "
+                        "need another"
+                    )
+                elif 0 <= sec < CUSTOM_MIXER_ID:
                     warnings.append(
                         f"{saved.where('SECONDARY_MIXER')} = {sec} is kept ({CANNED_NAMES[sec]}): "
                         "the firmware uses the secondary's rows whenever no RC override is "
-                        "active; a canned mixer is in throttle units"
-                        + (", not the N/N m of this design (USE_MOTOR_PARAM = 1)"
-                           if not self.normalised else "")
-                        + "; set SECONDARY_MIXER = 255 to use this mixer throughout"
-                    )  # fmt: skip
-                elif sec == CUSTOM_MIXER_ID:
-                    warnings.append(
-                        f"{saved.where('SECONDARY_MIXER')} = 11 is kept: the custom secondary "
-                        "(SEC_MIXER_a_b) must use the same units as this design "
-                        f"(USE_MOTOR_PARAM = {0 if self.normalised else 1}) and drive the same "
-                        "outputs"
+                        "active; set SECONDARY_MIXER = 255 to use this mixer throughout"
                     )
+                elif sec == CUSTOM_MIXER_ID:
+                    outputs = [r.output for r in self.airframe.rotors]
+                    found = self._form_of(saved, "SEC", outputs)
+                    if found is not None and found != form:
+                        ours = ours.updated({"SECONDARY_MIXER": NO_SECONDARY_ID})
+                        warnings.append(
+                            f"{saved.where('SECONDARY_MIXER')} = 11 is replaced by "
+                            f"SECONDARY_MIXER = {NO_SECONDARY_ID}: the saved custom secondary "
+                            f"(SEC_MIXER_a_b) has {_FORM_SIZE[found]} gains, but this design "
+                            f"sets USE_MOTOR_PARAM = {use_mp}, which applies to both mixers; "
+                            "offboard commands now use this mixer; design a secondary with "
+                            "`flightmix design --secondary"
+                            + (" --normalised" if self.normalised else "")
+                            + "` if you need another"
+                        )
+                    else:
+                        warnings.append(
+                            f"{saved.where('SECONDARY_MIXER')} = 11 is kept: the custom "
+                            "secondary (SEC_MIXER_a_b) must use the same units as this design "
+                            f"(USE_MOTOR_PARAM = {use_mp}) and drive the same outputs"
+                        )
         else:
             pri = saved.int_value("PRIMARY_MIXER")
             if 0 <= pri < CUSTOM_MIXER_ID:
@@ -564,6 +601,7 @@ class Design:
                     | {pwm_rate_param(i) for i in range(N_MIXER_OUTPUTS)},
                 )
             elif pri == CUSTOM_MIXER_ID:
+                primary_form = self._check_custom_primary(saved, form, use_mp)
                 changed = [
                     name
                     for i in range(N_MIXER_OUTPUTS)
@@ -577,11 +615,16 @@ class Design:
                         "make sure the primary drives the same outputs"
                     )
                 if saved.int_value("USE_MOTOR_PARAM") != ours.int_value("USE_MOTOR_PARAM"):
+                    why = (
+                        "its matrix is empty"
+                        if primary_form is None
+                        else f"its gains are {_FORM_SIZE[primary_form]}, as this design's"
+                    )
                     warnings.append(
                         f"{saved.where('USE_MOTOR_PARAM')}: changes from "
                         f"{saved.int_value('USE_MOTOR_PARAM')} to "
                         f"{ours.int_value('USE_MOTOR_PARAM')}: it applies to the custom primary "
-                        "too, whose matrix is in the other units"
+                        f"too ({why})"
                     )
             else:
                 warnings.append(
@@ -597,14 +640,101 @@ class Design:
                 if hover is not None and hover.raw
                 else ""
             )
+            held = (
+                ""
+                if "FAILSAFE_THR" in saved
+                else "; the saved parameters do not hold it, so loading the file keeps the "
+                "board's own value: check it, or add FAILSAFE_THR"
+            )
             warnings.append(
                 f"{saved.where('FAILSAFE_THR')} is {failsafe:g}: on the multirotor path "
-                f"(FIXED_WING = 0) the board will not arm until it is set in 0..1{hint}"
+                f"(FIXED_WING = 0) the board will not arm until it is set in 0..1{hint}{held}"
             )
         errors = Mixer(merged).init_errors
         if errors:
             raise DesignError(f"{where}: after merging: {'; '.join(errors)}")
         return merged, tuple(warnings)
+
+    def _form_of(
+        self, saved: ParamSet, prefix: Literal["PRI", "SEC"], outputs: Sequence[int]
+    ) -> Literal["normalised", "physical"] | None:
+        """Whether ``saved``'s ``prefix`` matrix has this design's normalised (throttle-sized)
+        or physical (Omega^2-sized) motor gains, by the median |gain| of rows Fx..Qz over the
+        motor ``outputs``; None for an empty matrix, or when the two sizes are too close."""
+        n_r = len(self.airframe.rotors)
+        if not n_r or not outputs:
+            return None
+        rotor_rows = self.mixer[:n_r]
+        units = np.where(self.units > 0, self.units, 1.0)
+        if self.normalised:
+            norm = rotor_rows
+            phys = self.full_scale[:n_r, None] * rotor_rows / units[None, :]
+        else:
+            phys = rotor_rows
+            norm = rotor_rows * units[None, :] / self.full_scale[:n_r, None]
+        typical = [_median_size(m.ravel()) for m in (norm, phys)]
+        gains = [
+            saved.float_value(mixer_param(prefix, a, b))
+            for a in range(6)
+            for b in outputs
+            if 0 <= b < N_MIXER_OUTPUTS
+        ]
+        have = _median_size(np.array(gains, dtype=np.float64))
+        small, big = typical
+        if have is None or small is None or big is None or big < 16.0 * small:
+            return None
+        return "physical" if have > math.sqrt(small * big) else "normalised"
+
+    def _check_custom_primary(
+        self, saved: ParamSet, form: str, use_mp: int
+    ) -> Literal["normalised", "physical"] | None:
+        """A secondary design sets USE_MOTOR_PARAM for both mixers: the saved custom primary
+        must be in the same units (else its gains are read in the other ones). Returns the
+        primary's form, None for an empty matrix."""
+        motors = [
+            i
+            for i in range(N_MIXER_OUTPUTS)
+            if saved.int_value(output_type_param(i)) == int(OutputType.MOTOR)
+        ] or [r.output for r in self.airframe.rotors]
+        primary_form = self._form_of(saved, "PRI", motors)
+        if primary_form is None:
+            empty = all(
+                saved.float_value(mixer_param("PRI", a, b)) == 0.0
+                for a in range(N_INPUTS)
+                for b in range(N_MIXER_OUTPUTS)
+            )
+            if empty:
+                return None
+            primary_form = "physical" if saved.int_value("USE_MOTOR_PARAM") else "normalised"
+        if primary_form == form:
+            return primary_form
+        effect = (
+            "its throttle-sized gains would be read as Omega^2 and the motors barely turn"
+            if use_mp
+            else "its Omega^2 gains would be read as throttle and every motor saturates"
+        )
+        raise DesignError(
+            f"{saved.where('PRIMARY_MIXER')} is 11: the saved custom primary (PRI_MIXER_a_b) "
+            f"has {_FORM_SIZE[primary_form]} gains, but this secondary is designed with "
+            f"USE_MOTOR_PARAM = {use_mp}, which applies to both mixers: {effect}; design the "
+            "secondary "
+            + ("with --normalised" if use_mp else "without --normalised")
+            + ", or design the primary as well"
+        )
+
+
+#: What a normalised or physical mixer's motor gains look like, for messages.
+_FORM_SIZE = {
+    "normalised": "throttle-sized (normalised, USE_MOTOR_PARAM = 0)",
+    "physical": "Omega^2-sized (physical, USE_MOTOR_PARAM = 1)",
+}
+
+
+def _median_size(values: NDArray[np.float64]) -> float | None:
+    """The median |value| of the non-zero finite ``values``, or None."""
+    v = np.abs(values[np.isfinite(values)])
+    v = v[v > 0]
+    return float(np.median(v)) if v.size else None
 
 
 def _without(params: ParamSet, names: set[str]) -> ParamSet:
@@ -938,10 +1068,12 @@ def _design_warnings(
     if "Fz" not in ctrl.controlled and not normalised:
         out.append(
             "no vertical thrust (a fixed wing): the design keeps FIXED_WING = 0 because the "
-            "firmware runs its motor model only on the multirotor path; RC throttle goes to Fx "
-            "(RC_F_AXIS = 0), yaw is cut when |Fx| < MOTOR_IDLE_THR, and REV_AILERON/ELEVATOR/"
-            "RUDDER are not applied; a fixed-wing controller that sends normalised commands "
-            "wants --normalised"
+            "firmware runs its motor model only on the multirotor path; on that path the RC "
+            "sticks are not passed through to the surfaces but become angle/rate setpoints for "
+            "the multirotor PID loops, RC throttle goes to Fx (RC_F_AXIS = 0), yaw is cut when "
+            "|Fx| < MOTOR_IDLE_THR, REV_AILERON/ELEVATOR/RUDDER are not applied and "
+            "FAILSAFE_THR must be in 0..1 to arm; for a fixed wing design it with --normalised "
+            "instead (FIXED_WING = 1, like the canned fixed-wing mixers)"
         )
     if fixed_wing:
         out.append(
