@@ -136,3 +136,32 @@ def test_airframe_too_heavy_to_hover() -> None:
     a = airframe_source(quad(500.0)).authority(directions=8)
     assert not a.feasible
     assert not a.axis_limits.any()
+
+
+def test_quad_x_roll_limit_by_hand() -> None:
+    """Reference section 2: quad X's stored table, pseudo-inverted; section 4: motors clamped to
+    [MOTOR_IDLE_THR, 1] when armed, scaled by 1 / max |motor| above 1. At Fz = -0.5 every
+    motor sits at 0.5 and each unit of roll moves it by 1 / (4 * 0.7071): the idle floor is
+    reached first, at 0.4 / 0.35356 = 1.1314 (normalised torque of the stored table)."""
+    table = np.zeros((6, 4))
+    table[2] = -0.25
+    table[3] = [-0.7071, -0.7071, 0.7071, 0.7071]
+    table[4] = [0.7071, -0.7071, -0.7071, 0.7071]
+    table[5] = [1, -1, 1, -1]
+    applied = np.linalg.pinv(table).T  # input x output
+    motors_at_hover = applied[2] * -0.5
+    assert motors_at_hover == pytest.approx([0.5] * 4)
+    per_roll = np.abs(applied[3])
+    assert per_roll == pytest.approx([1 / (4 * 0.7071)] * 4)
+    by_hand = (0.5 - IDLE) / per_roll[0]  # 1.1314; full throttle only at 0.5 / 0.35356 = 1.414
+    assert by_hand == pytest.approx(0.4 * 4 * 0.7071) == pytest.approx(1.13136, abs=1e-5)
+    mixer = Mixer(canned_params("quad_x"))
+    a = authority(mixer, plant_of_mixer(mixer), directions=8)
+    assert a.hover == -0.5
+    for got in (*a.axis_limits[0], *a.axis_limits[1]):  # roll and pitch, both ways
+        assert by_hand <= got <= by_hand * (1 + 5e-5)  # generous by the tolerance, no more
+    assert a.axis_limits[2] == pytest.approx([(0.5 - IDLE) / 0.25] * 2, rel=5e-5)
+    # without the idle floor (ARM_SPIN_MOTORS = 0) the motors may go down to 0
+    free = Mixer(canned_params("quad_x").updated({"ARM_SPIN_MOTORS": 0}))
+    b = authority(free, plant_of_mixer(free), directions=8)
+    assert b.axis_limits[0] == pytest.approx([0.5 / per_roll[0]] * 2, rel=5e-5)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import sys
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -164,3 +165,69 @@ def test_picture_formats_and_no_pyplot(drawings: dict[str, Drawing]) -> None:
     with pytest.raises(PlotError):
         figure_bytes(fig, "gif")
     assert "matplotlib.pyplot" not in sys.modules
+
+
+def display_sense(drawn: Any, ax: Any) -> str:
+    """Turning sense of a rotor's spin arc as it appears in the rendered picture (display
+    coordinates, y up): catches an inverted axis as well as a wrong arc."""
+    pts = ax.transData.transform(np.asarray(drawn.arc.get_xydata()))
+    centre = ax.transData.transform(np.asarray(drawn.disc.get_center()))
+    return sense(pts, tuple(centre))
+
+
+@pytest.mark.parametrize("mixer_id", sorted(LAYOUTS), ids=[CANNED_NAMES[i] for i in LAYOUTS])
+def test_spin_arrows_in_the_picture_and_nose_up(
+    drawings: dict[str, Drawing], mixer_id: int
+) -> None:
+    d = drawings[CANNED_NAMES[mixer_id]]
+    assert not d.top.xaxis_inverted() and not d.top.yaxis_inverted()
+    for r, spec in zip(d.rotors, LAYOUTS[mixer_id], strict=True):
+        assert display_sense(r, d.top) == spec.spin
+    # nose up in the picture: motor 1 of quad X is up and right of the centre
+    if CANNED_NAMES[mixer_id] == "quad_x":
+        m1 = d.top.transData.transform(d.rotors[0].disc.get_center())
+        c = d.top.transData.transform((0.0, 0.0))
+        assert m1[0] > c[0] and m1[1] > c[1]
+
+
+@pytest.mark.parametrize("name", ["quad_x", "hex_tilted", "y6", "x8"])
+def test_designed_params_spin_arrows_match_the_airframe(name: str) -> None:
+    from flightmix.design import design_mixer, load_airframe
+    from flightmix.plot.source import params_source
+
+    path = Path(__file__).resolve().parents[2] / "examples" / "airframes" / f"{name}.yaml"
+    af = load_airframe(path)
+    d = render(params_source(design_mixer(af).params, name=f"{name}.yaml"))
+    assert len(d.rotors) == len(by_gid(d, "rotor:")) == len(af.rotors)
+    for drawn, rotor in zip(d.rotors, af.rotors, strict=True):
+        assert drawn.number == rotor.output + 1
+        assert drawn.label_text.startswith(f"M{rotor.output + 1} / out{rotor.output}")
+        assert drawn.drawn_spin == rotor.spin  # every example rotor thrusts upwards
+        assert display_sense(drawn, d.top) == rotor.spin
+        assert f"spin:M{drawn.number}:{rotor.spin}" in by_gid(d, "spin:")
+        # the disc is drawn where the airframe has the rotor (coaxial pairs side by side)
+        hub = drawn.glyph.true_centre
+        assert hub == pytest.approx((rotor.position_m[1], rotor.position_m[0]), abs=1e-4)
+    if name in ("y6", "x8"):
+        texts = [t.get_text() for t in d.legend.get_texts()]
+        assert "coaxial pair, drawn side by side (which is upper: not known)" in texts
+
+
+def test_authority_legend_is_clear_of_the_panels() -> None:
+    d = render(canned_source("quad_x"), with_authority=True, directions=8)
+    assert all(ax.get_legend() is None for ax in d.authority_axes)
+    legends = [ax.get_legend() for ax in d.figure.axes if ax.get_legend() is not None]
+    texts = [[t.get_text() for t in leg.get_texts()] for leg in legends]
+    assert ["delivered exactly", "delivered when asking 2x the limit"] in texts
+
+
+def test_no_authority_is_said_not_drawn_as_minus_zero() -> None:
+    d = render(canned_source("esc_calibration"), with_authority=True, directions=8)
+    assert set(by_gid(d, "authority-none:")) == {
+        "authority-none:01",
+        "authority-none:02",
+        "authority-none:12",
+    }
+    texts = [t.get_text() for ax in d.authority_axes for t in ax.texts]
+    assert any("roll: none" in t and "yaw: none" in t for t in texts)
+    assert not any("-0" in t for t in texts)

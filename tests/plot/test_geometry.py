@@ -5,6 +5,7 @@ from __future__ import annotations
 import doctest
 import importlib
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -27,6 +28,7 @@ from flightmix.plot.geometry import (
 )
 
 MULTIROTOR_IDS = sorted(LAYOUTS)
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def custom_params(matrix_by_output: dict[int, list[float]], **extra: object) -> ParamSet:
@@ -236,3 +238,111 @@ def test_doctests(module: str) -> None:
 def test_table_layout_of_canned_table() -> None:
     layout = table_layout(canned_mixer("hex_plus"))
     assert [r.spin for r in layout.rotors] == ["CCW", "CW"] * 3
+
+
+# Reference section 9, written out independently of flightmix.firmware.canned.LAYOUTS:
+# motor number -> (angle from the nose, clockwise, deg; spin seen from above; coaxial upper?).
+SECTION_9: dict[str, list[tuple[float, str, bool | None]]] = {
+    "quad_plus": [(0, "CCW", None), (90, "CW", None), (180, "CCW", None), (270, "CW", None)],
+    "quad_x": [(45, "CCW", None), (135, "CW", None), (225, "CCW", None), (315, "CW", None)],
+    "hex_plus": [(60.0 * i, ("CCW", "CW")[i % 2], None) for i in range(6)],
+    "hex_x": [(30 + 60.0 * i, ("CCW", "CW")[i % 2], None) for i in range(6)],
+    "octo_plus": [(45.0 * i, ("CCW", "CW")[i % 2], None) for i in range(8)],
+    "octo_x": [(22.5 + 45.0 * i, ("CCW", "CW")[i % 2], None) for i in range(8)],
+    "y6": [(a, s, s == "CCW") for a in (60, 180, 300) for s in ("CCW", "CW")],
+    "x8": [(a, s, s == "CCW") for a in (45, 135, 225, 315) for s in ("CCW", "CW")],
+}
+
+
+@pytest.mark.parametrize("name", sorted(SECTION_9))
+def test_canned_layouts_against_reference_section_9(name: str) -> None:
+    layout = canned_layout(name)
+    expected = SECTION_9[name]
+    assert [r.number for r in layout.rotors] == list(range(1, len(expected) + 1))
+    for r, (angle, spin, upper) in zip(layout.rotors, expected, strict=True):
+        assert r.output == r.number - 1  # motor n on output n - 1
+        assert r.label.startswith(f"M{r.number} / out{r.number - 1}")
+        px, py = r.true_centre  # page: right, up
+        assert math.degrees(math.atan2(px, py)) % 360 == pytest.approx(angle % 360, abs=1e-9)
+        assert r.spin == r.apparent_spin == spin
+        if upper is None:
+            assert r.coaxial is None
+        else:
+            assert r.coaxial == ("upper" if upper else "lower")
+            assert ("(upper)" if upper else "(lower)") in r.label
+
+
+def test_fixed_wing_outputs_against_reference_section_9() -> None:
+    """Fixed wing: 1 aileron, 2 elevator, 3 rudder, 4 unused, 5 throttle."""
+    fw = canned_layout("fixedwing")
+    assert [(s.output, s.role) for s in fw.surfaces] == [
+        (0, "aileron"),
+        (1, "elevator"),
+        (2, "rudder"),
+    ]
+    assert [s.label.split(" / ")[0] for s in fw.surfaces] == [
+        "S1 aileron",
+        "S2 elevator",
+        "S3 rudder",
+    ]
+    assert [(r.number, r.output) for r in fw.rotors] == [(5, 4)]
+
+
+EXAMPLE_AIRFRAMES = ["quad_x", "quad_plus", "hex_x", "hex_tilted", "octo_x", "y6", "x8"]
+
+
+@pytest.mark.parametrize("name", EXAMPLE_AIRFRAMES)
+def test_designed_params_are_drawn_like_their_airframe(name: str) -> None:
+    """``flightmix design AIRFRAME`` then ``flightmix plot PARAMS``: the layout inferred from the
+    physical matrix is the airframe's, to scale: hubs, discs, axes, spins (seen from above)."""
+    from flightmix.design import design_mixer, load_airframe
+
+    path = ROOT / "examples" / "airframes" / f"{name}.yaml"
+    af = load_airframe(path)
+    drawn_af = airframe_layout(af)
+    inferred = params_layout(design_mixer(af).params, name=f"{name}.yaml")
+    assert inferred.inferred and inferred.to_scale
+    assert "to scale" in inferred.subtitle
+    assert [r.output for r in inferred.rotors] == [r.output for r in drawn_af.rotors]
+    for got, want in zip(inferred.rotors, drawn_af.rotors, strict=True):
+        assert got.label.startswith(f"M{want.output + 1} / out{want.output}")
+        assert got.true_centre == pytest.approx(want.true_centre, abs=1e-4)
+        assert got.centre == pytest.approx(want.centre, abs=1e-4)
+        assert got.diameter_m == pytest.approx(want.diameter_m, rel=1e-6)
+        assert got.axis == pytest.approx(want.axis, abs=1e-4)
+        assert got.spin == want.spin and got.apparent_spin == want.apparent_spin
+        # coaxial pairs are found (their order is not in the matrix)
+        assert (got.coaxial is None) == (want.coaxial is None)
+
+
+def test_normalised_design_is_drawn_at_nominal_size() -> None:
+    from flightmix.design import design_mixer, load_airframe
+
+    af = load_airframe(ROOT / "examples" / "airframes" / "octo_x.yaml")
+    layout = params_layout(design_mixer(af, normalised=True).params)
+    assert not layout.to_scale and "directions, not distances" in layout.subtitle
+    reach = max(math.hypot(*r.true_centre) for r in layout.rotors)
+    assert reach == pytest.approx(NOMINAL_ARM_M)
+    assert [r.spin for r in layout.rotors] == [r.spin for r in af.rotors]
+
+
+@pytest.mark.parametrize(
+    ("values", "message"),
+    [
+        ({}, "drives no motor or servo"),  # a fresh custom mixer: every output AUX
+        ({"PRI_MIXER_OUT_0": 3}, "drives no motor or servo"),  # GPIO only
+        ({"PRI_MIXER_OUT_0": 2, "PRI_MIXER_OUT_1": 2}, "zero for every motor and servo"),
+    ],
+)
+def test_custom_mixer_without_motors_cannot_be_drawn(
+    values: dict[str, object], message: str
+) -> None:
+    params = ParamSet.from_mapping({"PRIMARY_MIXER": 11, **values})
+    with pytest.raises(PlotError, match=f"^board.yaml: .*{message}"):
+        params_layout(params, name="board.yaml")
+
+
+def test_servo_only_custom_mixer_is_drawn() -> None:
+    params = custom_params({0: [0, 0, 0, 1, 0, 0]}, PRI_MIXER_OUT_0=1)
+    layout = params_layout(params)
+    assert not layout.rotors and [s.role for s in layout.surfaces] == ["aileron"]

@@ -189,3 +189,94 @@ def test_canned_mixer_with_motor_parameters(
     assert run(capsys, "plot", str(params), "-o", str(tmp_path / "top.png"))[0] == 0
     code, _, err = run(capsys, "plot", str(params), "-o", str(tmp_path / "a.png"), "--authority")
     assert code == 2 and "USE_MOTOR_PARAM = 1 with the canned mixer quad_x" in err
+
+
+BAD_FILES = {
+    "invalid.yaml": "- {name: PRIMARY_MIXER, type: 6, value: 255}\n",
+    "nomotor.yaml": "- {name: PRIMARY_MIXER, type: 6, value: 11}\n",
+    "zeromotor.yaml": (
+        "- {name: PRIMARY_MIXER, type: 6, value: 11}\n"
+        "- {name: PRI_MIXER_OUT_0, type: 6, value: 2}\n"
+    ),
+    "broken.yaml": "- {name: PRIMARY_MIXER, type: 6, value: [1, 2\n",
+    "badvalue.yaml": "- {name: PRIMARY_MIXER, type: 6, value: abc}\n",
+    "badairframe.yaml": "name: x\nrotors: 5\n",
+    "empty.yaml": "",
+}
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["nope", "-o", "x.png"], "unknown mixer 'nope'"),
+        (["12", "-o", "x.png"], "unknown canned mixer id 12"),
+        (["invalid.yaml", "-o", "x.png"], "PRIMARY_MIXER = 255 is not a valid mixer"),
+        (["invalid.yaml", "-o", "x.png", "--authority"], "PRIMARY_MIXER = 255"),
+        (["nomotor.yaml", "-o", "x.png"], "nomotor.yaml: the mixer drives no motor or servo"),
+        (["zeromotor.yaml", "-o", "x.png"], "zero for every motor and servo (out0)"),
+        (["broken.yaml", "-o", "x.png"], "broken.yaml:2: malformed YAML"),
+        (["badvalue.yaml", "-o", "x.png"], "PRIMARY_MIXER: expected an integer"),
+        (["badairframe.yaml", "-o", "x.png"], "badairframe.yaml"),
+        (["empty.yaml", "-o", "x.png"], "empty.yaml"),
+        (["sub", "-o", "x.png"], "sub: is a directory"),
+        (["quad_x", "-o", "x.bmp"], "expected a .png, .svg or .pdf"),
+        (["quad_x", "-o", "x"], "expected a .png, .svg or .pdf"),
+        (["quad_x", "-o", "sub"], "sub: is a directory"),
+        (["quad_x", "-o", "dir.png", "--force"], "dir.png: is a directory"),
+        (["quad_x", "-o", "nowhere/x.png"], "directory nowhere does not exist"),
+        (["quad_x", "-o", "x.png", "--dpi", "inf"], "--dpi: expected a number from 10 to 600"),
+        (["quad_x", "-o", "x.png", "--dpi", "nan"], "--dpi"),
+        (["quad_x", "-o", "taken.png"], "taken.png: exists; use --force"),
+    ],
+)
+def test_bad_sources_and_outputs_one_line_exit_2(
+    tmp_path: Path, argv: list[str], message: str
+) -> None:
+    """Through a real process: one line on stderr, exit 2, no traceback, nothing written."""
+    for name, text in BAD_FILES.items():
+        (tmp_path / name).write_text(text, encoding="utf-8")
+    (tmp_path / "sub").mkdir()
+    (tmp_path / "dir.png").mkdir()
+    (tmp_path / "taken.png").write_bytes(b"keep")
+    before = sorted(os.listdir(tmp_path))
+    env = {
+        **os.environ,
+        "PYTHONPATH": os.pathsep.join([str(ROOT / "src"), os.environ.get("PYTHONPATH", "")]),
+    }
+    result = subprocess.run(
+        [sys.executable, "-m", "flightmix", "plot", *argv],
+        capture_output=True,
+        text=True,
+        env=env,
+        cwd=tmp_path,
+        check=False,
+        timeout=300,
+    )
+    err = result.stderr.strip().splitlines()
+    assert result.returncode == 2, result.stderr
+    assert len(err) == 1 and message in err[0], result.stderr
+    assert err[0].startswith("flightmix: error: ")
+    assert result.stdout == ""
+    assert sorted(os.listdir(tmp_path)) == before
+    assert (tmp_path / "taken.png").read_bytes() == b"keep"
+
+
+def test_importing_the_cli_does_not_import_matplotlib() -> None:
+    code = (
+        "import flightmix.cli, sys; import flightmix.plot.command\n"
+        "import flightmix.plot.source, flightmix.plot.draw, flightmix.plot.gallery\n"
+        "try:\n"
+        "    flightmix.cli.main(['plot', '--help'])  # builds the parser, prints the help\n"
+        "except SystemExit:\n"
+        "    pass\n"
+        "print('matplotlib' in sys.modules)\n"
+    )
+    env = {
+        **os.environ,
+        "PYTHONPATH": os.pathsep.join([str(ROOT / "src"), os.environ.get("PYTHONPATH", "")]),
+    }
+    result = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, env=env, cwd=ROOT, check=False
+    )
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip().splitlines()[-1] == "False"

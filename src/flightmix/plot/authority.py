@@ -24,6 +24,20 @@ The *saturated* curve is the torque (change from hover) the vehicle gets instead
 command is twice the limit: the firmware scales or clamps, the torque falls short of the
 command (and may leak into other axes, not drawn) and the thrust changes.
 
+Accuracy: a limit is the last delivered point of the bisection, so it is generous by about the
+tolerance (a few 1e-5 relative), far below the three figures the plot prints.
+
+Worked example, quad X (canned mixer 2) at ``Fz = -0.5``: the stored table has Qx row
+``-0.7071 -0.7071 +0.7071 +0.7071``, so the applied matrix (its pseudo-inverse, transposed)
+gives motor ``i`` the output ``0.5 + Qx * (-/+)0.35356`` (``1 / (4 * 0.7071)``). Armed with
+``ARM_SPIN_MOTORS = 1`` the motors are clamped to ``[MOTOR_IDLE_THR, 1] = [0.1, 1]``, and the
+saturation (``1 / max |motor|``) starts above 1; the low motors reach the idle floor first, at
+``Qx = 0.4 / 0.35356 = 1.1314`` (the high ones would reach 1 only at 1.414). Beyond that the
+clamp changes the thrust and the torque falls short, so the roll limit is 1.131 either way (and
+pitch the same; yaw ``0.4 / 0.25 = 1.6``). Asked for twice the limit, the firmware scales the
+high motors back to 1 and clamps the low ones at 0.1: roll ``0.7071 * (2 - 0.2) = 1.27`` with
+the thrust up from 0.5 to 0.55.
+
 Hover thrust: with an airframe, its weight (``mass_kg * 9.80665`` N, as ``Fz = -m g``).
 Otherwise the collective command at which the motors average 0.5 throttle (raw output), found
 by bisection on the throttle input (``RC_F_AXIS``): ``Fz = -0.5`` for the canned quads; for a
@@ -507,8 +521,26 @@ def _torque_floor(
     return 1e-5 * ref
 
 
+def limit_text(negative: float, positive: float, sep: str = " / ") -> str:
+    """The limits along one torque axis: ``-1.13 / +1.13``, three significant figures; a zero
+    limit is ``0`` and two are ``none``.
+
+    >>> limit_text(1.13139, 1.13139), limit_text(0.0, 2.0), limit_text(0.0, 0.0)
+    ('-1.13 / +1.13', '0 / +2', 'none')
+    """
+    texts = [f"{abs(float(v)):.3g}" for v in (negative, positive)]
+    zero = [float(t) == 0.0 for t in texts]
+    if all(zero):
+        return "none"
+    return sep.join(
+        "0" if z else f"{sign}{t}" for t, z, sign in zip(texts, zero, "-+", strict=True)
+    )
+
+
 def axis_limit_text(a: Authority, names: Sequence[str] = AXIS_NAMES) -> list[str]:
-    """``roll Qx: -1.131 .. +1.131`` lines for the limits along each axis."""
+    """``roll Qx: -1.13 .. +1.13`` lines for the limits along each axis (see
+    :func:`limit_text`)."""
     return [
-        f"{names[i]}: -{a.axis_limits[i, 0]:.3g} .. +{a.axis_limits[i, 1]:.3g}" for i in range(3)
+        f"{names[i]}: {limit_text(a.axis_limits[i, 0], a.axis_limits[i, 1], ' .. ')}"
+        for i in range(3)
     ]

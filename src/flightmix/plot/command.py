@@ -19,6 +19,9 @@ from flightmix.plot import PlotError
 HELP = "draw a top view of a mixer, parameter file or airframe (PNG, SVG or PDF)"
 
 _SUFFIXES = (".png", ".svg", ".pdf")
+#: Accepted PNG resolutions (dots per inch): a gallery picture is about 10 x 13 inches.
+MIN_DPI = 10.0
+MAX_DPI = 600.0
 
 
 def add_parser(subparsers: Any) -> None:
@@ -46,7 +49,11 @@ def add_parser(subparsers: Any) -> None:
     )
     p.add_argument("--force", action="store_true", help="overwrite FILE if it exists")
     p.add_argument(
-        "--dpi", type=float, default=100.0, metavar="DPI", help="PNG resolution (default 100)"
+        "--dpi",
+        type=float,
+        default=100.0,
+        metavar="DPI",
+        help="PNG resolution, 10 to 600 (default 100)",
     )
     p.set_defaults(run=run)
 
@@ -57,11 +64,18 @@ def run(args: argparse.Namespace) -> int:
     from flightmix.plot.source import load_source
 
     out = os.fspath(args.output)
+    if os.path.isdir(out):
+        raise PlotError(f"{out}: is a directory; expected a .png, .svg or .pdf file name")
     suffix = os.path.splitext(out)[1].lower()
     if suffix not in _SUFFIXES:
         raise PlotError(f"{out}: expected a .png, .svg or .pdf file name")
-    if not args.dpi > 0:
-        raise PlotError(f"--dpi: expected a positive number, got {args.dpi:g}")
+    if not MIN_DPI <= args.dpi <= MAX_DPI:  # also refuses nan
+        raise PlotError(
+            f"--dpi: expected a number from {MIN_DPI:g} to {MAX_DPI:g}, got {args.dpi:g}"
+        )
+    parent = os.path.dirname(out) or "."
+    if not os.path.isdir(parent):
+        raise PlotError(f"{out}: directory {parent} does not exist")
     if not args.force and os.path.lexists(out):
         raise OutputExistsError(f"{out}: exists; use --force to overwrite")
     require_matplotlib()

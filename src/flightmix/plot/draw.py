@@ -23,7 +23,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from flightmix.plot import PlotError, PlotUnavailableError
-from flightmix.plot.authority import AXIS_NAMES, SATURATION_FACTOR, Authority
+from flightmix.plot.authority import AXIS_NAMES, SATURATION_FACTOR, Authority, limit_text
 from flightmix.plot.geometry import Layout, RotorGlyph, Spin, SurfaceGlyph
 
 if TYPE_CHECKING:
@@ -212,14 +212,16 @@ def render_layout(layout: Layout, auth: Authority | None = None) -> Drawing:
         panels: tuple[Axes, ...] = ()
     else:
         top_h = 9.8 * aspect + 0.9
-        fig = new_figure(10.5, top_h + legend_h + 3.9)
-        grid = fig.add_gridspec(3, 3, height_ratios=[top_h, legend_h, 3.9])
+        auth_legend_h = 0.35
+        fig = new_figure(10.5, top_h + legend_h + 3.9 + auth_legend_h)
+        grid = fig.add_gridspec(4, 3, height_ratios=[top_h, legend_h, 3.9, auth_legend_h])
         top = fig.add_subplot(grid[0, :])
         legend_ax = fig.add_subplot(grid[1, :])
         panels = tuple(fig.add_subplot(grid[2, i]) for i in range(3))
+        auth_legend_ax = fig.add_subplot(grid[3, :])
     rotors, surfaces, nose, legend = draw_top_view(top, layout, legend_ax=legend_ax)
     if auth is not None:
-        draw_authority(panels, auth)
+        draw_authority(panels, auth, legend_ax=auth_legend_ax)
     return Drawing(fig, layout, top, rotors, surfaces, nose, legend, auth, panels)
 
 
@@ -472,16 +474,17 @@ def _label_groups(
             continue
         if n == 1:
             anchor = (r.centre[0] + ux * 0.62 * d, r.centre[1] + uy * 0.62 * d)
-        elif abs(ux) > 0.35:  # a pair left or right of the centre: beyond its outer disc
-            anchor = (
-                hub[0] + math.copysign(0.62 * d * abs(ux) + d * abs(uy), ux),
-                hub[1] + uy * 0.62 * d,
-            )
+        elif abs(ux) > 0.35:  # a pair left or right of the centre: just beyond its outer disc
+            edge = max(math.copysign(1.0, ux) * o.centre[0] + o.diameter_m / 2 for o in mates)
+            anchor = (math.copysign(edge + 0.12 * d, ux), hub[1])
         else:  # a pair above or below the centre
-            anchor = (hub[0], hub[1] + math.copysign(0.62 * d + d * abs(ux), uy))
+            edge = max(math.copysign(1.0, uy) * o.centre[1] + o.diameter_m / 2 for o in mates)
+            anchor = (hub[0], math.copysign(edge + 0.12 * d, uy))
         ha = "left" if ux > 0.35 else "right" if ux < -0.35 else "center"
         line = 11.0
-        if uy < -0.35:
+        if n > 1 and abs(ux) > 0.35:  # a pair's labels beside it, centred on the hub
+            va, dy = "center", ((n - 1) / 2 - k) * line
+        elif uy < -0.35:
             va, dy = "top", -k * line
         elif uy > 0.35:
             va, dy = "bottom", (n - 1 - k) * line
@@ -584,12 +587,21 @@ def _draw_legend(ax: Axes, layout: Layout, legend_ax: Axes | None) -> Any:
         handles.append(
             Line2D([], [], color=TILT_COLOUR, lw=2.2, label="thrust axis tilt (top view)")
         )
-    if any(r.coaxial is not None for r in layout.rotors):
+    coaxial = {r.coaxial for r in layout.rotors} - {None}
+    if coaxial & {"upper", "lower"}:
         handles.append(
             Patch(
                 facecolor="white",
                 edgecolor="#444444",
                 label="coaxial pair, drawn side by side: upper solid rim, lower dashed",
+            )
+        )
+    if "pair" in coaxial:
+        handles.append(
+            Patch(
+                facecolor="white",
+                edgecolor="#444444",
+                label="coaxial pair, drawn side by side (which is upper: not known)",
             )
         )
     if legend_ax is not None:
@@ -604,11 +616,20 @@ def _draw_legend(ax: Axes, layout: Layout, legend_ax: Axes | None) -> Any:
 
 
 # -- authority ------------------------------------------------------------------------------------
-def draw_authority(axes: Sequence[Axes], auth: Authority) -> None:
+def draw_authority(axes: Sequence[Axes], auth: Authority, *, legend_ax: Axes | None = None) -> None:
     """One panel per plane of ``auth``: the exact reachable set (filled) and what the firmware
     delivers for twice the limit (dashed). Each axis is scaled to its own range (yaw authority is
-    often far smaller than roll and pitch), so shapes are not to a common scale."""
+    often far smaller than roll and pitch), so shapes are not to a common scale.
+
+    The legend goes into ``legend_ax`` (an axes of its own, below the panels, turned off), else
+    into the first panel.
+    """
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
     units = auth.torque_units
+    if legend_ax is not None:
+        legend_ax.set_axis_off()
     for ax, plane in zip(axes, auth.planes, strict=True):
         i, j = plane.axes
         ax.set_xlabel(f"{AXIS_NAMES[i]} ({units})", fontsize=9)
@@ -655,9 +676,21 @@ def draw_authority(axes: Sequence[Axes], auth: Authority) -> None:
         ax.tick_params(labelsize=8)
         lines = [
             f"{AXIS_NAMES[a].split()[0]}: "
-            f"-{auth.axis_limits[a, 0]:.3g} / +{auth.axis_limits[a, 1]:.3g}"
+            f"{limit_text(auth.axis_limits[a, 0], auth.axis_limits[a, 1])}"
             for a in (i, j)
         ]
+        if not np.any(plane.limit > 0):
+            ax.text(
+                0.5,
+                0.5,
+                "no torque in this plane\nis delivered exactly",
+                ha="center",
+                va="center",
+                transform=ax.transAxes,
+                fontsize=9,
+                color="#d62728",
+                gid=f"authority-none:{i}{j}",
+            )
         ax.text(
             0.02,
             0.98,
@@ -673,7 +706,21 @@ def draw_authority(axes: Sequence[Axes], auth: Authority) -> None:
             half = 1.15 * float(extent) if extent > 0 else 1.0
             set_lim(-half, half)
     if auth.feasible:
-        axes[0].legend(loc="lower left", fontsize=7)
+        handles = [
+            Patch(facecolor="#1f77b4", alpha=0.3, edgecolor="#1f77b4", label="delivered exactly"),
+            Line2D(
+                [],
+                [],
+                color="#d62728",
+                lw=1.2,
+                linestyle="--",
+                label=f"delivered when asking {SATURATION_FACTOR:g}x the limit",
+            ),
+        ]
+        if legend_ax is not None:
+            legend_ax.legend(handles=handles, loc="center", fontsize=8, ncol=2, frameon=False)
+        else:
+            axes[0].legend(handles=handles, loc="lower left", fontsize=7)
     when = "hover" if auth.throttle_axis == 2 else "cruise throttle"
     title = f"torque authority at {when} ({auth.hover_note}), firmware saturation included"
     offset = auth.hover_torque_offset

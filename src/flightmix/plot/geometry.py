@@ -696,34 +696,68 @@ def infer_rotors(table: MixerTable) -> list[InferredRotor]:
     return out
 
 
-def table_layout(table: MixerTable, *, title: str | None = None) -> Layout:
+#: Inferred hub distances (m) believed as lengths: outside this range a "physical" matrix is
+#: not in newtons and newton-metres after all, and the layout falls back to the nominal size.
+PHYSICAL_REACH_M = (0.01, 50.0)
+
+
+def table_layout(
+    table: MixerTable,
+    *,
+    title: str | None = None,
+    physical: bool = False,
+    prop_diameter_m: float | None = None,
+    name: str | None = None,
+) -> Layout:
     """The top view of a custom mixer, its rotors inferred from the matrix.
 
-    Positions come from :func:`infer_rotors`, scaled so that the farthest rotor sits at
-    :data:`NOMINAL_ARM_M`: the directions and the ratios of the distances are the matrix's, the
-    overall size is not (a normalised matrix has no length unit). Servo outputs are placed on
-    a schematic aircraft by the torque they make (:func:`place_surfaces`).
+    Positions come from :func:`infer_rotors`. For a normalised matrix (``USE_MOTOR_PARAM = 0``)
+    they are scaled so that the farthest rotor sits at :data:`NOMINAL_ARM_M`: the directions
+    and the ratios of the distances are the matrix's, the overall size is not (a normalised
+    matrix has no length unit). With ``physical`` (``USE_MOTOR_PARAM = 1``: the matrix maps
+    newtons and newton-metres to rotor speed squared) the inferred positions are metres and
+    are drawn to scale, with propellers of ``prop_diameter_m`` (the board's PROP_DIAMETER);
+    only the part of each position perpendicular to its thrust axis can be recovered. Servo
+    outputs are placed on a schematic aircraft by the torque they make (:func:`place_surfaces`).
+
+    Raises
+    ------
+    PlotError
+        The mixer drives no motor or servo, or its matrix is zero for all of them: there is
+        nothing to draw (``name`` prefixes the message).
     """
     head = title or f"{table.name} mixer (id {table.id})"
+    _require_drawable(table, name)
     inferred = infer_rotors(table)
     reach = max((math.hypot(r.position[0], r.position[1]) for r in inferred), default=0.0)
-    k = NOMINAL_ARM_M / reach if reach > 0 else 0.0
-    positions = [(r.position[0] * k, r.position[1] * k, r.position[2] * k) for r in inferred]
+    to_scale = physical and PHYSICAL_REACH_M[0] <= reach <= PHYSICAL_REACH_M[1]
+    # metres as inferred, or the farthest hub moved to the nominal arm length
+    factor = 1.0 if to_scale else (NOMINAL_ARM_M / reach if reach > 0 else 0.0)
+    positions: list[Vector] = [
+        (r.position[0] * factor, r.position[1] * factor, r.position[2] * factor) for r in inferred
+    ]
+    drawn_reach = reach * factor
+    tol = 4e-3 * drawn_reach if drawn_reach > 0 else 1e-3  # 1 mm on the nominal 0.25 m arms
     distinct: list[tuple[float, float]] = []
     for p in positions:
-        if all(math.dist(p[:2], d) > 1e-3 for d in distinct):
+        if all(math.dist(p[:2], d) > tol for d in distinct):
             distinct.append(p[:2])
     gaps = [math.dist(a, b) for i, a in enumerate(distinct) for b in distinct[i + 1 :]]
     coaxial = len(distinct) < len(positions)
-    diameter = min(NOMINAL_PROP_M, 0.8 * min(gaps, default=1.0))
-    if coaxial:
-        diameter = min(diameter, 0.42 * min(gaps, default=1.0))
-    diameter = round(max(diameter, 0.05), 3)
+    if to_scale and prop_diameter_m is not None and prop_diameter_m > 0:
+        diameter = float(prop_diameter_m)
+    else:
+        scale = reach if to_scale else NOMINAL_ARM_M
+        gap = min(gaps, default=4.0 * scale)
+        diameter = min(NOMINAL_PROP_M * scale / NOMINAL_ARM_M, (0.42 if coaxial else 0.8) * gap)
+        diameter = max(diameter, 0.2 * scale)
+        diameter = diameter if to_scale else round(diameter, 3)
     rotors = _side_by_side(
         tuple(
             _rotor(r.output, p, r.spin, diameter, axis=r.axis)
             for r, p in zip(inferred, positions, strict=True)
-        )
+        ),
+        tol_m=tol,
     )
     notes = [
         f"out{r.output} (M{r.output + 1}): no thrust in the matrix, position unknown"
@@ -747,18 +781,51 @@ def table_layout(table: MixerTable, *, title: str | None = None) -> Layout:
         for k, col in enumerate(cols)
         if table.output_types[col] == OutputType.SERVO
     ]
-    span = max(2.6 * NOMINAL_ARM_M, NOMINAL_SPAN_M) if rotors else NOMINAL_SPAN_M
+    if to_scale:
+        span = max(NOMINAL_SPAN_M, 2.2 * (drawn_reach + diameter / 2))
+    else:
+        span = max(2.6 * NOMINAL_ARM_M, NOMINAL_SPAN_M) if rotors else NOMINAL_SPAN_M
     surfaces, body, surface_notes = place_surfaces(specs, span=span, inverted_v=True)
+    if to_scale:
+        sub = (
+            "to scale (m): rotors inferred from the physical mixer matrix (USE_MOTOR_PARAM = 1), "
+            "propellers of PROP_DIAMETER"
+        )
+    else:
+        sub = "rotor positions inferred from the mixer matrix: directions, not distances"
+        if physical and rotors:
+            notes.append(
+                f"USE_MOTOR_PARAM = 1, but the inferred hub distances ({reach:.3g}) are not "
+                "plausible metres: drawn at a nominal size"
+            )
     return Layout(
         head,
-        "rotor positions inferred from the mixer matrix: directions, not distances",
+        sub,
         "multirotor" if rotors or not surfaces else "fixedwing",
         rotors,
         surfaces,
         body,
+        to_scale=to_scale,
         inferred=True,
         notes=(*notes, *surface_notes),
     )
+
+
+def _require_drawable(table: MixerTable, name: str | None) -> None:
+    """Raise :class:`PlotError` when ``table`` drives no actuator, or drives them with zeros."""
+    prefix = f"{name}: " if name else ""
+    cols = actuator_columns(table)
+    if not cols:
+        raise PlotError(
+            f"{prefix}the mixer drives no motor or servo (every output type is AUX or GPIO): "
+            "nothing to draw"
+        )
+    gains = np.asarray(table.matrix, dtype=np.float64)[:6, cols]
+    if not np.any(np.abs(gains) > 0.0):
+        outs = ", ".join(f"out{c}" for c in cols)
+        raise PlotError(
+            f"{prefix}the mixer matrix is zero for every motor and servo ({outs}): nothing to draw"
+        )
 
 
 def params_layout(params: object, *, name: str = "parameters") -> Layout:
@@ -790,7 +857,16 @@ def params_layout(params: object, *, name: str = "parameters") -> Layout:
         )
     if table.id < 11:
         return canned_layout(table.id, title=f"{name}: {table.name} (PRIMARY_MIXER = {table.id})")
-    return table_layout(table, title=f"{name}: custom mixer (PRIMARY_MIXER = 11)")
+    physical = (
+        mixer.params.int_value("USE_MOTOR_PARAM") != 0 and mixer.params.int_value("FIXED_WING") == 0
+    )
+    return table_layout(
+        table,
+        title=f"{name}: custom mixer (PRIMARY_MIXER = 11)",
+        physical=physical,
+        prop_diameter_m=mixer.params.float_value("PROP_DIAMETER"),
+        name=name,
+    )
 
 
 # -- an airframe ----------------------------------------------------------------------------------
