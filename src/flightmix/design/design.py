@@ -29,6 +29,7 @@ from flightmix.design import maths
 from flightmix.design.airframe import Airframe, AirframeError, Motor, Propeller, effectiveness
 from flightmix.design.maths import AXES, AXIS_NAMES, GRAVITY, Controllability
 from flightmix.errors import FlightmixError
+from flightmix.firmware.boards import BOARDS, DEFAULT_BOARD
 from flightmix.firmware.canned import CANNED_NAMES, CUSTOM_MIXER_ID, canned_mixer
 from flightmix.firmware.mixer import Mixer
 from flightmix.firmware.schema import (
@@ -57,9 +58,9 @@ __all__ = [
 #: A normalised condition number above this gets a warning.
 CONDITION_WARNING = 1000.0
 #: PWM timer groups (outputs sharing one rate; the highest index written sets it), section 8.
+#: Board label -> PWM timer groups, from the one board table (flightmix.firmware.boards).
 TIMER_GROUPS: dict[str, tuple[tuple[int, ...], ...]] = {
-    "Varmint 10X/11X": ((0, 1, 2, 3), (4, 5, 6, 7), (8, 9)),
-    "Pixracer Pro": ((0, 1, 2, 3), (4, 5), (6, 7)),
+    b.label: b.timer_groups for b in BOARDS.values()
 }
 #: The motor-model parameters the design writes, with the airframe value each one holds.
 MOTOR_PARAMS: tuple[str, ...] = (
@@ -996,7 +997,7 @@ def _table(af: Airframe, mixer: NDArray[np.float64]) -> MixerTable:
     for i in range(N_MIXER_OUTPUTS):
         given = rates[i]
         if given is None:
-            group = next(g for g in TIMER_GROUPS["Varmint 10X/11X"] if i in g)
+            group = BOARDS[DEFAULT_BOARD].group_of(i)
             used = {rate for j in group if (rate := rates[j]) is not None}
             given = used.pop() if len(used) == 1 else 50.0
         final.append(to_float32(given))
