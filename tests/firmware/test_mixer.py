@@ -822,3 +822,22 @@ def test_review_fixes_warnings_and_errors():
         Mixer({"PRIMARY_MIXER": 2}).mix([0, 0, -0.5, 0, 0, 0], armed="no")  # type: ignore[arg-type]
     batch = Mixer({"PRIMARY_MIXER": 2}).mix_batch(np.zeros((3, 6)), armed=np.int64(0))
     assert (batch.raw == 0).all()
+
+
+def test_yaw_cut_warning_only_when_the_command_is_below_the_idle_threshold():
+    """With USE_MOTOR_PARAM = 1 the firmware drops Qz while |Fz| < MOTOR_IDLE_THR (newtons
+    against a throttle fraction): say so for the commands it happens to, never for the rest."""
+    physical = {"PRIMARY_MIXER": 11, "USE_MOTOR_PARAM": 1, "MOTOR_IDLE_THR": 0.1,
+                "PRI_MIXER_OUT_0": 2, "PRI_MIXER_2_0": -17000.0, "PRI_MIXER_5_0": 1e6}  # fmt: skip
+    mixer = Mixer(physical)
+    assert not any("yaw" in w for w in mixer.init_warnings)
+    assert not any("yaw" in w for w in mixer.mix([0, 0, -15.0, 0, 0, 0.1]).warnings)
+    assert not any("yaw" in w for w in mixer.mix([0, 0, 0.05, 0, 0, 0]).warnings)  # no yaw asked
+    cut = [w for w in mixer.mix([0, 0, -0.05, 0, 0, 0.1]).warnings if "yaw" in w]
+    assert len(cut) == 1 and "MOTOR_IDLE_THR = 0.1" in cut[0] and "|Fz|" in cut[0]
+    batch = mixer.mix_batch([[0, 0, -15, 0, 0, 0.1], [0, 0, -0.05, 0, 0, 0.1], [0, 0, 0, 0, 0, 0]])
+    assert [w for w in batch.warnings if "yaw" in w] == [
+        w.replace("the command", "1 of 3 commands") for w in cut
+    ]
+    # Without the motor model the cut compares like with like: nothing to say.
+    assert not any("yaw" in w for w in Mixer({"PRIMARY_MIXER": 2}).mix([0, 0, 0, 0, 0, 1]).warnings)

@@ -323,10 +323,6 @@ class Mixer:
                 errors.append(
                     "MOTOR_KV is below 1e-7: every motor output is 0 (USE_MOTOR_PARAM = 1)"
                 )
-            warnings.append(
-                "USE_MOTOR_PARAM = 1: yaw is still cut while |u[RC_F_AXIS]| < MOTOR_IDLE_THR, "
-                "which then compares newtons with a throttle fraction"
-            )
         if primary is not None:
             warnings.extend(_header_warnings(params, primary))
         unknown = params.unknown_names()
@@ -582,6 +578,8 @@ class Mixer:
         warnings = self.init_warnings
         if peak > OUTPUT_WARNING_LEVEL:
             warnings = (*warnings, f"Output from mixer is {peak:.6g}! Check mixer")
+        if self.yaw_cut_rows(vec):
+            warnings = (*warnings, self._yaw_cut_warning(1, 1))
         errors = self.init_errors
         if self._use_motor_param and self.mixing_enabled and batt < 1e-4:
             errors = (*errors, _NO_BATTERY)
@@ -665,25 +663,55 @@ class Mixer:
         low = 0
         if self._use_motor_param and self.mixing_enabled and n:
             low = int(np.count_nonzero(batt < 1e-4)) * (n if batt.shape[0] == 1 else 1)
-        warnings, errors = self.batch_report(n, over, float(peak.max()) if over else 1.0, low)
+        warnings, errors = self.batch_report(
+            n, over, float(peak.max()) if over else 1.0, low, yaw_cut=self.yaw_cut_rows(cmd)
+        )
         return BatchOutput(raw, pwm, types, peak, tuple(warnings), tuple(errors))
 
     def batch_report(
-        self, n: int, over: int, largest: float, low_battery: int
+        self, n: int, over: int, largest: float, low_battery: int, *, yaw_cut: int = 0
     ) -> tuple[tuple[str, ...], tuple[str, ...]]:
         """The warnings and errors of a batch of ``n`` commands, ``over`` of them with an
         output above 2 before scaling (the ``largest`` of them), ``low_battery`` mixed with
-        the battery below 1e-4 V: what :meth:`mix_batch` reports, for batches mixed in parts."""
+        the battery below 1e-4 V, ``yaw_cut`` whose yaw command the motor model's idle cut
+        dropped (:meth:`yaw_cut_rows`): what :meth:`mix_batch` reports, for batches mixed in
+        parts."""
         warnings = list(self.init_warnings)
         if over:
             warnings.append(
                 f"Output from mixer above {OUTPUT_WARNING_LEVEL:g} in {over} of {n} commands "
                 f"(largest {largest:.6g})! Check mixer"
             )
+        if yaw_cut:
+            warnings.append(self._yaw_cut_warning(yaw_cut, n))
         errors = list(self.init_errors)
         if low_battery:
             errors.append(f"{_NO_BATTERY} ({low_battery} of {n} commands)")
         return tuple(warnings), tuple(errors)
+
+    def yaw_cut_rows(self, commands: NDArray[np.floating]) -> int:
+        """How many rows of ``commands`` (N, 6..10) have a yaw command that the firmware drops
+        only because of the motor model (``USE_MOTOR_PARAM = 1``): ``|u[RC_F_AXIS]|`` below
+        ``MOTOR_IDLE_THR`` and ``Qz`` not 0. With the motor model the throttle input is in
+        newtons while ``MOTOR_IDLE_THR`` is a throttle fraction, so the cut happens at a
+        thrust that is far below the idle throttle it is meant for; 0 without the model."""
+        if not (self._use_motor_param and self.mixing_enabled) or commands.shape[0] == 0:
+            return 0
+        axis = int(self._icfg[k.I_THROTTLE_AXIS])
+        axis = axis if 0 <= axis <= 2 else 2
+        thrust = np.abs(commands[:, axis].astype(np.float32))
+        cut = (thrust < self._fcfg[k.F_IDLE]) & (commands[:, 5] != 0)
+        return int(np.count_nonzero(cut))
+
+    def _yaw_cut_warning(self, rows: int, n: int) -> str:
+        where = "the command" if n == 1 else f"{rows} of {n} commands"
+        axis = int(self._icfg[k.I_THROTTLE_AXIS])
+        name = INPUT_LABELS[axis if 0 <= axis <= 2 else 2]
+        return (
+            f"yaw (Qz) of {where} cut to 0: |{name}| is below MOTOR_IDLE_THR = "
+            f"{float(self._fcfg[k.F_IDLE]):.6g}, which USE_MOTOR_PARAM = 1 compares with a force "
+            "in newtons"
+        )
 
     def mix_chunks(
         self,

@@ -89,7 +89,7 @@ def replay(
     OutputExistsError
         ``dest`` exists and ``force`` is false.
     """
-    rows = over = low = 0
+    rows = over = low = yaw_cut = 0
     largest = 1.0
     buffers: tuple[Any, Any, Any] | None = None
     with (
@@ -123,9 +123,10 @@ def replay(
                     over += high
                     largest = max(largest, float(peak.max()))
                 low += _low_battery(mixer, log, battery_voltage, n)
+                yaw_cut += mixer.yaw_cut_rows(log.commands)
                 if progress is not None:
                     progress(rows, r.fraction_done())
-    warnings, errors = mixer.batch_report(rows, over, largest, low)
+    warnings, errors = mixer.batch_report(rows, over, largest, low, yaw_cut=yaw_cut)
     return ReplayResult(rows, warnings, errors)
 
 
