@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import errno
 import pathlib
 import stat
 import sys
@@ -59,8 +60,13 @@ def test_force_on_missing_file_writes_it(tmp_path: pathlib.Path) -> None:
 
 
 def test_missing_directory_raises_oserror_and_creates_nothing(tmp_path: pathlib.Path) -> None:
-    with pytest.raises(FileNotFoundError):
+    from flightmix.errors import FlightmixError, OutputWriteError
+
+    with pytest.raises(OutputWriteError) as info:
         write_text_atomic(tmp_path / "no" / "out.txt", "x\n")
+    assert isinstance(info.value, OSError) and isinstance(info.value, FlightmixError)
+    assert info.value.errno == errno.ENOENT and info.value.filename == str(tmp_path / "no" / "out.txt")
+    assert str(info.value).endswith("out.txt: cannot write: No such file or directory")
     assert _names(tmp_path) == []
 
 
@@ -104,8 +110,9 @@ def test_failing_replace_removes_temp(
         raise PermissionError(13, "Permission denied")
 
     monkeypatch.setattr(os, "replace", broken_replace)
-    with pytest.raises(PermissionError):
+    with pytest.raises(OSError) as info:  # an OutputWriteError naming the target
         write_text_atomic(target, "new\n", force=True)
+    assert info.value.errno == errno.EACCES and info.value.filename == str(target)
     assert target.read_text(encoding="utf-8") == "old\n"
     assert _names(tmp_path) == ["out.txt"]
 

@@ -37,6 +37,7 @@ BUILTIN_OF = {
     "BoardRefusedError": RuntimeError,
     "ControllerInputError": ValueError,
     "FormatError": ValueError,
+    "OutputWriteError": OSError,
     "ScenarioError": ValueError,
     "SimError": ValueError,
 }

@@ -189,9 +189,23 @@ def test_command_csv_errors_speak_like_the_parameter_reader(
         read_commands(tmp_path / "none.csv")
     assert str(info.value).endswith("none.csv: cannot read: No such file or directory")
     bad = tmp_path / "bad.csv"
-    bad.write_bytes(b"Fz\n\xff\n")
-    with pytest.raises(CommandFileError, match=r"bad.csv: cannot read: not UTF-8 text \(byte 3\)"):
+    bad.write_bytes(b"Fx,Fy,Fz,Qx,Qy,Qz\n0,0,0,0,0,0\n0,\xff\n")
+    with pytest.raises(CommandFileError, match=r"bad.csv:3: cannot read: not UTF-8 text \(byte 2 "):
         read_commands(bad)
+    bad.write_bytes(b"Fx,\xff\n")
+    with pytest.raises(CommandFileError, match=r"bad.csv:1: cannot read: not UTF-8 text \(byte 3\)"):
+        read_commands(bad)
+    for special in ("/dev/zero", "/dev/null"):  # a device: refused at once, not read forever
+        with pytest.raises(CommandFileError, match="not a regular file"):
+            read_commands(special)
+    fifo = tmp_path / "fifo.csv"
+    os.mkfifo(fifo)
+    with pytest.raises(CommandFileError, match=r"not a regular file \(a FIFO\)"):
+        read_commands(fifo)
+    long_line = tmp_path / "long.csv"
+    long_line.write_bytes(b"Fx,Fy,Fz,Qx,Qy,Qz\n" + b"0" * (9 << 20))
+    with pytest.raises(CommandFileError, match=r"long.csv:2: a line longer than"):
+        read_commands(long_line)
 
 
 # -- mix: refusals before any work (issue 13 item 5) -------------------------------------------

@@ -242,6 +242,18 @@ def test_interrupted_replay_leaves_no_output(tmp_path: Path) -> None:
     assert os.listdir(tmp_path) == ["in.csv"]
 
 
+def _writing_into(pid: int, folder: Path) -> bool:
+    """Whether process ``pid`` has a file open in ``folder``: a named temporary file, or (on
+    Linux) the nameless O_TMPFILE one, which /proc shows as ``folder/#N (deleted)``."""
+    if any(p.endswith(".tmp") for p in os.listdir(folder)):
+        return True
+    try:
+        links = [os.readlink(f"/proc/{pid}/fd/{fd}") for fd in os.listdir(f"/proc/{pid}/fd")]
+    except OSError:
+        return False
+    return any(link.startswith(f"{folder}/#") or link.startswith(f"{folder}/.") for link in links)
+
+
 def test_ctrl_c_on_the_command_line_leaves_no_output(tmp_path: Path) -> None:
     out = tmp_path / "out.csv"
     proc = subprocess.Popen(
@@ -253,7 +265,7 @@ def test_ctrl_c_on_the_command_line_leaves_no_output(tmp_path: Path) -> None:
     proc.stdin.write(b"Fx,Fy,Fz,Qx,Qy,Qz\n" + b"0,0,-0.5,0.1,0,0\n" * 300_000)
     proc.stdin.flush()
     deadline = time.monotonic() + 60
-    while not any(p.endswith(".tmp") for p in os.listdir(tmp_path)):  # writing has begun
+    while not _writing_into(proc.pid, tmp_path):  # writing has begun
         assert time.monotonic() < deadline and proc.poll() is None
         time.sleep(0.05)
     time.sleep(0.5)

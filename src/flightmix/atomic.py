@@ -14,7 +14,7 @@ import stat
 from collections.abc import Iterator
 from typing import BinaryIO, TextIO
 
-from flightmix.errors import OutputExistsError, OutputPathError
+from flightmix.errors import OutputExistsError, OutputPathError, OutputWriteError, expect_type
 
 __all__ = ["atomic_binary_output", "atomic_output", "write_bytes_atomic", "write_text_atomic"]
 
@@ -140,18 +140,29 @@ def _atomic_replace(path: str | os.PathLike[str], *, force: bool) -> Iterator[st
     the yielded path, writes, flushes and fsyncs it (and closes it) inside the block. If the
     block raises, the temporary file is removed and ``path`` is untouched.
     """
+    expect_type(path, (str, os.PathLike), "path", "a file name (str or os.PathLike)")
     target = os.fspath(path)
+    if not isinstance(target, str):
+        raise OutputPathError(f"{target!r}: give the output file name as text, not bytes")
     if not target:
         raise OutputPathError("the output file name is empty")
+    if "\x00" in target:
+        raise OutputPathError(f"{target}: the output file name contains a NUL character")
     if not force and os.path.lexists(target):
         raise _exists(target)
     if force and os.path.exists(target) and not os.path.isfile(target):
         raise OutputPathError(f"{target}: not a regular file; refusing to replace it")
     directory = os.path.dirname(os.path.abspath(target))
+    anonymous = _anonymous_temp(directory)
+    if anonymous is not None:
+        with _anonymous_replace(anonymous, target, directory, force=force) as tmp:
+            yield tmp
+        _fsync_directory(directory)
+        return
     try:
         tmp = _create_temp(directory, os.path.basename(target))
     except OSError as exc:
-        raise OSError(exc.errno, exc.strerror, target) from None
+        raise OutputWriteError(exc.errno, exc.strerror, target) from None
     try:
         yield tmp
         try:
@@ -163,12 +174,77 @@ def _atomic_replace(path: str | os.PathLike[str], *, force: bool) -> Iterator[st
         except OutputExistsError:
             raise
         except OSError as exc:  # name the target, not the temporary file
-            raise OSError(exc.errno, exc.strerror, target) from None
+            raise OutputWriteError(exc.errno, exc.strerror, target) from None
     except BaseException:
         with contextlib.suppress(OSError):
             os.unlink(tmp)
         raise
     _fsync_directory(directory)
+
+
+def _anonymous_temp(directory: str) -> int | None:
+    """A descriptor of a new file without a name in ``directory`` (Linux ``O_TMPFILE``), or
+    ``None`` where the system or the file system has none. A process killed while writing it
+    leaves nothing behind: the file disappears with its last descriptor."""
+    flag = getattr(os, "O_TMPFILE", None)
+    if flag is None or not os.path.isdir("/proc/self/fd"):
+        return None
+    try:
+        return os.open(directory, flag | os.O_WRONLY, 0o666)
+    except OSError:
+        return None  # not supported here (or the directory is missing: the named path says so)
+
+
+@contextlib.contextmanager
+def _anonymous_replace(fd: int, target: str, directory: str, *, force: bool) -> Iterator[str]:
+    """Yield a path that opens the nameless file ``fd``; then give it the name ``target``."""
+    tmp = f"/proc/self/fd/{fd}"
+    try:
+        yield tmp
+        try:
+            if not force:
+                try:
+                    _link_file(tmp, target)  # fails atomically if the target exists
+                except FileExistsError:
+                    raise _exists(target) from None
+                return
+            _keep_mode(target, tmp)
+            named = _link_named(tmp, directory, os.path.basename(target))
+            try:
+                os.replace(named, target)
+            except BaseException:
+                with contextlib.suppress(OSError):
+                    os.unlink(named)
+                raise
+        except OutputExistsError:
+            raise
+        except OSError as exc:  # name the target, not the temporary file
+            raise OutputWriteError(exc.errno, exc.strerror, target) from None
+    finally:
+        os.close(fd)
+
+
+def _link_named(tmp: str, directory: str, base: str) -> str:
+    """Give the nameless file at ``tmp`` a new hidden name next to the target (just before it
+    is renamed over the target, complete)."""
+    for _ in range(_TEMP_ATTEMPTS):
+        named = os.path.join(directory, f".{base}.{secrets.token_hex(4)}.tmp")
+        try:
+            _link_file(tmp, named)
+        except FileExistsError:
+            continue
+        return named
+    raise FileExistsError(f"{directory}: cannot create a temporary file")  # pragma: no cover
+
+
+def _link_file(proc_path: str, name: str) -> None:
+    """Hard-link the file that ``/proc/self/fd/N`` opens as ``name`` (``linkat`` following the
+    link: ``os.link`` without a directory descriptor would link the /proc entry itself)."""
+    folder = os.open(os.path.dirname(os.path.abspath(name)), os.O_RDONLY | os.O_DIRECTORY)
+    try:
+        os.link(proc_path, os.path.basename(name), dst_dir_fd=folder, follow_symlinks=True)
+    finally:
+        os.close(folder)
 
 
 def _exists(target: str) -> OutputExistsError:

@@ -12,11 +12,12 @@ import math
 import os
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from flightmix.errors import CommandFileError, MixerError, located
+from flightmix.errors import CommandFileError, MixerError, expect_type, located
 from flightmix.firmware.mixer import BatchOutput, parse_override
 from flightmix.firmware.schema import FLOAT32_MAX, N_OUTPUTS, short
 from flightmix.model.constants import INPUT_LABELS
@@ -45,20 +46,60 @@ class CommandLog:
 
 
 def read_commands(path: str | os.PathLike[str], progress: Progress | None = None) -> CommandLog:
-    """Read a batch command CSV file; :class:`CommandFileError` naming file, line and column."""
-    source = os.fspath(path)
-    try:
-        with open(source, encoding="utf-8-sig", newline="") as f:
-            lines = f.read().splitlines()
-    except UnicodeDecodeError as exc:
-        raise CommandFileError(
-            f"{source}: cannot read: not UTF-8 text (byte {exc.start})"
-        ) from None
-    except IsADirectoryError:
-        raise CommandFileError(f"{source}: cannot read: is a directory") from None
-    except OSError as exc:
-        raise CommandFileError(f"{source}: cannot read: {exc.strerror or exc}") from None
-    return parse_commands(lines, source, progress)
+    """Read a whole batch command CSV file into memory.
+
+    Parameters
+    ----------
+    path
+        A regular file (a FIFO or a device is refused), or ``-`` for standard input.
+    progress
+        Called as ``progress(done, 1000)`` with the thousandths of the file read so far.
+
+    Returns
+    -------
+    CommandLog
+        Every row of the file.
+
+    Raises
+    ------
+    CommandFileError
+        Naming the file, line and column of the first problem.
+    """
+    from flightmix.logs.readers import open_commands
+
+    expect_type(path, (str, os.PathLike), "path", "a file name (str or os.PathLike)")
+    with open_commands(path) as reader:
+        parts = []
+        for log in reader:
+            parts.append(log)
+            if progress is not None:
+                progress(int(1000 * (reader.fraction_done() or 0.0)), 1000)
+        columns = reader.columns
+    return _concatenate(parts, columns)
+
+
+def _concatenate(parts: list[CommandLog], columns: list[str]) -> CommandLog:
+    """One log of the chunks ``parts`` of a log with these ``columns``."""
+
+    def joined(
+        field: str, present: bool, dtype: type[np.generic]
+    ) -> NDArray[Any] | None:
+        if not present:
+            return None
+        arrays = [getattr(p, field) for p in parts]
+        return np.concatenate(arrays) if arrays else np.zeros(0, dtype=dtype)
+
+    commands = (
+        np.concatenate([p.commands for p in parts])
+        if parts
+        else np.zeros((0, 10), dtype=np.float32)
+    )
+    return CommandLog(
+        np.ascontiguousarray(commands, dtype=np.float32),
+        joined("override", "override" in columns, np.int32),
+        joined("armed", "armed" in columns, np.bool_),
+        joined("battery", "battery" in columns, np.float32),
+    )
 
 
 def parse_commands(

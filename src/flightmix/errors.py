@@ -18,6 +18,7 @@ The tree::
     +-- CommandFileError (ValueError)       a batch command file (CSV)
     +-- OutputExistsError (FileExistsError) an output exists and --force was not given
     +-- OutputPathError (ValueError)        an output path that cannot be written as asked
+    +-- OutputWriteError (OSError)          the system refused to write an output
     +-- AirframeError (ValueError)          an airframe description
     +-- DesignError (ValueError)            a designed mixer that does not fit its merge target
     +-- BoardError (ValueError)             an unknown board, a bad board table
@@ -55,6 +56,7 @@ __all__ = [
     "MixerError",
     "OutputExistsError",
     "OutputPathError",
+    "OutputWriteError",
     "ParamError",
     "ParamFileError",
     "PlotError",
@@ -63,6 +65,7 @@ __all__ = [
     "SimError",
     "expect_type",
     "located",
+    "one_line",
 ]
 
 #: Exit code: the command did its work and found nothing wrong.
@@ -76,8 +79,52 @@ EXIT_BAD_INPUT = 2
 EXIT_INTERRUPTED = 130
 
 
+#: The most characters of a message :func:`one_line` keeps by default (a 5,000-character
+#: argument or a 50 MB one-line file is not echoed whole).
+MESSAGE_LIMIT = 400
+#: The most characters ``str()`` of a :class:`FlightmixError` keeps.
+ERROR_TEXT_LIMIT = 1000
+
+
+def one_line(message: str, limit: int = MESSAGE_LIMIT) -> str:
+    """``message`` safe to print as one line: newlines and other control characters, lone
+    surrogates (names with bytes that are not UTF-8) shown as escapes, cut in the middle to at
+    most ``limit`` characters.
+
+    >>> one_line("bad\\nname \\udcff")
+    'bad\\\\nname \\\\xff'
+    >>> len(one_line("x" * 5000)) <= 400
+    True
+    """
+    out = []
+    for ch in message:
+        code = ord(ch)
+        if 0xDC80 <= code <= 0xDCFF:
+            out.append(f"\\x{code - 0xDC00:02x}")  # a byte that was not UTF-8
+        elif 0xD800 <= code <= 0xDFFF or (not ch.isprintable() and ch != " "):
+            out.append(ch.encode("unicode_escape").decode("ascii"))
+        else:
+            out.append(ch)
+    text = "".join(out)
+    if len(text) > limit:
+        half = (limit - 5) // 2
+        text = f"{text[:half]} ... {text[-half:]}"
+    return text
+
+
 class FlightmixError(Exception):
-    """Base class of every error flightmix raises on bad input."""
+    """Base class of every error flightmix raises on bad input.
+
+    ``str()`` of one is always a single printable line of at most :data:`ERROR_TEXT_LIMIT`
+    characters (see :func:`one_line`): a file or key name holding a newline, or a huge value,
+    cannot make it two lines or megabytes long.
+
+    >>> str(ParamError("a\\nb.yaml:1: bad"))
+    'a\\\\nb.yaml:1: bad'
+    """
+
+    def __str__(self) -> str:
+        return one_line(super().__str__(), ERROR_TEXT_LIMIT)
 
 
 class ParamError(FlightmixError, ValueError):
@@ -105,7 +152,21 @@ class OutputExistsError(FlightmixError, FileExistsError):
 
     def __str__(self) -> str:
         # OSError formats ``OSError(errno, strerror)`` specially; keep the plain message.
-        return str(self.args[0]) if len(self.args) == 1 else super().__str__()
+        text = str(self.args[0]) if len(self.args) == 1 else super().__str__()
+        return one_line(text, ERROR_TEXT_LIMIT)
+
+
+class OutputWriteError(FlightmixError, OSError):
+    """The system refused to write an output (no such folder, no permission, a name too long,
+    a full disk): an :class:`OSError` with ``errno``, ``strerror`` and ``filename`` set.
+
+    >>> str(OutputWriteError(2, "No such file or directory", "out/x.yaml"))
+    'out/x.yaml: cannot write: No such file or directory'
+    """
+
+    def __str__(self) -> str:
+        text = f"{self.filename}: cannot write: {self.strerror}" if self.strerror else ""
+        return one_line(text or super().__str__(), ERROR_TEXT_LIMIT)
 
 
 class OutputPathError(FlightmixError, ValueError):

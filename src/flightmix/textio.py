@@ -13,7 +13,7 @@ from collections.abc import Iterable
 
 from flightmix.errors import FlightmixError, expect_type, located
 
-__all__ = ["MAX_FILE_BYTES", "clip", "close_matches", "read_text"]
+__all__ = ["MAX_FILE_BYTES", "clip", "close_matches", "open_regular", "read_text"]
 
 #: The largest file :func:`read_text` reads (parameter files, airframes, scenarios and case files
 #: are a few kB; logs stream and are not read this way).
@@ -55,14 +55,9 @@ def read_text(
     """
     expect_type(path, (str, os.PathLike), "path", "a file name (str or os.PathLike)")
     source = os.fspath(path)
-    try:
-        fd = os.open(source, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
-    except OSError as exc:
-        raise error_type(located(source, None, f"cannot read: {_reason(exc)}")) from None
+    fd = open_regular(source, error_type)
     try:
         info = os.fstat(fd)
-        if not stat.S_ISREG(info.st_mode):
-            raise error_type(located(source, None, f"cannot read: {_kind(info.st_mode)}"))
         if info.st_size > MAX_FILE_BYTES:
             raise error_type(located(source, None, _too_large(info.st_size)))
         chunks = []
@@ -89,6 +84,36 @@ def read_text(
     if not allow_empty and not text.strip():
         raise error_type(located(source, None, "the file is empty"))
     return source, text
+
+
+def open_regular(source: str, error_type: type[FlightmixError], *, hint: str = "") -> int:
+    """Open ``source`` for reading and return its descriptor, if it is a regular file.
+
+    A directory, a FIFO, a device or a socket is refused before anything is read (a FIFO is
+    opened without waiting for a writer), so no reader hangs or fills memory; so are a name with
+    a NUL character and a name the system cannot open (the message says why, e.g. ``too many
+    levels of symbolic links``). ``hint`` is added to the refusal of a file that is not regular.
+
+    Raises
+    ------
+    FlightmixError
+        An ``error_type`` with the message ``"source: cannot read: reason"``.
+    """
+    if "\x00" in source:
+        raise error_type(located(source, None, "cannot read: the file name contains a NUL character"))
+    try:
+        fd = os.open(source, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+    except OSError as exc:
+        raise error_type(located(source, None, f"cannot read: {_reason(exc)}")) from None
+    try:
+        mode = os.fstat(fd).st_mode
+    except OSError as exc:
+        os.close(fd)
+        raise error_type(located(source, None, f"cannot read: {_reason(exc)}")) from None
+    if not stat.S_ISREG(mode):
+        os.close(fd)
+        raise error_type(located(source, None, f"cannot read: {_kind(mode)}{hint}"))
+    return fd
 
 
 def _reason(exc: OSError) -> str:

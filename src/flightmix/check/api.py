@@ -163,6 +163,8 @@ def check_params(
         Errors first, then warnings, then info.
     """
     expect_type(params, Mapping, "params", "a ParamSet or a mapping of names to values")
+    for name in params:
+        expect_type(name, str, "params", "parameter names as text")
     board_ = get_board(board)
     expected = None if airframe is None else expected_airframe(airframe)
     pset, findings = _board_view(params)

@@ -151,6 +151,10 @@ def scan_text(text: str, source: str = "<string>") -> ScanResult:
     return scanner.result()
 
 
+#: The most names of one file that get a "did you mean" suggestion.
+MAX_HINTED_NAMES = 100
+
+
 def close_names(name: str, n: int = 3) -> list[str]:
     """Board parameter names closest to ``name`` (for "did you mean").
 
@@ -170,6 +174,15 @@ class EntryChecker:
         self.codes: dict[str, int] = {}
         self.lines: dict[str, int] = {}
         self.seen: dict[str, list[tuple[int, str]]] = {}
+        self._hints_left = MAX_HINTED_NAMES
+
+    def hints(self, name: str) -> list[str]:
+        """:func:`close_names` of ``name``, for the first :data:`MAX_HINTED_NAMES` names of
+        the file that need one (a file of 20,000 unknown names is not searched 20,000 times)."""
+        if self._hints_left <= 0:
+            return []
+        self._hints_left -= 1
+        return close_names(name)
 
     def add(self, rule: str, message: str, fix: str, name: str | None, line: int | None) -> None:
         """Record a finding of ``rule`` about ``name`` at ``line``."""
@@ -251,7 +264,7 @@ class EntryChecker:
     def unknown_or_long(self, name: str, line: int | None) -> None:
         """Report a name the board does not have: too long, pre-2.0, or unknown."""
         if len(name) > MAX_NAME_LENGTH:
-            hint = close_names(name[:MAX_NAME_LENGTH])
+            hint = self.hints(name[:MAX_NAME_LENGTH])
             also = f" (did you mean {' or '.join(hint)}?)" if hint else ""
             self.add(
                 "param-name-too-long",
@@ -281,7 +294,7 @@ class EntryChecker:
                 line,
             )
             return
-        hint = close_names(name)
+        hint = self.hints(name)
         also = f" (did you mean {' or '.join(hint)}?)" if hint else ""
         self.add(
             "param-unknown",

@@ -14,7 +14,7 @@ import sys
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any, NoReturn, TextIO
 
-from flightmix.errors import EXIT_BAD_INPUT, MixerError, ParamError
+from flightmix.errors import EXIT_BAD_INPUT, MixerError, ParamError, one_line
 from flightmix.firmware.names import CANNED_NAMES, CUSTOM_MIXER_ID
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -43,39 +43,19 @@ MIXER_HELP = f"a canned mixer ({', '.join(CANNED_NAMES)}), a canned id 0..10, or
 class ArgumentParser(argparse.ArgumentParser):
     """argparse that reports a usage error in one line and exits 2."""
 
+    def _get_values(self, action: argparse.Action, arg_strings: list[str]) -> Any:
+        # ``--mixer=--``: argparse of Python < 3.12 drops the "--" and hands the action an
+        # empty list; keep it as the option's text, which the option then refuses or takes.
+        if action.option_strings and action.nargs is None and arg_strings == ["--"]:
+            value = self._get_value(action, "--")
+            self._check_value(action, value)
+            return value
+        return super()._get_values(action, arg_strings)
+
     def error(self, message: str) -> NoReturn:
         where = self.prog.partition(" ")[2]
         prefix = f"{where}: " if where else ""
         self.exit(EXIT_BAD_INPUT, f"flightmix: error: {one_line(prefix + message)} (see --help)\n")
-
-
-#: The most characters of a message :func:`one_line` keeps (a 5,000-character argument or a
-#: 50 MB one-line file is not echoed whole).
-MESSAGE_LIMIT = 400
-
-
-def one_line(message: str, limit: int = MESSAGE_LIMIT) -> str:
-    """``message`` safe to print as one line: newlines and other control characters, lone
-    surrogates (names with bytes that are not UTF-8) shown as escapes, cut in the middle to at
-    most ``limit`` characters.
-
-    >>> one_line("bad\\nname \\udcff")
-    'bad\\\\nname \\\\xff'
-    """
-    out = []
-    for ch in message:
-        code = ord(ch)
-        if 0xDC80 <= code <= 0xDCFF:
-            out.append(f"\\x{code - 0xDC00:02x}")  # a byte that was not UTF-8
-        elif 0xD800 <= code <= 0xDFFF or (not ch.isprintable() and ch != " "):
-            out.append(ch.encode("unicode_escape").decode("ascii"))
-        else:
-            out.append(ch)
-    text = "".join(out)
-    if len(text) > limit:
-        half = (limit - 5) // 2
-        text = f"{text[:half]} ... {text[-half:]}"
-    return text
 
 
 def fail(message: str) -> int:

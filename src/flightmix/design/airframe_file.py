@@ -119,6 +119,12 @@ _AERO_GEOMETRY = ("wing_area_m2", "wing_span_m", "wing_chord_m")
 _AERO_KEYS = (*_AERO_GEOMETRY, "oswald_efficiency", *AERO_COEFFICIENTS, "controls")
 _CONTROL_KEYS = ("surface", "rad_per_unit")
 _MOTOR_KEYS = ("resistance_ohm", "kv_v_s_per_rad", "kv_rpm_per_v", "no_load_current_a")
+#: The largest and smallest (non-zero) magnitude of any number of an airframe file, in its SI
+#: units: a PWM rate of 600 kHz (DShot600) and a C_Q or an inertia of 1e-6 fit with room to
+#: spare; 1e300 or 5e-324 would overflow the mixer's float32 or the design's arithmetic.
+MAX_MAGNITUDE = 1e7
+MIN_MAGNITUDE = 1e-9
+
 _FLOAT_RE = re.compile(r"[-+]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?")
 _INCH = 0.0254
 
@@ -340,6 +346,13 @@ def _number(raw: object, path: str, reader: _Reader) -> float:
         raise reader.error(path, f"expected a number, got {_show(raw)}")
     if not math.isfinite(x):
         raise reader.error(path, f"expected a finite number, got {_show(raw)}")
+    if abs(x) > MAX_MAGNITUDE or 0.0 < abs(x) < MIN_MAGNITUDE:
+        raise reader.error(
+            path,
+            f"expected a number between {MIN_MAGNITUDE:g} and {MAX_MAGNITUDE:g} in size "
+            f"(or 0), got {_show(raw)}: no airframe value is that "
+            f"{'large' if abs(x) > 1 else 'small'} in SI units",
+        )
     return x
 
 

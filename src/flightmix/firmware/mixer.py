@@ -16,7 +16,7 @@ from typing import Any, Literal, TypeAlias
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from flightmix.errors import MixerError, ParamError, expect_type
+from flightmix.errors import ArgumentTypeError, MixerError, ParamError, expect_type
 from flightmix.firmware import kernel as k
 from flightmix.firmware.canned import (
     CUSTOM_MIXER_ID,
@@ -103,6 +103,11 @@ def parse_aux(aux: AuxLike | None) -> tuple[NDArray[np.int8], NDArray[np.float32
         return types, values
     if isinstance(aux, Mapping):
         items = list(aux.items())
+    elif isinstance(aux, str | bytes) or not isinstance(aux, Sequence):
+        raise ArgumentTypeError(
+            "aux: expected a sequence of (type, value) pairs or a mapping channel -> "
+            f"(type, value), got {type(aux).__name__}"
+        )
     else:
         if len(aux) > N_OUTPUTS:
             raise MixerError(f"aux: at most {N_OUTPUTS} commands (one per output), got {len(aux)}")

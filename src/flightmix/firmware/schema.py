@@ -198,6 +198,8 @@ def spec_of(name: str) -> ParamSpec:
         raise ParamError(f"{name}: the board has no parameter of that name{extra}") from None
 
 
-def _close_names(name: str) -> str:
+def _close_names(name: object) -> str:
+    if not isinstance(name, str):
+        return ""
     close = close_matches(name.upper(), SCHEMA, n=3, cutoff=0.75)
     return " or ".join(close)

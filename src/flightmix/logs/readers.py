@@ -37,9 +37,13 @@ from flightmix.errors import CommandFileError, MixerError, located
 from flightmix.firmware.mixer import parse_override
 from flightmix.firmware.schema import FLOAT32_MAX, short
 from flightmix.firmware.tables import INPUT_LABELS
+from flightmix.textio import open_regular
 
 #: Bytes of CSV text parsed at a time (whole lines; about 60,000 rows of commands).
 CSV_BLOCK_BYTES = 4 << 20
+#: The longest line of a CSV command log (a row of ten numbers and three flags is a few hundred
+#: bytes): a file with no line break, such as /dev/zero's output, is refused, not read whole.
+MAX_CSV_LINE_BYTES = 1 << 20
 #: Rows per chunk for the binary formats.
 CHUNK_ROWS = 65536
 
@@ -133,10 +137,8 @@ def open_commands(
     kind = format_of(source)
     if source == "-":
         return CsvReader(sys.stdin.buffer, "<stdin>", engine=engine, block_bytes=block_bytes)
-    try:
-        f = open(source, "rb")  # noqa: SIM115 - closed by the reader
-    except OSError as exc:
-        raise CommandFileError(f"{source}: cannot read: {exc.strerror or exc}") from None
+    fd = open_regular(source, CommandFileError, hint=" (give - to read standard input)")
+    f = os.fdopen(fd, "rb")  # closed by the reader
     try:
         if kind == "csv":
             return CsvReader(f, source, engine=engine, block_bytes=block_bytes)
@@ -314,6 +316,8 @@ class CsvReader(CommandReader):
             cut = self._pending.find(b"\n")
             while cut < 0 and self._fill():
                 cut = self._pending.find(b"\n")
+                if cut < 0:
+                    self._line_not_too_long(len(self._pending), self._line + 1)
             if cut < 0:
                 line_bytes, self._pending = self._pending, b""
             else:
@@ -325,13 +329,26 @@ class CsvReader(CommandReader):
             try:
                 line = line_bytes.decode("utf-8")
             except UnicodeDecodeError as exc:
-                raise CommandFileError(f"{self.source}: cannot read: {exc}") from None
+                raise CommandFileError(
+                    located(self.source, self._line, f"cannot read: not UTF-8 text (byte {exc.start})")
+                ) from None
             if line.strip():
                 return line.rstrip("\r\n"), header_columns(line, self.source, self._line)
             if cut < 0:
                 raise CommandFileError(
                     f"{self.source}: empty file: expected a header line naming the columns"
                 )
+
+    def _line_not_too_long(self, size: int, line: int) -> None:
+        if size > MAX_CSV_LINE_BYTES:
+            raise CommandFileError(
+                located(
+                    self.source,
+                    line,
+                    f"a line longer than {MAX_CSV_LINE_BYTES // 1024} kB: not a command log "
+                    "(one command per line)",
+                )
+            )
 
     def _blocks(self) -> Iterator[tuple[int, bytes]]:
         """(number of the block's first line, block of whole lines)."""
@@ -343,6 +360,8 @@ class CsvReader(CommandReader):
             cut = self._pending.rfind(b"\n")
             while cut < 0 and self._fill():  # a line longer than a block
                 cut = self._pending.rfind(b"\n")
+                if cut < 0:
+                    self._line_not_too_long(len(self._pending), self._line + 1)
             if cut < 0 or self._eof:
                 block, self._pending = self._pending, b""
             else:
@@ -369,7 +388,10 @@ class CsvReader(CommandReader):
             text = block.decode("utf-8")
         except UnicodeDecodeError as exc:
             line = first_line + block[: exc.start].count(b"\n")
-            raise CommandFileError(located(self.source, line, "not UTF-8 text")) from None
+            column = exc.start - (block.rfind(b"\n", 0, exc.start) + 1)
+            raise CommandFileError(
+                located(self.source, line, f"cannot read: not UTF-8 text (byte {column} of the line)")
+            ) from None
         return parse_commands(
             [self._header_line, *text.splitlines()], self.source, line_offset=first_line - 2
         )

@@ -209,7 +209,11 @@ def read_entry(index: int, node: Node) -> Entry:
         name_text = name_node.value
     type_node = fields.get("type")
     type_text = type_node.value.strip() if isinstance(type_node, ScalarNode) else None
-    code = int(type_text) if type_text is not None and INT_RE.fullmatch(type_text) else None
+    code = (
+        int(type_text)
+        if type_text is not None and len(type_text) <= 18 and INT_RE.fullmatch(type_text)
+        else None  # not an integer, or one too long to be a type (nor for int() to convert)
+    )
     value_node = fields.get("value")
     value_text = value_node.value if isinstance(value_node, ScalarNode) else None
 
