@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-import os
 import errno
+import os
 import pathlib
 import stat
 import sys
@@ -65,7 +65,9 @@ def test_missing_directory_raises_oserror_and_creates_nothing(tmp_path: pathlib.
     with pytest.raises(OutputWriteError) as info:
         write_text_atomic(tmp_path / "no" / "out.txt", "x\n")
     assert isinstance(info.value, OSError) and isinstance(info.value, FlightmixError)
-    assert info.value.errno == errno.ENOENT and info.value.filename == str(tmp_path / "no" / "out.txt")
+    assert info.value.errno == errno.ENOENT and info.value.filename == str(
+        tmp_path / "no" / "out.txt"
+    )
     assert str(info.value).endswith("out.txt: cannot write: No such file or directory")
     assert _names(tmp_path) == []
 

@@ -193,7 +193,9 @@ def test_command_csv_errors_speak_like_the_parameter_reader(
     with pytest.raises(CommandFileError, match=r"bad.csv:3: cannot read: not UTF-8 text \(byte 2 "):
         read_commands(bad)
     bad.write_bytes(b"Fx,\xff\n")
-    with pytest.raises(CommandFileError, match=r"bad.csv:1: cannot read: not UTF-8 text \(byte 3\)"):
+    with pytest.raises(
+        CommandFileError, match=r"bad.csv:1: cannot read: not UTF-8 text \(byte 3\)"
+    ):
         read_commands(bad)
     for special in ("/dev/zero", "/dev/null"):  # a device: refused at once, not read forever
         with pytest.raises(CommandFileError, match="not a regular file"):

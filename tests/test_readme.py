@@ -3,8 +3,8 @@ nothing outside the repository but the public ROSflight pages.
 
 A sample is a fenced block whose lines starting with ``$ flightmix`` are commands; the lines
 after a command, up to the next one, are what it prints on standard output. A line ``...``
-(indented or not) stands for any number of lines. The commands run in a scratch folder holding a copy of
-``examples/``, in order, so a later command may read what an earlier one wrote.
+(indented or not) stands for any number of lines. The commands run in a scratch folder holding
+a copy of ``examples/``, in order, so a later command may read what an earlier one wrote.
 """
 
 from __future__ import annotations

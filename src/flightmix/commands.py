@@ -81,9 +81,7 @@ def read_commands(path: str | os.PathLike[str], progress: Progress | None = None
 def _concatenate(parts: list[CommandLog], columns: list[str]) -> CommandLog:
     """One log of the chunks ``parts`` of a log with these ``columns``."""
 
-    def joined(
-        field: str, present: bool, dtype: type[np.generic]
-    ) -> NDArray[Any] | None:
+    def joined(field: str, present: bool, dtype: type[np.generic]) -> NDArray[Any] | None:
         if not present:
             return None
         arrays = [getattr(p, field) for p in parts]

@@ -100,7 +100,9 @@ def open_regular(source: str, error_type: type[FlightmixError], *, hint: str = "
         An ``error_type`` with the message ``"source: cannot read: reason"``.
     """
     if "\x00" in source:
-        raise error_type(located(source, None, "cannot read: the file name contains a NUL character"))
+        raise error_type(
+            located(source, None, "cannot read: the file name contains a NUL character")
+        )
     try:
         fd = os.open(source, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
     except OSError as exc:

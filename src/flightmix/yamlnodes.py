@@ -7,7 +7,7 @@ description of it for messages.
 
 from __future__ import annotations
 
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import yaml
 from yaml.composer import Composer
@@ -16,7 +16,7 @@ from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 from yaml.resolver import Resolver
 
 try:  # libyaml's parser, where PyYAML was built with it
-    from yaml.cyaml import CParser
+    from yaml.cyaml import CParser  # type: ignore[attr-defined]
 
     HAVE_LIBYAML = True
 except ImportError:  # pragma: no cover - PyYAML without libyaml
@@ -65,6 +65,12 @@ class _Guard(Composer):
     (see :func:`compose`), before any reader walks the tree; the parser that feeds it its
     events comes next in the loader's bases."""
 
+    if TYPE_CHECKING:  # supplied by the parser that comes next in the loader's bases
+
+        def peek_event(self) -> Any: ...
+
+        def check_event(self, *choices: Any) -> bool: ...
+
     def _start_guard(self, max_int_digits: int | None) -> None:
         self._max_int_digits = max_int_digits
         self._depth = 0
@@ -75,7 +81,7 @@ class _Guard(Composer):
 
     def compose_node(self, parent: Node | None, index: Any) -> Node:
         if self.check_event(yaml.AliasEvent):
-            event = self.peek_event()  # type: ignore[no-untyped-call]
+            event = self.peek_event()
             anchor = event.anchor
             line = int(event.start_mark.line) + 1
             if anchor in self._open:
@@ -86,7 +92,7 @@ class _Guard(Composer):
             if self._alias_nodes > MAX_ALIAS_NODES:
                 raise _LimitError(line, f"aliases expand to more than {MAX_ALIAS_NODES} nodes")
             return node
-        event = self.peek_event()  # type: ignore[no-untyped-call]
+        event = self.peek_event()
         line = int(event.start_mark.line) + 1
         anchor = event.anchor
         self._depth += 1
@@ -126,7 +132,7 @@ class _GuardedLoader(_Guard, yaml.SafeLoader):
 
 if HAVE_LIBYAML:
 
-    class _FastGuardedLoader(_Guard, CParser, SafeConstructor, Resolver):  # type: ignore[misc]
+    class _FastGuardedLoader(_Guard, CParser, SafeConstructor, Resolver):
         """The guarded composer on libyaml's parser (events made in C: 20 times faster on a
         file of thousands of entries). The Python composer is first in the bases, so the
         guards run."""

@@ -104,7 +104,8 @@ class _Node:
         if free.size:
             resid = y - self.g @ v
             v[free] = self.child[j].solve_one(self.basis[j].T @ resid)
-        return v * min(t, 1.0) if t <= 1.0 else v
+        scaled: Array = v * min(t, 1.0) if t <= 1.0 else v
+        return scaled
 
     def solve_many(self, z: Array) -> Array:
         """Batch of :meth:`solve_one`: ``z`` (N, r) -> ``v`` (N, k)."""

@@ -101,8 +101,6 @@ __all__ = [
 ]
 
 
-
-
 #: Use the primary mixer's rows (as with any RC override, or no offboard stream).
 _PRIMARY = 0x3
 

@@ -85,26 +85,115 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run ``flightmix`` with ``argv``; returns the exit code.
 
     Text that cannot be encoded (a lone surrogate in a parameter name) is printed escaped; a
-    closed pipe (``flightmix show quad_x | head -1``) ends the command quietly.
+    closed pipe (``flightmix show quad_x | head -1``) ends the command quietly. What a command
+    prints on stderr (notes, warnings) is held until it ends: after bad input the error is the
+    only line (exit 2). Ctrl-C, also while the command line is still loading, prints one line
+    and exits 130. Run as the ``flightmix`` command (``argv`` None), a Ctrl-C that comes after
+    the work is done (the output is complete) no longer interrupts it.
     """
+    try:
+        code = _main(argv)
+    except KeyboardInterrupt:
+        print("flightmix: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    if argv is None:
+        import signal
+
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+    return code
+
+
+def _main(argv: Sequence[str] | None) -> int:
+    import warnings
+
     for stream in (sys.stdout, sys.stderr):
         reconfigure = getattr(stream, "reconfigure", None)
         if reconfigure is not None:
             reconfigure(errors="backslashreplace")
     args = build_parser().parse_args(argv)
+    real_stderr = sys.stderr
+    held = HeldStderr(real_stderr)
+    sys.stderr = held
     try:
-        return int(args.run(args))
+        with warnings.catch_warnings():
+            # numpy's floating-point RuntimeWarnings (an overflow deep in a computation on
+            # absurd input) are not messages for the user: the result is checked instead.
+            warnings.simplefilter("ignore", RuntimeWarning)
+            code = int(args.run(args))
     except BrokenPipeError:
         _quiet_stdout()
-        return 0
+        code = 0
     except FlightmixError as exc:
-        return fail(str(exc))
+        return _fail_alone(held, real_stderr, str(exc))
     except OSError as exc:
         name = f"{exc.filename}: " if exc.filename else ""
-        return fail(f"{name}{exc.strerror or exc}")
-    except KeyboardInterrupt:
-        print("flightmix: interrupted", file=sys.stderr)
-        return EXIT_INTERRUPTED
+        return _fail_alone(held, real_stderr, f"{name}{exc.strerror or exc}")
+    except BaseException:
+        held.discard()
+        raise
+    finally:
+        sys.stderr = real_stderr
+    held.release()
+    return code
+
+
+def _fail_alone(held: HeldStderr, real_stderr: Any, message: str) -> int:
+    """Drop what the command held for stderr and print the error, alone."""
+    held.discard()
+    sys.stderr = real_stderr
+    return fail(message)
+
+
+class HeldStderr:
+    """Standard error while a command runs: what is written is kept, then printed when the
+    command ends (:meth:`release`) or dropped when it ends in bad input (:meth:`discard`), so
+    that an error is the last and only line. A progress line (starting ``\\r``, written only to
+    a terminal) goes out at once."""
+
+    def __init__(self, real: Any) -> None:
+        self.real = real
+        self.held: list[str] = []
+        self.open_line = False  # a progress line without its newline yet
+
+    def write(self, text: str) -> int:
+        if text.startswith("\r") or (self.open_line and text == "\n"):
+            self.real.write(text)
+            self.real.flush()
+            self.open_line = not text.endswith("\n")
+        else:
+            self.held.append(text)
+        return len(text)
+
+    def flush(self) -> None:
+        """Held text is written by :meth:`release`."""
+
+    def isatty(self) -> bool:
+        return bool(self.real.isatty())
+
+    def fileno(self) -> int:
+        return int(self.real.fileno())
+
+    @property
+    def encoding(self) -> str:
+        return str(getattr(self.real, "encoding", "utf-8"))
+
+    @property
+    def errors(self) -> str | None:
+        return getattr(self.real, "errors", None)
+
+    def release(self) -> None:
+        """Print what was held."""
+        if self.held:
+            self.real.write("".join(self.held))
+            self.held.clear()
+        self.real.flush()
+
+    def discard(self) -> None:
+        """Drop what was held (ending an open progress line)."""
+        self.held.clear()
+        if self.open_line:
+            self.real.write("\n")
+            self.open_line = False
 
 
 def _quiet_stdout() -> None:

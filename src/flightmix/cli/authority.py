@@ -104,7 +104,7 @@ def run(args: argparse.Namespace) -> int:
     result = analyse(vehicle, fz, failed=args.failed, strategies=names,
                      keep_points=1500 if args.plot else 0)  # fmt: skip
     if args.json:
-        from flightmix.cli.common import dumps_json
+        from flightmix.cli.common import dumps_json, one_line
 
         print(dumps_json(result.to_dict()))
     else:
@@ -115,5 +115,5 @@ def run(args: argparse.Namespace) -> int:
         from flightmix.plot.authority_set import save_attainable_plot
 
         save_attainable_plot(result, args.plot, force=args.force)
-        print(f"wrote {args.plot}", file=sys.stderr)
+        print(f"wrote {one_line(str(args.plot))}", file=sys.stderr)
     return EXIT_OK if result.hover.controllable else EXIT_NOT_CONTROLLABLE

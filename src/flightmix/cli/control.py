@@ -20,7 +20,7 @@ import os
 import sys
 from typing import Any
 
-from flightmix.errors import EXIT_FOUND_ERROR, EXIT_OK
+from flightmix.errors import EXIT_FOUND_ERROR, EXIT_OK, one_line
 
 EXIT_MISMATCH = EXIT_FOUND_ERROR
 
@@ -82,7 +82,10 @@ def run(args: argparse.Namespace) -> int:
                         f"{source}:{case.line}: {case.name}: outputs{_index(path)}: "
                         f"expected {want!r}, got {got!r} ({len(diffs)} differences)"
                     )
-    print(f"replayed {len(cases)} cases ({steps} steps) -> {args.output}", file=sys.stderr)
+    print(
+        f"replayed {len(cases)} cases ({steps} steps) -> {one_line(str(args.output))}",
+        file=sys.stderr,
+    )
     if args.compare:
         for line in mismatched:
             print(line)

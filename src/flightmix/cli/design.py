@@ -20,7 +20,7 @@ import argparse
 import sys
 from typing import Any
 
-from flightmix.cli.common import dumps_json, parse_sets
+from flightmix.cli.common import dumps_json, one_line, parse_sets
 from flightmix.errors import EXIT_FOUND_ERROR, EXIT_OK
 from flightmix.firmware.boards import BOARDS, DEFAULT_BOARD
 
@@ -71,8 +71,7 @@ def add_parser(subparsers: Any) -> None:
         action="append",
         default=[],
         metavar="NAME=VALUE",
-        help="set a parameter (applied last; repeatable), e.g. FAILSAFE_THR=0.4 "
-        "(default 0.3)",
+        help="set a parameter (applied last; repeatable), e.g. FAILSAFE_THR=0.4 (default 0.3)",
     )
     p.add_argument("--force", action="store_true", help="overwrite FILE if it exists")
     p.add_argument("--json", action="store_true", help="print the report as JSON")
@@ -152,7 +151,10 @@ def run(args: argparse.Namespace) -> int:
         print(f"flightmix: warning: {w}", file=sys.stderr)
     if args.output is not None:
         merged = f" (merged into {args.merge})" if args.merge else ""
-        print(f"wrote {len(params)} parameters to {args.output}{merged}", file=sys.stderr)
+        print(
+            f"wrote {len(params)} parameters to {one_line(str(args.output))}{merged}",
+            file=sys.stderr,
+        )
         print(load_instructions(args.output), file=sys.stderr)
     hover = report.hover
     return EXIT_CANNOT_HOVER if hover is not None and not hover.feasible else EXIT_OK

@@ -11,7 +11,7 @@ import sys
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
-from flightmix.cli.common import MIXER_HELP, print_json, report, resolve_params
+from flightmix.cli.common import MIXER_HELP, one_line, print_json, report, resolve_params
 from flightmix.errors import EXIT_FOUND_ERROR, EXIT_OK, MixerError
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -251,6 +251,6 @@ def _mix_file(
     if args.json:
         print_json(summary, sys.stderr if args.output == "-" else None)
     else:
-        print(f"mixed {result.rows} commands -> {args.output}", file=sys.stderr)
+        print(f"mixed {result.rows} commands -> {one_line(str(args.output))}", file=sys.stderr)
     report(result.warnings, result.errors)
     return EXIT_FOUND_ERROR if result.errors else EXIT_OK

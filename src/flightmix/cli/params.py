@@ -10,6 +10,7 @@ from typing import Any
 from flightmix.cli.common import (
     MIXER_HELP,
     is_canned,
+    one_line,
     parse_sets,
     report,
     secondary_of,
@@ -61,7 +62,7 @@ def run(args: argparse.Namespace) -> int:
     mixer = Mixer(params)  # what the firmware would make of it
     warnings = judged(params, args.output)
     save_params(params, args.output, force=args.force)
-    print(f"wrote {len(params)} parameters to {args.output}", file=sys.stderr)
+    print(f"wrote {len(params)} parameters to {one_line(str(args.output))}", file=sys.stderr)
     report([*mixer.init_warnings, *warnings], mixer.init_errors)
     print(load_instructions(args.output), file=sys.stderr)
     return EXIT_FOUND_ERROR if mixer.init_errors else EXIT_OK

@@ -11,7 +11,7 @@ import os
 import sys
 from typing import Any
 
-from flightmix.errors import EXIT_OK, OutputExistsError, PlotError
+from flightmix.errors import EXIT_OK, OutputExistsError, PlotError, one_line
 
 #: The subcommand's help, one line.
 HELP = "draw a top view of a mixer, parameter file or airframe (PNG, SVG or PDF)"
@@ -86,5 +86,5 @@ def run(args: argparse.Namespace) -> int:
     what = f"{n} rotor{'s' if n != 1 else ''}"
     if drawing.layout.surfaces:
         what += f", {len(drawing.layout.surfaces)} surfaces"
-    print(f"wrote {out} ({source.name}: {what})", file=sys.stderr)
+    print(f"wrote {one_line(str(out))} ({one_line(source.name)}: {what})", file=sys.stderr)
     return EXIT_OK

@@ -86,8 +86,6 @@ MOTOR_PARAMS: tuple[str, ...] = (
 )
 
 
-
-
 # -- the design ---------------------------------------------------------------------------------
 @dataclass(frozen=True, eq=False)
 class Design:

@@ -323,11 +323,8 @@ class Mixer:
                 )
         kq = params.float_value("MOTOR_KV")
         self._use_motor_param = use_motor_param and not params.int_value("FIXED_WING")
-        if self._use_motor_param and primary is not None:
-            if kq < 1e-7:
-                errors.append(
-                    "MOTOR_KV is below 1e-7: every motor output is 0 (USE_MOTOR_PARAM = 1)"
-                )
+        if self._use_motor_param and primary is not None and kq < 1e-7:
+            errors.append("MOTOR_KV is below 1e-7: every motor output is 0 (USE_MOTOR_PARAM = 1)")
         if primary is not None:
             warnings.extend(_header_warnings(params, primary))
         unknown = params.unknown_names()
@@ -464,9 +461,10 @@ class Mixer:
         fcfg[k.F_IDLE] = params.float_value("MOTOR_IDLE_THR")
         # The one motor model (flightmix.model.motor); the kernel multiplies in float32.
         c1, k0, kv = RotorModel.from_values(params.float_value, DEFAULT_RHO).firmware_constants()
-        fcfg[k.F_MOTOR_C1] = c1
-        fcfg[k.F_MOTOR_K0] = k0
-        fcfg[k.F_MOTOR_KV] = kv
+        with np.errstate(over="ignore"):  # extreme motor parameters: float32 inf, as the board
+            fcfg[k.F_MOTOR_C1] = c1
+            fcfg[k.F_MOTOR_K0] = k0
+            fcfg[k.F_MOTOR_KV] = kv
         return icfg, fcfg
 
     def _rows_for(self, which: int) -> NDArray[np.float32]:

@@ -330,7 +330,9 @@ class CsvReader(CommandReader):
                 line = line_bytes.decode("utf-8")
             except UnicodeDecodeError as exc:
                 raise CommandFileError(
-                    located(self.source, self._line, f"cannot read: not UTF-8 text (byte {exc.start})")
+                    located(
+                        self.source, self._line, f"cannot read: not UTF-8 text (byte {exc.start})"
+                    )
                 ) from None
             if line.strip():
                 return line.rstrip("\r\n"), header_columns(line, self.source, self._line)
@@ -390,7 +392,9 @@ class CsvReader(CommandReader):
             line = first_line + block[: exc.start].count(b"\n")
             column = exc.start - (block.rfind(b"\n", 0, exc.start) + 1)
             raise CommandFileError(
-                located(self.source, line, f"cannot read: not UTF-8 text (byte {column} of the line)")
+                located(
+                    self.source, line, f"cannot read: not UTF-8 text (byte {column} of the line)"
+                )
             ) from None
         return parse_commands(
             [self._header_line, *text.splitlines()], self.source, line_offset=first_line - 2

@@ -8,6 +8,8 @@ parameter the file holds in the board's RAM; ``param_write`` then stores them in
 from __future__ import annotations
 
 import os
+import re
+import shlex
 from pathlib import Path
 
 
@@ -17,15 +19,25 @@ def load_commands(path: str | os.PathLike[str]) -> tuple[str, str]:
     >>> print(load_commands("/tmp/quad.yaml")[0].replace(" rosflight", "\\n  rosflight"))
     ros2 service call /param_load_from_file
       rosflight_msgs/srv/ParamFile "{filename: /tmp/quad.yaml}"
+    >>> print(load_commands("/tmp/my quad.yaml")[0].split("ParamFile ")[1])
+    '{filename: "/tmp/my quad.yaml"}'
     >>> load_commands("/tmp/quad.yaml")[1]
     'ros2 service call /param_write std_srvs/srv/Trigger'
     """
-    absolute = Path(os.path.abspath(os.fspath(path)))
+    absolute = str(Path(os.path.abspath(os.fspath(path))))
+    if _PLAIN.fullmatch(absolute):
+        request = f'"{{filename: {absolute}}}"'
+    else:  # spaces, quotes, colons...: a YAML double-quoted string, quoted for the shell
+        quoted = absolute.replace("\\", "\\\\").replace('"', '\\"')
+        request = shlex.quote(f'{{filename: "{quoted}"}}')
     return (
-        "ros2 service call /param_load_from_file rosflight_msgs/srv/ParamFile "
-        f'"{{filename: {absolute}}}"',
+        f"ros2 service call /param_load_from_file rosflight_msgs/srv/ParamFile {request}",
         "ros2 service call /param_write std_srvs/srv/Trigger",
     )
+
+
+#: A path that needs no quoting, neither in YAML nor in the shell.
+_PLAIN = re.compile(r"[A-Za-z0-9_./+-]+")
 
 
 def load_instructions(path: str | os.PathLike[str]) -> str:

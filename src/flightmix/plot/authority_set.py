@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from flightmix.atomic import write_bytes_atomic
-from flightmix.errors import OutputExistsError
+from flightmix.errors import OutputExistsError, one_line
 from flightmix.plot import PlotError
 
 _SUFFIXES = (".png", ".svg", ".pdf")
@@ -82,7 +82,8 @@ def render_attainable(result: Any) -> Any:
         ax.set_title(f"section {_AXES[k].split()[0]} = 0")
         ax.legend(fontsize=7)
     failed = f", failed outputs {', '.join(map(str, result.failed))}" if result.failed else ""
-    fig.suptitle(f"{result.vehicle.name}: torque authority at Fz = {result.fz:.4g}{failed}\n"
+    name = one_line(result.vehicle.name, 120)
+    fig.suptitle(f"{name}: torque authority at Fz = {result.fz:.4g}{failed}\n"
                  f"hover: {result.hover.verdict()[:90]}", fontsize=10)  # fmt: skip
     return fig
 

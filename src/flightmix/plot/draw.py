@@ -23,6 +23,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from flightmix.analysis.authority import AXIS_NAMES, SATURATION_FACTOR, Authority, limit_text
+from flightmix.errors import one_line
 from flightmix.plot import PlotError, PlotUnavailableError
 from flightmix.plot.geometry import Layout, RotorGlyph, Spin, SurfaceGlyph
 
@@ -273,7 +274,9 @@ def draw_top_view(
             zorder=9,
             gid="notes",
         )
-    ax.set_title(f"{layout.title}\n{layout.subtitle}", fontsize=11)
+    # Names come from file names: escape what matplotlib cannot draw (bytes that are not UTF-8,
+    # control characters), as every message does.
+    ax.set_title(f"{one_line(layout.title, 200)}\n{one_line(layout.subtitle, 200)}", fontsize=11)
     legend = _draw_legend(ax, layout, legend_ax)
     return rotors, surfaces, nose, legend
 

@@ -185,7 +185,12 @@ def load_source(text: str | os.PathLike[str]) -> PlotSource:
     """
     arg = os.fspath(text)
     path = Path(arg)
-    if not path.exists():
+    try:
+        exists = path.exists()
+    except (OSError, ValueError) as exc:  # a name too long, a NUL character
+        reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
+        raise PlotError(f"{arg}: cannot read: {reason}") from None
+    if not exists:
         try:
             return canned_source(canned_id(arg))
         except MixerError:

@@ -1,0 +1,242 @@
+"""What ``fuzz.py --scale 0.1 --seed 1`` found on 2026-12-20 (issue 14), one test per class.
+
+Each input is rebuilt here, small, from the example files (the fuzzer's originals are up to 50 MB):
+before the fixes each ended in a traceback, a hang, a memory blow-up, a Python warning or an
+error of more than one line.
+"""
+
+from __future__ import annotations
+
+import os
+import warnings
+from pathlib import Path
+
+import pytest
+
+import flightmix
+from flightmix.cli import main
+from flightmix.errors import (
+    AirframeError,
+    ArgumentTypeError,
+    CommandFileError,
+    FlightmixError,
+    OutputPathError,
+    OutputWriteError,
+    ParamError,
+    one_line,
+)
+
+ROOT = Path(__file__).resolve().parents[1]
+QUAD = ROOT / "examples" / "params" / "quad_x.yaml"
+AIRFRAMES = ROOT / "examples" / "airframes"
+
+
+def _only_error(argv: list[str], capsys: pytest.CaptureFixture[str]) -> str:
+    try:
+        code = main(argv)
+    except SystemExit as exc:  # argparse's refusals
+        code = int(exc.code or 0)
+    err = capsys.readouterr().err
+    assert code == 2, err
+    assert err.count("\n") == 1 and err.startswith("flightmix: error: "), err
+    return err
+
+
+# -- errors are one printable line, whatever they quote -------------------------------------
+def test_every_flightmix_error_is_one_line_at_the_source() -> None:
+    err = ParamError("a\nb.yaml:13: PRIMARY_MIXER\nSECOND LINE: type 7 is not a type")
+    assert str(err) == "a\\nb.yaml:13: PRIMARY_MIXER\\nSECOND LINE: type 7 is not a type"
+    assert len(str(ParamError("x" * 50_000))) <= 1000
+
+
+def test_a_key_with_a_newline_is_quoted(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    af = tmp_path / "af.yaml"
+    text = (AIRFRAMES / "quad_x.yaml").read_text()
+    assert "  - {output: 0," in text
+    af.write_text(text.replace("  - {output: 0,", '  - {"a\\nb": .inf, output: 0,', 1))
+    with pytest.raises(AirframeError) as info:
+        flightmix.load_airframe(af)
+    assert "\n" not in str(info.value) and "a\\nb" in str(info.value)
+    _only_error(["design", str(af)], capsys)
+
+
+def test_a_type_code_of_5000_digits_is_a_finding(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    p = tmp_path / "p.yaml"
+    p.write_text(
+        QUAD.read_text().replace(
+            "PRI_MIXER_4_3, type: 9,", "PRI_MIXER_4_3, type: " + "9" * 5000 + ","
+        )
+    )
+    assert main(["check", str(p)]) == 1
+    out = capsys.readouterr().out
+    assert "param-bad-entry" in out and "set type: 9 (REAL32)" in out
+    with pytest.raises(ParamError, match="type must be 6"):
+        flightmix.load_params(p)
+
+
+def test_twenty_thousand_unknown_names_are_checked_not_searched(tmp_path: Path) -> None:
+    """A file of 20,000 unknown names took minutes (a "did you mean" search per name, and the
+    pure-Python YAML parser); now the first 100 get a suggestion and the rest are listed."""
+    p = tmp_path / "many.yaml"
+    p.write_text("".join(f"- {{name: UNKNOWN_{i}, type: 9, value: {i}}}\n" for i in range(20_000)))
+    report = flightmix.check_file(p)
+    unknown = [f for f in report.findings if f.rule == "param-unknown"]
+    assert len(unknown) == 20_000
+    assert sum("did you mean" in f.message for f in unknown) <= 100
+    assert len(flightmix.load_params(p).unknown_names()) == 20_000
+
+
+# -- airframe values no airframe has ---------------------------------------------------------
+@pytest.mark.parametrize(
+    ("example", "field", "value"),
+    [
+        ("quad_x.yaml", "mass_kg: 1.6", "mass_kg: 1.0e+300"),
+        ("quad_x.yaml", "ct: 0.11", "ct: 1.0e+300"),
+        ("quad_x.yaml", "mass_kg: 1.6", "mass_kg: 5.0e-324"),
+        ("roscopter_multirotor_frame_config.yaml", "prop_ct: ", "prop_ct: 1.0e+300 #"),
+    ],
+)
+def test_airframe_numbers_out_of_any_physical_range_are_refused_at_their_field(
+    example: str, field: str, value: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    text = (AIRFRAMES / example).read_text()
+    assert field in text
+    af = tmp_path / example
+    af.write_text(text.replace(field, value, 1))
+    with pytest.raises(AirframeError, match="expected a number between 1e-09 and 1e"):
+        flightmix.load_airframe(af)
+    for extra in ([], ["--normalised"], ["--json"]):
+        _only_error(["design", str(af), *extra], capsys)
+    _only_error(["check", str(QUAD), "--airframe", str(af)], capsys)
+
+
+def test_extreme_motor_parameters_give_no_python_warning() -> None:
+    params = flightmix.load_params(QUAD).updated(
+        {"USE_MOTOR_PARAM": 1, "PRIMARY_MIXER": 11, "MOTOR_RESISTANCE": 3.4028234e38,
+         "PROP_DIAMETER": 1e-38, "PROP_CT": 1.0, "MOTOR_KV": 1.0, "BATT_VOLT_MAX": 0.5}
+    )  # fmt: skip
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        flightmix.Mixer(params).mix([0, 0, -0.5, 0, 0, 0])
+        flightmix.check_params(params)
+
+
+# -- arguments -------------------------------------------------------------------------------------
+@pytest.mark.parametrize("command", ["mix", "params"])
+def test_an_option_given_as_two_dashes(command: str, capsys: pytest.CaptureFixture[str]) -> None:
+    extra = ["--u=0,0,0,0,0,0"] if command == "mix" else ["-o", "x.yaml"]
+    err = _only_error([command, "--mixer=--", *extra], capsys)
+    assert "unknown mixer '--'" in err
+
+
+def test_notes_before_an_error_are_not_printed(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """``params --secondary vtail`` prints a note; when writing then fails, the error is the one
+    line (it was the note, then the error)."""
+    out = tmp_path / ("a" * 300 + ".yaml")
+    err = _only_error(["params", "--mixer=2", "--secondary=10", f"-o={out}"], capsys)
+    assert "cannot write: File name too long" in err
+
+
+def test_ctrl_c_while_the_command_line_loads_is_one_line(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import flightmix.cli as cli
+
+    def interrupted() -> None:
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(cli, "build_parser", interrupted)
+    assert main(["show", "quad_x"]) == 130
+    assert capsys.readouterr().err == "flightmix: interrupted\n"
+
+
+def _save(path: object) -> None:
+    flightmix.save_params(flightmix.load_params(QUAD), path)  # type: ignore[arg-type]
+
+
+# -- the Python API given the wrong things --------------------------------------------------------
+@pytest.mark.parametrize(
+    ("call", "error"),
+    [
+        (lambda: flightmix.load_params("a\x00b"), ParamError),
+        (lambda: flightmix.load_airframe("\x00"), AirframeError),
+        (lambda: flightmix.check_file("\x00"), FlightmixError),
+        (lambda: _save(None), ArgumentTypeError),
+        (lambda: _save("/tmp/a\x00b"), OutputPathError),
+        (lambda: _save("/tmp/" + "x" * 5000), OutputWriteError),
+        (lambda: flightmix.ParamSet.from_mapping({("a",): 1}), ParamError),
+        (lambda: flightmix.ParamSet.from_mapping({None: 1}), ParamError),
+        (lambda: flightmix.Mixer({("a",): 2}), ParamError),
+        (lambda: flightmix.Mixer({"PRIMARY_MIXER": 2}).mix([0] * 6, aux=5), ArgumentTypeError),  # type: ignore[arg-type]
+        (lambda: flightmix.check_params({1: 2}), ArgumentTypeError),  # type: ignore[dict-item]
+    ],
+)  # fmt: skip
+def test_api_refuses_wrong_arguments_with_its_own_errors(call: object, error: type) -> None:
+    with pytest.raises(error) as info:
+        call()  # type: ignore[operator]
+    assert isinstance(info.value, FlightmixError) and "\n" not in str(info.value)
+
+
+def test_a_failed_write_is_an_oserror_and_a_flightmix_error(tmp_path: Path) -> None:
+    with pytest.raises(OSError) as info:
+        flightmix.save_params(flightmix.load_params(QUAD), tmp_path / "no" / "x.yaml")
+    assert isinstance(info.value, OutputWriteError) and "cannot write" in str(info.value)
+
+
+# -- special files ---------------------------------------------------------------------------------
+def test_command_logs_that_never_end_are_refused(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    fifo = tmp_path / "fifo.csv"
+    os.mkfifo(fifo)
+    for path in (fifo, Path("/dev/zero"), Path("/dev/urandom")):
+        argv = [
+            "mix",
+            "--mixer",
+            "quad_x",
+            "--input",
+            str(path),
+            "--output",
+            str(tmp_path / "o.csv"),
+        ]
+        err = _only_error(argv, capsys)
+        assert "not a regular file" in err
+    assert sorted(os.listdir(tmp_path)) == ["fifo.csv"]
+    with pytest.raises(CommandFileError, match="not a regular file"):
+        flightmix.commands.read_commands(fifo)  # type: ignore[attr-defined]
+
+
+def test_plot_names_files_it_cannot_draw_in_text(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    pytest.importorskip("matplotlib")
+    for name in (os.fsdecode(b"bad\xff\xfe.yaml"), "esc\x1b[31m.yaml", "a\nb.yaml"):
+        src = tmp_path / name
+        src.write_bytes(QUAD.read_bytes())
+        out = tmp_path / "out.png"
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")  # matplotlib: "Glyph 27 missing from font"
+            assert main(["plot", str(src), "-o", str(out), "--force"]) == 0
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and one_line(name) in err, err
+    long_name = tmp_path / ("y" * 300 + ".yaml")
+    assert "File name too long" in _only_error(["plot", str(long_name), "-o", "x.png"], capsys)
+
+
+def test_outputs_being_written_have_no_name_until_complete(tmp_path: Path) -> None:
+    """A SIGKILL while writing left a hidden temporary file as large as the output beside it;
+    on Linux the file being written now has no name (O_TMPFILE) until it is complete."""
+    from flightmix.atomic import atomic_output
+
+    if not hasattr(os, "O_TMPFILE"):
+        pytest.skip("no O_TMPFILE here")
+    target = tmp_path / "out.csv"
+    with atomic_output(target) as f:
+        f.write("a,b\n" * 1000)
+        f.flush()
+        assert os.listdir(tmp_path) == []
+    assert os.listdir(tmp_path) == ["out.csv"] and target.read_text() == "a,b\n" * 1000
