@@ -4,7 +4,10 @@ Without ``--airframe`` the wiring cannot be checked against the real geometry, b
 mixer's motor columns (Fz, Qx, Qy, Qz rows) still show a pattern: the canned layouts' columns on
 the same motor outputs. A mixer that matches one of them except for one swapped pair of columns,
 or one column whose yaw gain has the other sign (a rotor spinning the other way), is reported;
-any other custom multirotor gets an info line that ``--airframe`` would check the wiring.
+otherwise the layout the mixer's own columns imply (positions from the roll and pitch gains,
+spins from the yaw gains, in any numbering: :func:`flightmix.analysis.layout.column_rotors`) is
+checked for a rotor that spins like its neighbours, or like the other rotor of its coaxial pair.
+Any other custom multirotor gets an info line that ``--airframe`` would check the wiring.
 """
 
 from __future__ import annotations
@@ -14,6 +17,7 @@ from collections.abc import Iterator
 import numpy as np
 from numpy.typing import NDArray
 
+from flightmix.analysis.layout import column_rotors, spin_breaks
 from flightmix.check.context import Context
 from flightmix.check.findings import Finding, make
 from flightmix.firmware.canned import CANNED_NAMES, LAYOUTS, canned_mixer
@@ -108,10 +112,42 @@ def layout_pattern(ctx: Context) -> Iterator[Finding]:
                 lines=ctx.lines,
             )
         return
+    primary = ctx.mixer.primary
+    found_spins = None if primary is None else spin_breaks(column_rotors(primary))
+    if found_spins:
+        odd = found_spins[0]
+        other = "CW" if odd.spin == "CCW" else "CCW"
+        if odd.coaxial:
+            pair = sorted((odd.output, odd.neighbours[0]))
+            message = (
+                f"in the layout the mixer's columns imply, the coaxial pair on outputs {pair[0]} "
+                f"and {pair[1]} both spin {odd.spin}: a yaw gain of the wrong sign on one of "
+                "them, or a rotor spinning the other way?"
+            )
+            fix = (
+                f"find the rotor of the pair that spins {other} and flip the sign of its "
+                "PRI_MIXER_5_k; pass --airframe to check against the real geometry"
+            )
+            names = [mixer_param("PRI", 5, k) for k in pair]
+        else:
+            near = " and ".join(map(str, odd.neighbours))
+            message = (
+                f"in the layout the mixer's columns imply, the rotor on output {odd.output} "
+                f"spins {odd.spin}, like its neighbours around the hub (outputs {near}): a yaw "
+                "gain of the wrong sign, or a rotor spinning the other way?"
+            )
+            fix = (
+                f"if that rotor spins {other}, flip the sign of PRI_MIXER_5_{odd.output}; pass "
+                "--airframe to check against the real geometry"
+            )
+            names = [mixer_param("PRI", 5, odd.output)]
+        yield make("layout-pattern", message, fix, names, lines=ctx.lines)
+        return
     yield make(
         "layout-unchecked",
         f"a custom multirotor mixer on motor outputs {', '.join(map(str, motors))}: no column "
-        "breaks the pattern of a canned layout, but the wiring is only checked against an airframe",
+        "breaks the pattern of a canned layout or of the layout the mixer implies, but the wiring "
+        "is only checked against an airframe",
         "pass --airframe AIRFRAME (the file it was designed from, or a canned layout name) to "
         "check which motor is on which output and which way it spins",
         [],

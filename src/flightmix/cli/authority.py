@@ -104,7 +104,7 @@ def run(args: argparse.Namespace) -> int:
     result = analyse(vehicle, fz, failed=args.failed, strategies=names,
                      keep_points=1500 if args.plot else 0)  # fmt: skip
     if args.json:
-        from flightmix.cli.common import dumps_json, one_line
+        from flightmix.cli.common import dumps_json
 
         print(dumps_json(result.to_dict()))
     else:
@@ -112,6 +112,7 @@ def run(args: argparse.Namespace) -> int:
     if args.plot is not None:
         import sys
 
+        from flightmix.cli.common import one_line
         from flightmix.plot.authority_set import save_attainable_plot
 
         save_attainable_plot(result, args.plot, force=args.force)

@@ -23,9 +23,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from flightmix.analysis.authority import AXIS_NAMES, SATURATION_FACTOR, Authority, limit_text
+from flightmix.analysis.layout import Spin
 from flightmix.errors import one_line
 from flightmix.plot import PlotError, PlotUnavailableError
-from flightmix.plot.geometry import Layout, RotorGlyph, Spin, SurfaceGlyph
+from flightmix.plot.geometry import Layout, RotorGlyph, SurfaceGlyph
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes

@@ -25,6 +25,7 @@ from typing import Literal
 
 import numpy as np
 
+from flightmix.analysis.layout import Spin, Vector, infer_rotors
 from flightmix.errors import ArgumentTypeError
 from flightmix.firmware.canned import FIXED_WING_IDS, LAYOUTS, canned_mixer
 from flightmix.firmware.tables import MixerTable, OutputType
@@ -40,10 +41,8 @@ NOMINAL_PROP_M = 0.254
 #: Wing span (m) of the nominal fixed-wing schematic.
 NOMINAL_SPAN_M = 1.2
 
-Spin = Literal["CCW", "CW"]
 Point = tuple[float, float]
 Polygon = tuple[Point, ...]
-Vector = tuple[float, float, float]
 LayoutKind = Literal["multirotor", "fixedwing", "esc_calibration"]
 Coaxial = Literal["upper", "lower", "pair"]
 
@@ -607,68 +606,6 @@ def _aircraft_outline(s: float, parts: set[str]) -> tuple[Polygon, ...]:
 
 
 # -- a custom mixer: layout inferred from the matrix ----------------------------------------------
-@dataclass(frozen=True)
-class InferredRotor:
-    """A rotor as a mixing matrix implies it.
-
-    ``position`` is the part of the rotor's position perpendicular to its thrust, in the units of
-    the matrix (arbitrary for a normalised mixer); ``axis`` the unit thrust direction; ``spin``
-    from the drag torque along the axis (``None`` when there is none, or no thrust).
-    """
-
-    output: int
-    position: Vector
-    axis: Vector
-    spin: Spin | None
-    thrust: float
-
-
-def infer_rotors(table: MixerTable) -> list[InferredRotor]:
-    """Rotor positions, axes and spins implied by a mixing matrix (see :func:`table_layout`).
-
-    The effectiveness of output i is column i of ``E = pinv(matrix[:6, actuators].T)``:
-    force ``F`` and torque ``Q``. The thrust axis is ``F / |F|``; the torque splits into the
-    moment of the thrust, ``r x F`` (perpendicular to F), and the drag torque along the axis,
-    ``-s kQ e`` with ``s = +1`` for CCW seen from above; so ``r = F x Q / |F|^2`` and
-    ``s = -sign(Q . e)``. For an upright rotor this is ``x = Qy / T``, ``y = -Qx / T`` and CCW
-    when ``Qz > 0``.
-
-    >>> [(r.output, r.spin, round(r.position[0], 2), round(r.position[1], 2))
-    ...  for r in infer_rotors(canned_mixer("quad_x"))][:2]
-    [(0, 'CCW', 2.83, 2.83), (1, 'CW', -2.83, 2.83)]
-    """
-    cols = actuator_columns(table)
-    e = mixer_effectiveness(table, cols)
-    out: list[InferredRotor] = []
-    thrusts = [float(np.linalg.norm(e[:3, k])) for k in range(len(cols))]
-    scale = max(thrusts, default=0.0)
-    for k, col in enumerate(cols):
-        if table.output_types[col] != OutputType.MOTOR:
-            continue
-        f = e[:3, k]
-        q = e[3:6, k]
-        t = thrusts[k]
-        if scale == 0.0 or t < 1e-6 * scale:
-            out.append(InferredRotor(col, (0.0, 0.0, 0.0), (0.0, 0.0, -1.0), None, 0.0))
-            continue
-        axis = f / t
-        r = np.cross(f, q) / t**2
-        drag = float(q @ axis)
-        spin: Spin | None = None
-        if abs(drag) > 1e-6 * max(float(np.linalg.norm(q)), 1e-300):
-            spin = "CCW" if drag < 0 else "CW"
-        out.append(
-            InferredRotor(
-                col,
-                (float(r[0]), float(r[1]), float(r[2])),
-                (float(axis[0]), float(axis[1]), float(axis[2])),
-                spin,
-                t,
-            )
-        )
-    return out
-
-
 #: Inferred hub distances (m) believed as lengths: outside this range a "physical" matrix is
 #: not in newtons and newton-metres after all, and the layout falls back to the nominal size.
 PHYSICAL_REACH_M = (0.01, 50.0)
