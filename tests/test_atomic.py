@@ -39,7 +39,7 @@ def test_refuses_existing_file_without_force(tmp_path: pathlib.Path) -> None:
     target.write_text("old\n", encoding="utf-8")
     with pytest.raises(OutputExistsError) as info:
         write_text_atomic(target, "new\n")
-    assert str(info.value) == f"{target}: exists; use --force to overwrite"
+    assert str(info.value) == f"{target}: exists; pass force=True to overwrite"
     assert isinstance(info.value, FlightmixError)
     assert target.read_text(encoding="utf-8") == "old\n"
     assert _names(tmp_path) == ["out.txt"]

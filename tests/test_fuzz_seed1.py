@@ -240,3 +240,60 @@ def test_outputs_being_written_have_no_name_until_complete(tmp_path: Path) -> No
         f.flush()
         assert os.listdir(tmp_path) == []
     assert os.listdir(tmp_path) == ["out.csv"] and target.read_text() == "a,b\n" * 1000
+
+
+# -- issue 13, items 5 and 6: what a newcomer reads ------------------------------------------
+def test_mix_says_which_mixer_the_override_selects(capsys: pytest.CaptureFixture[str]) -> None:
+    cases = [
+        ("none", "secondary", "secondary"),
+        ("attitude", "secondary", "primary"),
+        ("throttle", "primary", "secondary"),
+        ("both", "primary", "primary"),
+    ]
+    for override, force, torque in cases:
+        assert (
+            main(["mix", "--mixer", "quad_x", "--u", "0,0,-0.5,0,0,0", "--override", override]) == 0
+        )
+        last = capsys.readouterr().out.splitlines()[-1]
+        assert last.startswith(
+            f"override {override}: Fx..Fz from the {force} mixer, Qx..Qz from the {torque}"
+        )
+        assert ("--override both" in last) == (override != "both")
+
+
+def test_aux_aimed_at_a_mixer_output_is_warned(capsys: pytest.CaptureFixture[str]) -> None:
+    argv = ["mix", "--mixer", "quad_x", "--u", "0,0,-0.5,0,0,0"]
+    assert main([*argv, "--aux", "0:servo:0.5", "--aux", "5:servo:0.5"]) == 0
+    err = capsys.readouterr().err
+    assert "--aux 0: output 0 is driven by the mixer (motor)" in err and "--aux 5" not in err
+
+
+def test_design_without_output_says_nothing_was_written(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main(["design", str(AIRFRAMES / "quad_x.yaml")]) == 0
+    assert "nothing written: give -o FILE" in capsys.readouterr().err
+    assert main(["design", str(AIRFRAMES / "quad_x.yaml"), "-o", str(tmp_path / "q.yaml")]) == 0
+    assert "nothing written" not in capsys.readouterr().err
+
+
+def test_messages_do_not_name_internal_labels(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    vtail = flightmix.load_params(ROOT / "examples" / "params" / "vtail-board.yaml")
+    findings = flightmix.check_params(vtail.updated({"SECONDARY_MIXER": 10}))
+    assert any(f.rule == "secondary-vtail-inverted" for f in findings)
+    assert not any("quirk" in f.message or "quirk" in f.fix for f in findings)
+    err = _only_error(
+        ["design", str(AIRFRAMES / "quad_x.yaml"), "--secondary", "--merge", str(QUAD),
+         "-o", str(tmp_path / "m.yaml")],
+        capsys,
+    )  # fmt: skip
+    assert "never loads the motor constants" in err and "quirk" not in err
+
+
+def test_python_callers_are_told_force_true(tmp_path: Path) -> None:
+    target = tmp_path / "p.yaml"
+    flightmix.save_params(flightmix.load_params(QUAD), target)
+    with pytest.raises(FileExistsError, match="exists; pass force=True to overwrite"):
+        flightmix.save_params(flightmix.load_params(QUAD), target)

@@ -19,6 +19,9 @@ from flightmix.errors import OutputExistsError, OutputPathError, OutputWriteErro
 __all__ = ["atomic_binary_output", "atomic_output", "write_bytes_atomic", "write_text_atomic"]
 
 _TEMP_ATTEMPTS = 100
+#: How an :class:`OutputExistsError` of the library says what to do; the command line says
+#: ``use --force to overwrite`` instead.
+FORCE_HINT = "pass force=True to overwrite"
 
 
 def write_text_atomic(path: str | os.PathLike[str], text: str, *, force: bool = False) -> None:
@@ -44,7 +47,8 @@ def write_text_atomic(path: str | os.PathLike[str], text: str, *, force: bool = 
     ------
     OutputExistsError
         ``path`` exists and ``force`` is false; the message is
-        ``"<path>: exists; use --force to overwrite"``.
+        ``"<path>: exists; pass force=True to overwrite"`` (the command line says
+        ``use --force``).
     OSError
         The directory is missing or not writable, the disk is full, ``path`` is a directory, ...
 
@@ -56,7 +60,7 @@ def write_text_atomic(path: str | os.PathLike[str], text: str, *, force: bool = 
     >>> write_text_atomic(target, "two\\n")  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    flightmix.errors.OutputExistsError: ...out.txt: exists; use --force to overwrite
+    flightmix.errors.OutputExistsError: ...out.txt: exists; pass force=True to overwrite
     >>> write_text_atomic(target, "two\\n", force=True)
     >>> target.read_text()
     'two\\n'
@@ -248,7 +252,7 @@ def _link_file(proc_path: str, name: str) -> None:
 
 
 def _exists(target: str) -> OutputExistsError:
-    return OutputExistsError(f"{target}: exists; use --force to overwrite")
+    return OutputExistsError(f"{target}: exists; {FORCE_HINT}")
 
 
 def _create_temp(directory: str, base: str) -> str:

@@ -191,7 +191,8 @@ def test_secondary_against_canned_primary(airframes_dir: Path) -> None:
     board = flightmix.ParamSet.from_mapping({"PRIMARY_MIXER": 2})
     quad = flightmix.load_airframe(airframes_dir / "quad_x.yaml")
     with pytest.raises(
-        DesignError, match=r"PRIMARY_MIXER is 2 \(quad_x\), a canned mixer.*quirk 4"
+        DesignError,
+        match=r"PRIMARY_MIXER is 2 \(quad_x\), a canned mixer.*never loads the motor constants",
     ):
         flightmix.design_mixer(quad, secondary=True).merged_into(board)
     hexa = flightmix.load_airframe(airframes_dir / "hex_x.yaml")

@@ -429,7 +429,7 @@ def test_save_refuses_existing_file_and_overwrites_with_force(tmp_path: pathlib.
     out = tmp_path / "params.yaml"
     out.write_text("old\n", encoding="utf-8")
     p = ParamSet.from_mapping({"PRIMARY_MIXER": 10})
-    with pytest.raises(OutputExistsError, match="exists; use --force to overwrite"):
+    with pytest.raises(OutputExistsError, match="exists; pass force=True to overwrite"):
         save_params(p, out)
     assert out.read_text(encoding="utf-8") == "old\n"
     save_params(p, out, force=True)

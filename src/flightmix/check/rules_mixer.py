@@ -117,8 +117,8 @@ def secondary_selection(ctx: Context) -> Iterator[Finding]:
             )
             yield make(
                 "secondary-vtail-inverted",
-                f"SECONDARY_MIXER = {ctx.mixer_label(sid)} is pseudo-inverted by the firmware "
-                f"(quirk): offboard {input_label(int(a))} reaches output {int(b)} with gain "
+                f"SECONDARY_MIXER = {ctx.mixer_label(sid)} is pseudo-inverted by the firmware: "
+                f"offboard {input_label(int(a))} reaches output {int(b)} with gain "
                 f"{float(as_secondary[a, b]):+.3g} instead of {float(as_primary[a, b]):+.3g}, "
                 "so offboard V-tail gains double",
                 "halve the offboard controller's pitch and yaw gains, or use SECONDARY_MIXER = 11 "

@@ -124,7 +124,9 @@ def _main(argv: Sequence[str] | None) -> int:
         _quiet_stdout()
         code = 0
     except FlightmixError as exc:
-        return _fail_alone(held, real_stderr, str(exc))
+        # The library tells Python callers force=True; on the command line it is --force.
+        message = str(exc).replace("pass force=True to overwrite", "use --force to overwrite")
+        return _fail_alone(held, real_stderr, message)
     except OSError as exc:
         name = f"{exc.filename}: " if exc.filename else ""
         return _fail_alone(held, real_stderr, f"{name}{exc.strerror or exc}")

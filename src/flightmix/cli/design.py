@@ -156,6 +156,11 @@ def run(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
         print(load_instructions(args.output), file=sys.stderr)
+    else:
+        print(
+            "flightmix: note: nothing written: give -o FILE to write the parameter file",
+            file=sys.stderr,
+        )
     hover = report.hover
     return EXIT_CANNOT_HOVER if hover is not None and not hover.feasible else EXIT_OK
 

@@ -52,7 +52,15 @@ def add_parser(subparsers: Any) -> None:
         "--override",
         default="none",
         metavar="none|attitude|throttle|both|INT",
-        help="RC override (default none)",
+        help=(
+            "the firmware's RC override: which rows come from the primary mixer (RC) rather "
+            "than the secondary (offboard). none (default): no override, every row from the "
+            "secondary (the primary's copy when SECONDARY_MIXER is invalid), as with an "
+            "active offboard stream; attitude: Qx..Qz from the primary; throttle: Fx..Fz from "
+            "the primary; both: every row from the primary, as on an RC-only board (no "
+            "offboard stream sets the inactive bits); INT: the bitfield 0..1023 (0x1DD "
+            "attitude, 0x222 throttle)"
+        ),
     )
     mix.add_argument("--disarmed", action="store_true", help="mix as a disarmed board")
     mix.add_argument(
@@ -136,9 +144,32 @@ def mix_text(out: MixOutput) -> str:
     return "\n".join(lines)
 
 
+def override_text(mixer: Any, override: int | str) -> str:
+    """Which mixer the rows of this mix came from, in words (the text output's last line)."""
+    from flightmix.firmware import kernel
+    from flightmix.firmware.mixer import parse_override
+
+    which = kernel.matrix_index(parse_override(override))
+    force = "primary" if which & 1 else "secondary"
+    torque = "primary" if which & 2 else "secondary"
+    if mixer.primary is not None and mixer.secondary is mixer.primary:
+        copy = " (SECONDARY_MIXER is not a mixer: the secondary is the primary's copy)"
+    else:
+        copy = ""
+    hint = (
+        ""
+        if which == 3
+        else "; an RC-only board (no offboard stream) mixes with the primary: --override both"
+    )
+    return (
+        f"override {override}: Fx..Fz from the {force} mixer, Qx..Qz from the {torque}{copy}{hint}"
+    )
+
+
 def run(args: argparse.Namespace) -> int:
     """Run ``flightmix mix``; returns the exit code (1 when the firmware reports an error)."""
     from flightmix.firmware.mixer import Mixer
+    from flightmix.firmware.tables import OutputType
 
     # 0 V is the firmware's "no battery reading" (an error with USE_MOTOR_PARAM = 1, exit 1).
     if args.battery is not None and not (math.isfinite(args.battery) and args.battery >= 0):
@@ -148,6 +179,15 @@ def run(args: argparse.Namespace) -> int:
     params = resolve_params(args.mixer, args.params, args.set)
     mixer = Mixer(params)
     aux = _parse_aux(args.aux)
+    for ch in sorted(aux or {}):
+        if ch < len(mixer.output_types) and mixer.output_types[ch] != OutputType.AUX:
+            kind = mixer.output_types[ch].name.lower()
+            print(
+                f"flightmix: warning: --aux {ch}: output {ch} is driven by the mixer ({kind}), "
+                "and the board ignores an aux command aimed at it; aux commands reach outputs "
+                "whose PRI_MIXER_OUT_i is 0 (aux) and outputs 10..13",
+                file=sys.stderr,
+            )
     if args.u is None and args.input is None:
         raise MixerError("give --u (one command) or --input CSV (a file of commands)")
     override: int | str = args.override
@@ -176,6 +216,7 @@ def run(args: argparse.Namespace) -> int:
         print_json(out.to_json())
     else:
         print(mix_text(out))
+        print(override_text(mixer, override))
     report(out.warnings, out.errors)
     return EXIT_FIRMWARE_ERROR if out.errors else EXIT_OK
 

@@ -119,7 +119,7 @@ def merged_into(design: Design, saved: ParamSet) -> tuple[ParamSet, tuple[str, .
                 raise DesignError(
                     f"{saved.where('PRIMARY_MIXER')} is {pri} ({CANNED_NAMES[pri]}), a canned "
                     "mixer: with USE_MOTOR_PARAM = 1 the firmware never loads the motor "
-                    "constants for it (quirk 4); design the secondary with --normalised, or "
+                    "constants for it; design the secondary with --normalised, or "
                     "design the primary as well"
                 )
             header = canned_mixer(pri).output_types

@@ -37,7 +37,7 @@ def check_output(path: str, *, force: bool) -> None:
     if not os.path.isdir(parent):
         raise PlotError(f"{out}: directory {parent} does not exist")
     if not force and os.path.lexists(out):
-        raise OutputExistsError(f"{out}: exists; use --force to overwrite")
+        raise OutputExistsError(f"{out}: exists; pass force=True to overwrite")
 
 
 def render_attainable(result: Any) -> Any:
