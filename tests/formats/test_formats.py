@@ -321,3 +321,31 @@ def test_designed_parameter_file_reads_back_into_the_same_mixer(
     got = np.asarray(again.table.matrix, dtype=np.float64)
     assert np.allclose(got, want, rtol=1e-5, atol=1e-6 * float(np.abs(want).max()))
     assert again.table.output_types == design.table.output_types
+
+
+@pytest.mark.parametrize("example", ["quadplane.yaml", "fixedwing_aetr.yaml", "vtail.yaml"])
+def test_px4_keeps_control_surfaces(example: str) -> None:
+    """Surfaces go to CA_SV_CSn (custom type, torques scaled so the largest is 1) on
+    PWM_MAIN_FUNCk = 201 + n, and come back on the same outputs with the same directions."""
+    path = ROOT / "examples" / "airframes" / example
+    af = _load(path)
+    there = convert_text(path.read_text(), str(path), to="px4")
+    frame = 2 if any(r.axis[2] < -0.7 for r in af.rotors) else 1
+    assert f"CA_AIRFRAME\t{frame}\t6" in there.text
+    assert f"CA_SV_CS_COUNT\t{len(af.surfaces)}\t6" in there.text
+    back = convert_text(there.text, "x.params", to="flightmix", from_="px4").airframe
+    assert [s.output for s in back.surfaces] == sorted(s.output for s in af.surfaces)
+    scale = max(abs(c) for s in af.surfaces for c in s.torque_per_unit)
+    for s, b in zip(sorted(af.surfaces, key=lambda s: s.output), back.surfaces, strict=True):
+        assert np.allclose(np.array(b.torque_per_unit) * scale, s.torque_per_unit, rtol=1e-6)
+    assert any("unitless scalings" in x for x in there.lost)
+
+
+def test_px4_surface_on_a_motor_output_is_refused() -> None:
+    text = (
+        "1\t1\tCA_AIRFRAME\t1\t6\n1\t1\tCA_ROTOR_COUNT\t1\t6\n1\t1\tCA_ROTOR0_PX\t0.1\t9\n"
+        "1\t1\tCA_ROTOR0_PY\t0\t9\n1\t1\tCA_ROTOR0_AX\t1\t9\n1\t1\tCA_ROTOR0_AZ\t0\t9\n"
+        "1\t1\tCA_SV_CS_COUNT\t1\t6\n1\t1\tPWM_MAIN_FUNC1\t201\t6\n"
+    )
+    with pytest.raises(FormatError, match=r"x.params:8: PWM_MAIN_FUNC1: Servo 1 on output 1"):
+        convert_text(text, "x.params", to="flightmix", from_="px4")

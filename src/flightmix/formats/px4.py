@@ -13,6 +13,14 @@ KM x thrust, positive for CCW, negative for CW). PX4's rotor effectiveness is
 ``moment = CT (r x axis) - CT KM axis``, so KM = s kQ / kT = s C_Q D / C_T with s = +1 for CCW,
 the same sign flightmix uses. Rotor n is "Motor n+1", put on output k by
 ``PWM_MAIN_FUNCk = 101 + n``.
+
+Control surfaces (``CA_AIRFRAME`` 1 fixed wing, 2 standard VTOL): ``CA_SV_CS_COUNT``, per surface
+``CA_SV_CSn_TYPE`` (1 left aileron, 2 right aileron, 3 elevator, 4 rudder, 5/6 left/right elevon,
+7/8 left/right V-tail, 12 custom, ...), ``CA_SV_CSn_TRQ_R/P/Y`` (roll, pitch and yaw torque per
+unit command, unitless scalings, body FRD) and ``CA_SV_CSn_TRIM``; surface n is "Servo n+1", put
+on output k by ``PWM_MAIN_FUNCk = 201 + n``. flightmix writes surfaces as type 12 (custom) with
+its torques per unit divided by the largest of them (so the largest is 1, the ratios kept), and
+reads the scalings back as N m per unit (the units are lost, the directions and ratios kept).
 """
 
 from __future__ import annotations
@@ -26,7 +34,7 @@ import numpy as np
 from flightmix.design.maths import omega_for_voltage
 from flightmix.errors import FormatError, located
 from flightmix.formats.base import Read, Written
-from flightmix.model.airframe import Airframe, Motor, Propeller, Rotor
+from flightmix.model.airframe import Airframe, Motor, Propeller, Rotor, Surface
 
 __all__ = ["read", "write"]
 
@@ -34,6 +42,18 @@ _INT, _REAL = 6, 9
 _ROTOR_RE = re.compile(r"CA_ROTOR(\d+)_(PX|PY|PZ|AX|AY|AZ|CT|KM)")
 _FUNC_RE = re.compile(r"PWM_MAIN_FUNC(\d+)")
 _MOTOR_FUNCTION = 101  # Motor 1
+_SERVO_FUNCTION = 201  # Servo 1
+_MAX_SURFACES = 8  # Servo 1..8
+#: CA_AIRFRAME values flightmix reads: multicopter, fixed wing, standard VTOL.
+_AIRFRAMES = {0: "Multi-Rotor", 1: "Fixed Wing", 2: "Standard VTOL"}
+#: Names of PX4's surface types (CA_SV_CSn_TYPE), for the surfaces read.
+_SURFACE_TYPES = {
+    1: "left_aileron", 2: "right_aileron", 3: "elevator", 4: "rudder", 5: "left_elevon",
+    6: "right_elevon", 7: "left_vtail", 8: "right_vtail", 9: "left_flap", 10: "right_flap",
+    11: "airbrake", 12: "surface", 13: "left_atail", 14: "right_atail", 15: "aileron",
+    16: "steering", 17: "left_spoiler", 18: "right_spoiler",
+}  # fmt: skip
+_CUSTOM_SURFACE = 12
 
 
 def _lines(text: str, source: str) -> dict[str, tuple[float, int, int]]:
@@ -98,13 +118,13 @@ def read(text: str, source: str, default_name: str) -> Read:
     if "CA_ROTOR_COUNT" not in p:
         raise FormatError(located(source, None, "CA_ROTOR_COUNT: missing (PX4 control allocation)"))
     airframe_type = get("CA_AIRFRAME", 0.0)
-    if airframe_type != 0.0:
+    if airframe_type not in _AIRFRAMES:
         raise FormatError(
             located(
                 source,
                 p["CA_AIRFRAME"][1],
-                f"CA_AIRFRAME: {airframe_type:g} "
-                "is not a multirotor (0): flightmix reads PX4 rotors only",
+                f"CA_AIRFRAME: {airframe_type:g} is not one flightmix reads (0 multicopter, "
+                "1 fixed wing, 2 standard VTOL)",
             )
         )
     count = get("CA_ROTOR_COUNT")
@@ -204,14 +224,74 @@ def read(text: str, source: str, default_name: str) -> Read:
         )
     if max(cts) - min(cts) > 1e-6 * max(cts):
         lost.append("rotors' different CT: one shared propeller")
+    surfaces = _read_surfaces(p, source, set(outputs), lost) if airframe_type else ()
     af = Airframe(
         name=default_name,
         rotors=tuple(rotors),
+        surfaces=surfaces,
         propeller=prop,
         motor=Motor.firmware_default(),
         source=source,
     )
     return Read(af, lost=tuple(lost))
+
+
+def _read_surfaces(
+    p: dict[str, tuple[float, int, int]], source: str, motor_outputs: set[int], lost: list[str]
+) -> tuple[Surface, ...]:
+    """The control surfaces of a fixed wing or standard VTOL (see the module docstring)."""
+    count_entry = p.get("CA_SV_CS_COUNT")
+    count = 0.0 if count_entry is None else count_entry[0]
+    if not count.is_integer() or not 0 <= count <= _MAX_SURFACES:
+        raise FormatError(
+            located(
+                source,
+                None if count_entry is None else count_entry[1],
+                f"CA_SV_CS_COUNT: expected 0..{_MAX_SURFACES} control surfaces, got {count:g}",
+            )
+        )
+    n = int(count)
+    servo_outputs: dict[int, int] = {}
+    for name, (value, line, _kind) in p.items():
+        m = _FUNC_RE.fullmatch(name)
+        if m and _SERVO_FUNCTION <= value < _SERVO_FUNCTION + n:
+            k, out = int(value) - _SERVO_FUNCTION, int(m.group(1)) - 1
+            if not 0 <= out <= 9 or out in motor_outputs or k in servo_outputs:
+                raise FormatError(
+                    located(
+                        source,
+                        line,
+                        f"{name}: Servo {k + 1} on output {out + 1}, which is not a free "
+                        "ROSflight output 1..10 (or the servo is on two outputs)",
+                    )
+                )
+            servo_outputs[k] = out
+    surfaces = []
+    seen: dict[str, int] = {}
+    trims = []
+    for i in range(n):
+        if i not in servo_outputs:
+            raise FormatError(
+                located(
+                    source, None, f"PWM_MAIN_FUNCx: Servo {i + 1} (CA_SV_CS{i}) is on no output"
+                )
+            )
+        kind = int(p.get(f"CA_SV_CS{i}_TYPE", (_CUSTOM_SURFACE, 0, 0))[0])
+        base = _SURFACE_TYPES.get(kind, "surface")
+        seen[base] = seen.get(base, 0) + 1
+        name = base if seen[base] == 1 else f"{base}{seen[base]}"
+        torque = tuple(p.get(f"CA_SV_CS{i}_TRQ_{c}", (0.0, 0, 0))[0] for c in "RPY")
+        if p.get(f"CA_SV_CS{i}_TRIM", (0.0, 0, 0))[0] != 0.0:
+            trims.append(f"CA_SV_CS{i}_TRIM")
+        surfaces.append(Surface(name, servo_outputs[i], (torque[0], torque[1], torque[2])))
+    if surfaces:
+        lost.append(
+            "control surface torques: PX4's CA_SV_CSn_TRQ_R/P/Y are unitless scalings, read "
+            "as N m per unit (directions and ratios kept)"
+        )
+    if trims:
+        lost.append(f"surface trims ({', '.join(trims)}): ROSflight servos have no trim")
+    return tuple(surfaces)
 
 
 def _value(x: float, kind: int) -> str:
@@ -223,7 +303,8 @@ def write(airframe: Airframe, extras: Mapping[str, Any]) -> Written:
 
     ``CA_ROTORn_CT`` is the rotor's thrust at full command from flightmix's motor model
     (``kT Omega_max^2`` at ``battery_max_v``), ``CA_ROTORn_KM = s C_Q D / C_T``; rotor n is put
-    on ``PWM_MAIN_FUNC<output+1>``. Control surfaces are not written (they are lost).
+    on ``PWM_MAIN_FUNC<output+1>``; control surface n on ``PWM_MAIN_FUNC<output+1> = 201 + n``,
+    custom type, with its torque per unit divided by the largest one of any surface.
     """
     if not airframe.rotors:
         raise FormatError(
@@ -232,20 +313,41 @@ def write(airframe: Airframe, extras: Mapping[str, Any]) -> Written:
         )
     rotors = sorted(airframe.rotors, key=lambda r: r.output)
     lost: list[str] = []
-    if airframe.surfaces:
+    surfaces = sorted(airframe.surfaces, key=lambda s: s.output)
+    if len(surfaces) > _MAX_SURFACES:
+        raise FormatError(
+            f"{airframe.name}: surfaces: PX4 has {_MAX_SURFACES} servo functions, the airframe "
+            f"{len(surfaces)} surfaces"
+        )
+    scale = max((abs(c) for s in surfaces for c in s.torque_per_unit), default=0.0)
+    if surfaces:
         lost.append(
-            f"surfaces ({', '.join(s.name for s in airframe.surfaces)}): not written "
-            "(PX4's CA_SV_CS parameters are not mapped by flightmix yet)"
+            f"surfaces ({', '.join(s.name for s in surfaces)}): torques per unit in N m become "
+            f"PX4's unitless scalings (divided by {scale:.6g} N m, the largest); their forces "
+            "and names are not kept"
         )
     lost.append(
         "motor and propeller constants, battery, mass: PX4 keeps thrust (CT) and "
         "torque/thrust (KM) coefficients only"
     )
     lost.append("output PWM rates and rotor names")
+    lifts = any(r.axis[2] < -0.7 for r in rotors)
+    frame = 0 if not surfaces else (2 if lifts else 1)
     params: list[tuple[str, float, int]] = [
-        ("CA_AIRFRAME", 0, _INT),
+        ("CA_AIRFRAME", frame, _INT),
         ("CA_ROTOR_COUNT", len(rotors), _INT),
     ]
+    if surfaces:
+        params.append(("CA_SV_CS_COUNT", len(surfaces), _INT))
+    for i, surface in enumerate(surfaces):
+        trq = [c / scale if scale > 0 else 0.0 for c in surface.torque_per_unit]
+        params += [
+            (f"CA_SV_CS{i}_TYPE", _CUSTOM_SURFACE, _INT),
+            (f"CA_SV_CS{i}_TRQ_R", trq[0], _REAL),
+            (f"CA_SV_CS{i}_TRQ_P", trq[1], _REAL),
+            (f"CA_SV_CS{i}_TRQ_Y", trq[2], _REAL),
+            (f"PWM_MAIN_FUNC{surface.output + 1}", _SERVO_FUNCTION + i, _INT),
+        ]
     rho = airframe.air_density
     for i, r in enumerate(rotors):
         k = airframe.rotors.index(r)
@@ -270,7 +372,7 @@ def write(airframe: Airframe, extras: Mapping[str, Any]) -> Written:
         "# Onboard parameters for Vehicle 1",
         "#",
         "# Stack: PX4 Pro",
-        "# Vehicle: Multi-Rotor",
+        f"# Vehicle: {_AIRFRAMES[frame]}",
         f"# Written by flightmix convert ({airframe.name}): control allocation only",
         "#",
         "# Vehicle-Id Component-Id Name Value Type",
