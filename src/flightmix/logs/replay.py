@@ -10,6 +10,7 @@ from __future__ import annotations
 import contextlib
 import os
 import queue
+import signal
 import threading
 import time
 from collections.abc import Callable, Generator, Iterator
@@ -153,6 +154,10 @@ def _prefetched(chunks: Iterator[CommandLog]) -> Generator[CommandLog, None, Non
     stop = threading.Event()
 
     def work() -> None:
+        if hasattr(signal, "pthread_sigmask"):
+            # Ctrl-C goes to the main thread, whose wait for the next chunk it then interrupts
+            # at once (delivered here, it would wait until this thread had read more).
+            signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
         try:
             for c in chunks:
                 while not stop.is_set():
