@@ -186,13 +186,38 @@ def test_rosflight_sim_default_file_carries_its_constants() -> None:
     af = read.airframe
     assert af.propeller.diameter_m == 0.381 and af.motor.kv_v_s_per_rad == 0.028937
     assert [r.spin for r in af.rotors] == ["CCW", "CW", "CCW", "CW"]
-    assert any("advance-ratio terms CT_1, CT_2, CQ_1, CQ_2" in x for x in read.lost)
+    # The advance-ratio polynomials, the inertia and the body drag are airframe fields now.
+    raw = {k: read.extras[k] for k in ("CT_1", "CT_2", "CQ_1", "CQ_2", "CD", "A_c")}
+    assert af.propeller.ct_poly == (af.propeller.ct, raw["CT_1"], raw["CT_2"])
+    assert af.propeller.cq_poly == (af.propeller.cq, raw["CQ_1"], raw["CQ_2"])
+    assert af.inertia_kg_m2 is None  # this file has no /standalone_dynamics block
+    assert af.body_drag_area_m2 == raw["CD"] * raw["A_c"]
+    assert not any("advance-ratio" in x or "inertia" in x for x in read.lost)
+    assert any("CD_induced and ground_effect" in x for x in read.lost)
     assert any("rotor_positions" in w for w in read.warnings)
+    # Through a flightmix airframe file and back, the simulator's constants survive.
+    as_flightmix = convert_text(path.read_text(), str(path), to="flightmix")
+    sim_again = convert_text(as_flightmix.text, "af.yaml", to="rosflight-sim", from_="flightmix")
+    back = read_as(sim_again.text, "back.yaml", "rosflight-sim")[1]
+    for key in ("CT_1", "CT_2", "CQ_1", "CQ_2"):
+        assert math.isclose(back.extras[key], read.extras[key], rel_tol=1e-12), key
+    assert math.isclose(back.extras["CD"] * back.extras["A_c"], raw["CD"] * raw["A_c"])
     # Written back as rosflight_sim, the terms the airframe cannot hold survive.
     again = convert_text(path.read_text(), str(path), to="rosflight-sim")
     reread = read_as(again.text, "again.yaml", "rosflight-sim")[1]
     assert reread.extras["CT_1"] == read.extras["CT_1"]
     assert reread.extras["ground_effect"] == read.extras["ground_effect"]
+
+
+def test_rosflight_sim_inertia_is_the_airframe_tensor() -> None:
+    path = ROOT / "examples/airframes/quad_x.yaml"
+    af = _load(path)
+    assert af.inertia_kg_m2 is not None
+    sim = convert_text(path.read_text(), str(path), to="rosflight-sim")
+    assert not any("inertia" in w for w in sim.warnings)
+    back = read_as(sim.text, "sim.yaml", "rosflight-sim")[1].airframe
+    assert back.inertia_kg_m2 == af.inertia_kg_m2
+    assert math.isclose(back.body_drag_area_m2, af.body_drag_area_m2, rel_tol=1e-12)
 
 
 def test_rosflight_sim_file_from_the_roscopter_airframe() -> None:

@@ -13,9 +13,11 @@ and ``Jxx..Jzz`` in ``/standalone_dynamics``; body drag ``CD``, ``A_c``, induced
 point (the ROS 2 parameter parser is strict about types).
 
 What the simulator cannot represent: rotor height and any thrust direction other than -z,
-rotors on outputs other than 0..n-1, control surfaces, per-rotor propellers and motors; an
-airframe file has no advance-ratio terms, inertia or drag (until it does, the writer uses the
-placeholders documented in ``docs/formats.md`` and says so).
+rotors on outputs other than 0..n-1, control surfaces, per-rotor propellers and motors. The
+airframe's ``inertia_kg_m2`` is ``Jxx..Jzz``, its propeller's ``ct_poly``/``cq_poly`` are
+``CT_0..2``/``CQ_0..2`` and its ``body_drag_area_m2`` is ``CD * A_c``; the simulator's induced
+drag and ground effect have no airframe field (kept from a file read, else 0, and said so), and
+an airframe without inertia gets the placeholder documented in ``docs/formats.md``.
 """
 
 from __future__ import annotations
@@ -186,21 +188,39 @@ def read(text: str, source: str, default_name: str) -> Read:
     for key in INERTIA_KEYS:
         if key in params:
             extras[key] = num(key)
-    terms = [k for k in ("CT_1", "CT_2", "CQ_1", "CQ_2") if extras.get(k, 0.0) != 0.0]
-    if terms:
-        lost.append(
-            f"advance-ratio terms {', '.join(terms)}: the airframe's propeller has constant "
-            "C_T = CT_0 and C_Q = CQ_0 (static thrust, as the firmware's motor model)"
+    polys: dict[str, tuple[float, float, float]] = {}
+    for key, name in (("CT", "ct_poly"), ("CQ", "cq_poly")):
+        if extras.get(f"{key}_1", 0.0) != 0.0 or extras.get(f"{key}_2", 0.0) != 0.0:
+            polys[name] = (
+                num(f"{key}_0"),
+                extras.get(f"{key}_1", 0.0),
+                extras.get(f"{key}_2", 0.0),
+            )
+    inertia_tensor = None
+    given = [k for k in INERTIA_KEYS if k in extras]
+    if len(given) == len(INERTIA_KEYS):
+        j = {k: float(extras[k]) for k in INERTIA_KEYS}
+        inertia_tensor = (
+            (j["Jxx"], j["Jxy"], j["Jxz"]),
+            (j["Jxy"], j["Jyy"], j["Jyz"]),
+            (j["Jxz"], j["Jyz"], j["Jzz"]),
         )
-    inertia = [k for k in INERTIA_KEYS if k in extras]
-    if inertia:
+    elif given:
         lost.append(
-            f"inertia {', '.join(inertia)}: the airframe has no inertia field yet (kept for a "
-            "rosflight_sim file written from this conversion)"
+            f"inertia {', '.join(given)}: only part of the tensor is given (rosflight_sim takes "
+            "its defaults for the rest); the airframe gets no inertia"
         )
-    drag = [k for k in ("CD", "A_c", "CD_induced", "ground_effect") if k in extras]
-    if drag:
-        lost.append(f"drag and ground effect ({', '.join(drag)}): the airframe has no drag fields")
+    drag_area = 0.0
+    if "CD" in extras and "A_c" in extras:
+        drag_area = float(extras["CD"]) * float(extras["A_c"])
+    elif "CD" in extras or "A_c" in extras:
+        lost.append("body drag: CD and A_c are needed together; the airframe gets no body drag")
+    other = [k for k in ("CD_induced", "ground_effect") if k in extras]
+    if other:
+        lost.append(
+            f"{' and '.join(other)}: the airframe has no field for the simulator's induced drag "
+            "and ground effect (kept for a rosflight_sim file written from this conversion)"
+        )
     if "rotor_positions" in params:
         warnings.append(
             f"{located(source, params['rotor_positions'].line, 'rotor_positions')}: ignored, as "
@@ -209,11 +229,15 @@ def read(text: str, source: str, default_name: str) -> Read:
     af = Airframe(
         name=default_name,
         rotors=tuple(rotors),
-        propeller=Propeller(num("D_prop", positive=True), num("CT_0", positive=True), num("CQ_0")),
+        propeller=Propeller(
+            num("D_prop", positive=True), num("CT_0", positive=True), num("CQ_0"), **polys
+        ),
         motor=Motor(num("R_motor"), num("KQ", positive=True), num("I_0")),
         battery_max_v=num("V_max", positive=True),
         air_density=rho,
         mass_kg=mass,
+        inertia_kg_m2=inertia_tensor,
+        body_drag_area_m2=drag_area,
         source=source,
     )
     return Read(af, lost=tuple(lost), warnings=tuple(warnings), extras=extras)
@@ -259,8 +283,21 @@ def write(airframe: Airframe, extras: Mapping[str, Any]) -> Written:
     lost.append("output PWM rates and rotor names: not in the simulator's parameters")
     p, m = airframe.propeller, airframe.motor
     ex = dict(extras)
-    for key in ("CT_1", "CT_2", "CQ_1", "CQ_2"):
-        ex.setdefault(key, 0.0)
+    for key, poly in (("CT", p.ct_poly), ("CQ", p.cq_poly)):
+        if poly is not None:
+            ex[f"{key}_1"], ex[f"{key}_2"] = float(poly[1]), float(poly[2])
+        ex.setdefault(f"{key}_1", 0.0)
+        ex.setdefault(f"{key}_2", 0.0)
+    if airframe.inertia_kg_m2 is not None:
+        j = airframe.inertia_kg_m2
+        ex.update(Jxx=j[0][0], Jxy=j[0][1], Jxz=j[0][2], Jyy=j[1][1], Jyz=j[1][2], Jzz=j[2][2])
+    if airframe.body_drag_area_m2 > 0.0 or "CD" not in ex or "A_c" not in ex:
+        cd_a = float(ex.get("CD", 0.0)) * float(ex.get("A_c", 0.0))
+        if not math.isclose(cd_a, airframe.body_drag_area_m2, rel_tol=1e-9, abs_tol=1e-15):
+            # The airframe's C_D A as a unit coefficient on that area.
+            ex["CD"], ex["A_c"] = 1.0, airframe.body_drag_area_m2
+    ex.setdefault("CD", 0.0)
+    ex.setdefault("A_c", 0.0)
     arm = max(math.hypot(r.position_m[0], r.position_m[1]) for r in lift)
     if not all(k in ex for k in INERTIA_KEYS):
         scale = (airframe.mass_kg / _SHIPPED_MASS_KG) * (arm / _SHIPPED_ARM_M) ** 2
@@ -271,14 +308,12 @@ def write(airframe: Airframe, extras: Mapping[str, Any]) -> Written:
             f"multirotor inertia scaled by m r^2 (Jxx = Jyy = {ex['Jxx']:.4g}, Jzz = "
             f"{ex['Jzz']:.4g} kg m^2): measure yours"
         )
-    if not all(k in ex for k in ("CD", "A_c", "CD_induced", "ground_effect")):
-        ex.setdefault("CD", 0.0)
-        ex.setdefault("A_c", 0.0)
+    if not all(k in ex for k in ("CD_induced", "ground_effect")):
         ex.setdefault("CD_induced", 0.0)
         ex.setdefault("ground_effect", [0.0] * 5)
         warnings.append(
-            "drag: the airframe gives no body drag, induced drag or ground effect: "
-            "written as 0 (the simulated vehicle has none)"
+            "induced drag and ground effect: the airframe has no fields for them: written as 0 "
+            "(the simulated vehicle has none)"
         )
 
     def flist(values: list[float]) -> str:
