@@ -45,6 +45,10 @@ class OutputWriter:
         """Complete the file (footer, header)."""
 
 
+#: Rows the CSV writer formats at a time (a multiple of the formatter's block of 4,096 rows).
+SLICE_ROWS = 16384
+
+
 class CsvWriter(OutputWriter):
     def __init__(self, f: BinaryIO) -> None:
         self._f = f
@@ -52,9 +56,14 @@ class CsvWriter(OutputWriter):
         f.write((",".join(OUTPUT_COLUMNS) + "\n").encode("ascii"))
 
     def write(self, raw: NDArray[np.float32], pwm_us: NDArray[np.int32]) -> None:
-        for piece in self._fmt.format(raw, pwm_us):
-            self._f.write(piece)
-        self.rows += raw.shape[0]
+        # Formatted SLICE_ROWS rows at a time: the text buffer (up to 448 bytes a row) stays
+        # at a few MB whatever the chunk size.
+        n = raw.shape[0]
+        for start in range(0, n, SLICE_ROWS):
+            stop = min(n, start + SLICE_ROWS)
+            for piece in self._fmt.format(raw[start:stop], pwm_us[start:stop]):
+                self._f.write(piece)
+        self.rows += n
 
     def finish(self) -> None:
         self._f.flush()
