@@ -297,3 +297,25 @@ def test_python_callers_are_told_force_true(tmp_path: Path) -> None:
     flightmix.save_params(flightmix.load_params(QUAD), target)
     with pytest.raises(FileExistsError, match="exists; pass force=True to overwrite"):
         flightmix.save_params(flightmix.load_params(QUAD), target)
+
+
+def test_an_airframe_that_cannot_be_read_says_why(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """It said "no such file, and not a canned layout" for a link loop or a file on the way."""
+    (tmp_path / "afile").write_text("x")
+    os.symlink("loop_b.yaml", tmp_path / "loop_a.yaml")
+    os.symlink("loop_a.yaml", tmp_path / "loop_b.yaml")
+    cases = {
+        "afile/sub.yaml": "Not a directory",
+        "loop_a.yaml": "Too many levels of symbolic links",
+    }
+    for name, reason in cases.items():
+        path = str(tmp_path / name)
+        err = _only_error(["check", str(QUAD), "--airframe", path], capsys)
+        assert f"{path}: cannot read: {reason}" in err, err
+        pytest.importorskip("matplotlib")
+        err = _only_error(["plot", path, "-o", str(tmp_path / "o.png")], capsys)
+        assert f"{path}: cannot read: {reason}" in err, err
+    err = _only_error(["check", str(QUAD), "--airframe", str(tmp_path / "none.yaml")], capsys)
+    assert "no such file, and not a canned layout" in err

@@ -186,8 +186,11 @@ def load_source(text: str | os.PathLike[str]) -> PlotSource:
     arg = os.fspath(text)
     path = Path(arg)
     try:
-        exists = path.exists()
-    except (OSError, ValueError) as exc:  # a name too long, a NUL character
+        os.stat(arg)
+        exists = True
+    except FileNotFoundError:
+        exists = os.path.lexists(arg)  # a dangling link: read it, to say so
+    except (OSError, ValueError) as exc:  # a loop, a file on the way, a name too long, a NUL
         reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
         raise PlotError(f"{arg}: cannot read: {reason}") from None
     if not exists:
