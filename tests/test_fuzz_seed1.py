@@ -319,3 +319,32 @@ def test_an_airframe_that_cannot_be_read_says_why(
         assert f"{path}: cannot read: {reason}" in err, err
     err = _only_error(["check", str(QUAD), "--airframe", str(tmp_path / "none.yaml")], capsys)
     assert "no such file, and not a canned layout" in err
+
+
+def test_a_swallowed_ctrl_c_still_interrupts(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """The fuzzer's kill test: Ctrl-C while numba compiled a kernel raised KeyboardInterrupt
+    inside a ctypes callback, which only printed it; the run went on, wrote its output and
+    exited 0. Now the output is not put in place and the exit is 130, with one line."""
+    import signal
+
+    import flightmix.cli.show as show
+    from flightmix.atomic import write_text_atomic
+
+    out = tmp_path / "out.csv"
+
+    def run_swallowing(args: object) -> int:
+        handler = signal.getsignal(signal.SIGINT)
+        try:
+            handler(signal.SIGINT, None)  # type: ignore[operator,misc]
+        except KeyboardInterrupt:
+            pass  # what ctypes does with it
+        write_text_atomic(out, "a,b\n")  # refuses to put the output in place
+        return 0
+
+    monkeypatch.setattr(show, "run", run_swallowing)
+    code = main(["show", "quad_x"])
+    err = capsys.readouterr().err
+    assert code == 130 and err == "flightmix: interrupted\n", err
+    assert not out.exists() and os.listdir(tmp_path) == []

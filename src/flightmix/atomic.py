@@ -169,6 +169,7 @@ def _atomic_replace(path: str | os.PathLike[str], *, force: bool) -> Iterator[st
         raise OutputWriteError(exc.errno, exc.strerror, target) from None
     try:
         yield tmp
+        _refuse_if_interrupted()
         try:
             if force:
                 _keep_mode(target, tmp)
@@ -184,6 +185,20 @@ def _atomic_replace(path: str | os.PathLike[str], *, force: bool) -> Iterator[st
             os.unlink(tmp)
         raise
     _fsync_directory(directory)
+
+
+def _refuse_if_interrupted() -> None:
+    """Raise :class:`KeyboardInterrupt` if Ctrl-C came while the output was being written but
+    was swallowed on the way (a KeyboardInterrupt raised inside a native callback is only
+    printed): the SIGINT handler then says so with a true ``pending`` attribute (the command
+    line's handler does). Called just before an output is put in place."""
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        return
+    if getattr(signal.getsignal(signal.SIGINT), "pending", False):
+        raise KeyboardInterrupt
 
 
 def _anonymous_temp(directory: str) -> int | None:
@@ -205,6 +220,7 @@ def _anonymous_replace(fd: int, target: str, directory: str, *, force: bool) -> 
     tmp = f"/proc/self/fd/{fd}"
     try:
         yield tmp
+        _refuse_if_interrupted()
         try:
             if not force:
                 try:

@@ -91,19 +91,44 @@ def main(argv: Sequence[str] | None = None) -> int:
     and exits 130. Run as the ``flightmix`` command (``argv`` None), a Ctrl-C that comes after
     the work is done (the output is complete) no longer interrupts it.
     """
+    import signal
+    import threading
+
+    flag = InterruptFlag()
+    previous = None
+    if threading.current_thread() is threading.main_thread():
+        previous = signal.signal(signal.SIGINT, flag)
     try:
-        code = _main(argv)
+        try:
+            code = _main(argv, flag)
+        finally:
+            if argv is None:
+                signal.signal(signal.SIGINT, signal.SIG_IGN)  # the work is done
+            elif previous is not None:
+                signal.signal(signal.SIGINT, previous)
+        if flag.pending:  # raised where it was swallowed (a native callback): still interrupted
+            raise KeyboardInterrupt
     except KeyboardInterrupt:
         print("flightmix: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
-    if argv is None:
-        import signal
-
-        signal.signal(signal.SIGINT, signal.SIG_IGN)
     return code
 
 
-def _main(argv: Sequence[str] | None) -> int:
+class InterruptFlag:
+    """The SIGINT handler while a command runs: it raises :class:`KeyboardInterrupt`, and
+    remembers that it did (``pending``). A KeyboardInterrupt raised inside a native callback
+    (numba compiling a kernel) is swallowed there; :mod:`flightmix.atomic` then refuses to
+    put an output in place, and the command still exits 130."""
+
+    def __init__(self) -> None:
+        self.pending = False
+
+    def __call__(self, signum: int, frame: object) -> None:
+        self.pending = True
+        raise KeyboardInterrupt
+
+
+def _main(argv: Sequence[str] | None, flag: InterruptFlag) -> int:
     import warnings
 
     for stream in (sys.stdout, sys.stderr):
@@ -114,6 +139,13 @@ def _main(argv: Sequence[str] | None) -> int:
     real_stderr = sys.stderr
     held = HeldStderr(real_stderr)
     sys.stderr = held
+    previous_hook = sys.unraisablehook
+
+    def unraisable(info: Any) -> None:
+        if not isinstance(info.exc_value, KeyboardInterrupt):  # that one the flag keeps
+            previous_hook(info)
+
+    sys.unraisablehook = unraisable
     try:
         with warnings.catch_warnings():
             # numpy's floating-point RuntimeWarnings (an overflow deep in a computation on
@@ -135,6 +167,10 @@ def _main(argv: Sequence[str] | None) -> int:
         raise
     finally:
         sys.stderr = real_stderr
+        sys.unraisablehook = previous_hook
+    if flag.pending:
+        held.discard()
+        raise KeyboardInterrupt
     held.release()
     return code
 
