@@ -7,6 +7,7 @@ error of more than one line.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import warnings
 from pathlib import Path
@@ -336,10 +337,8 @@ def test_a_swallowed_ctrl_c_still_interrupts(
 
     def run_swallowing(args: object) -> int:
         handler = signal.getsignal(signal.SIGINT)
-        try:
+        with contextlib.suppress(KeyboardInterrupt):  # what ctypes does with it
             handler(signal.SIGINT, None)  # type: ignore[operator,misc]
-        except KeyboardInterrupt:
-            pass  # what ctypes does with it
         write_text_atomic(out, "a,b\n")  # refuses to put the output in place
         return 0
 
