@@ -347,3 +347,21 @@ def test_a_swallowed_ctrl_c_still_interrupts(
     err = capsys.readouterr().err
     assert code == 130 and err == "flightmix: interrupted\n", err
     assert not out.exists() and os.listdir(tmp_path) == []
+
+
+def test_a_large_malformed_file_is_refused_at_its_line(tmp_path: Path) -> None:
+    """Files over 64 kB go through libyaml's parser (the Python one took minutes on a few MB);
+    what it refuses is named at its line, not parsed a second time."""
+    from flightmix.yamlnodes import FAST_PARSE_CHARS
+
+    body = "".join(f"- {{name: UNKNOWN_{i}, type: 9, value: {i}}}\n" for i in range(4000))
+    assert len(body) > FAST_PARSE_CHARS
+    p = tmp_path / "big.yaml"
+    p.write_text(body + "- {name: X, type: 9, value: [\n")
+    with pytest.raises(ParamError, match=r"big.yaml:4002: malformed YAML: "):
+        flightmix.load_params(p)
+    p.write_text(body + "- &a [*a]\n")
+    with pytest.raises(
+        ParamError, match=r"big.yaml:4001: malformed YAML: alias \*a refers to itself"
+    ):
+        flightmix.load_params(p)

@@ -146,8 +146,8 @@ if HAVE_LIBYAML:
 
 
 #: Texts longer than this are parsed with libyaml's parser where PyYAML has it (see
-#: :func:`compose`); shorter ones, and any text libyaml refuses, with the Python parser, whose
-#: messages are the more precise.
+#: :func:`compose`); shorter ones with the Python parser, whose messages also name what was
+#: being parsed.
 FAST_PARSE_CHARS = 64 * 1024
 
 #: How :func:`describe` shows an empty scalar: ``"nothing"`` always; ``"nothing if plain"`` only
@@ -258,23 +258,14 @@ def compose(
     ...
     flightmix.errors.FlightmixError: f.yaml:1: malformed YAML: alias *d refers to itself
     """
+    kind: type[_Guard] = _GuardedLoader
     if HAVE_LIBYAML and len(text) > FAST_PARSE_CHARS:
-        fast: _FastGuardedLoader | None = None
-        try:
-            fast = _FastGuardedLoader(text, max_int_digits)
-            return fast.get_single_node()
-        except _LimitError as exc:
-            raise error_type(located(source, exc.line, f"malformed YAML: {exc.problem}")) from None
-        except (yaml.YAMLError, RecursionError):
-            pass  # the Python parser below says what is wrong, in its words
-        finally:
-            if fast is not None:
-                fast.dispose()
-    loader: _GuardedLoader | None = None
+        kind = _FastGuardedLoader  # its messages are libyaml's, as precise about the line
+    loader: Any = None
     try:
         # The reader checks the characters as it is made: inside the try (a NUL is an error).
-        loader = _GuardedLoader(text, max_int_digits)
-        return loader.get_single_node()
+        loader = kind(text, max_int_digits)  # type: ignore[call-arg]
+        return loader.get_single_node()  # type: ignore[no-any-return]
     except _LimitError as exc:
         raise error_type(located(source, exc.line, f"malformed YAML: {exc.problem}")) from None
     except yaml.YAMLError as exc:
