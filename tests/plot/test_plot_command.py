@@ -30,7 +30,7 @@ def test_write_bytes_atomic(tmp_path: Path) -> None:
     target = tmp_path / "a.bin"
     write_bytes_atomic(target, b"\x00\x01")
     assert target.read_bytes() == b"\x00\x01"
-    with pytest.raises(OutputExistsError, match="use --force"):
+    with pytest.raises(OutputExistsError, match="pass force=True"):
         write_bytes_atomic(target, b"new")
     assert target.read_bytes() == b"\x00\x01"
     write_bytes_atomic(target, b"new", force=True)
