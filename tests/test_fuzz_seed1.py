@@ -12,6 +12,7 @@ import os
 import warnings
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import flightmix
@@ -365,3 +366,18 @@ def test_a_large_malformed_file_is_refused_at_its_line(tmp_path: Path) -> None:
         ParamError, match=r"big.yaml:4001: malformed YAML: alias \*a refers to itself"
     ):
         flightmix.load_params(p)
+
+
+@pytest.mark.parametrize(
+    "call",
+    [
+        lambda m: m.mix([0, 0, -0.5, 0, 0, 0], aux={4: ("servo", 10**400)}),
+        lambda m: m.mix_batch([[0, 0, -0.5, 0, 0, 0]], battery_voltage=np.array(["a"])),
+    ],
+)  # fmt: skip
+def test_seed_2_api_values(call: object) -> None:
+    """What ``fuzz.py --scale 0.1 --seed 2`` found: an aux value of 400 digits (OverflowError)
+    and per-row battery voltages that are text (ValueError from numpy)."""
+    with pytest.raises(FlightmixError) as info:
+        call(flightmix.Mixer({"PRIMARY_MIXER": 2}))  # type: ignore[operator]
+    assert "\n" not in str(info.value)

@@ -133,9 +133,11 @@ def parse_aux(aux: AuxLike | None) -> tuple[NDArray[np.int8], NDArray[np.float32
             raise MixerError(f"aux channel {channel}: type must be aux, servo or motor, got gpio")
         try:
             x = float(value)
+        except OverflowError:  # an integer past any float
+            x = math.inf
         except (TypeError, ValueError):
             raise MixerError(
-                f"aux channel {channel}: value must be a number, got {value!r}"
+                f"aux channel {channel}: value must be a number, got {short(value)}"
             ) from None
         if not abs(x) <= FLOAT32_MAX:
             raise MixerError(
@@ -936,7 +938,12 @@ def _per_row_flag(flag: object, n: int) -> NDArray[np.uint8]:
 
 
 def _per_row_float(x: object, n: int, name: str) -> NDArray[np.float32]:
-    a = np.asarray(x, dtype=np.float64)
+    try:
+        a = np.asarray(x, dtype=np.float64)
+    except (TypeError, ValueError, OverflowError):
+        raise MixerError(
+            f"{name}: expected one number or {n} (one per command), got {short(x)}"
+        ) from None
     if a.shape != (n,):
         raise MixerError(f"{name}: expected one value or {n} (one per command), got {a.shape}")
     if not (np.abs(a) <= FLOAT32_MAX).all():
