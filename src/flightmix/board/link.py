@@ -63,7 +63,7 @@ class LinkTimeouts:
     ack: float = 1.0
     retries: int = 8
     heartbeat: float = 1.0
-    settle: float = 0.05
+    settle: float = 0.025
 
 
 @dataclass(frozen=True)
