@@ -381,3 +381,16 @@ def test_seed_2_api_values(call: object) -> None:
     with pytest.raises(FlightmixError) as info:
         call(flightmix.Mixer({"PRIMARY_MIXER": 2}))  # type: ignore[operator]
     assert "\n" not in str(info.value)
+
+
+def test_json_output_is_always_json(capsys: pytest.CaptureFixture[str]) -> None:
+    """``--json`` never prints NaN or Infinity: such a number is null, and stderr names it."""
+    import json
+
+    from flightmix.cli.common import dumps_json
+
+    text = dumps_json({"a": [1.5, float("nan")], "b": {"c": float("-inf")}, "d": [{"e": 2}]})
+    assert json.loads(text) == {"a": [1.5, None], "b": {"c": None}, "d": [{"e": 2}]}
+    assert "NaN" not in text and "Infinity" not in text
+    err = capsys.readouterr().err
+    assert err == "flightmix: warning: --json: not a finite number, written as null: a[1], b.c\n"

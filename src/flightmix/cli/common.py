@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import sys
 from collections.abc import Sequence
@@ -207,6 +208,10 @@ def print_json(data: Any, out: TextIO | None = None) -> None:
 def dumps_json(data: Any, indent: int = 0) -> str:
     """JSON with objects indented and lists of numbers or strings kept on one line.
 
+    Always valid JSON: a number that is not finite (NaN, an infinity) is written as ``null``,
+    and a warning on stderr names its field (``--json`` output never holds ``NaN`` or
+    ``Infinity``, which JSON does not have).
+
     >>> print(dumps_json({"a": [1, 2], "b": {"c": None}}))
     {
       "a": [1, 2],
@@ -215,13 +220,35 @@ def dumps_json(data: Any, indent: int = 0) -> str:
       }
     }
     """
+    bad: list[str] = []
+    text = _dumps(data, indent, bad, "")
+    if bad:
+        shown = ", ".join(bad[:10]) + (f" and {len(bad) - 10} more" if len(bad) > 10 else "")
+        print(f"flightmix: warning: --json: not a finite number, written as null: {shown}",
+              file=sys.stderr)  # fmt: skip
+    return text
+
+
+def _dumps(data: Any, indent: int, bad: list[str], path: str) -> str:
     pad = "  " * (indent + 1)
     if isinstance(data, dict):
         if not data:
             return "{}"
-        items = [f"{pad}{json.dumps(k)}: {dumps_json(v, indent + 1)}" for k, v in data.items()]
+        items = [
+            f"{pad}{json.dumps(k)}: {_dumps(v, indent + 1, bad, f'{path}.{k}' if path else str(k))}"
+            for k, v in data.items()
+        ]
         return "{\n" + ",\n".join(items) + "\n" + "  " * indent + "}"
-    if isinstance(data, list) and any(isinstance(x, dict | list) for x in data):
-        items = [pad + dumps_json(v, indent + 1) for v in data]
-        return "[\n" + ",\n".join(items) + "\n" + "  " * indent + "]"
-    return json.dumps(data)
+    if isinstance(data, list | tuple):
+        if any(isinstance(x, dict | list | tuple) for x in data):
+            items = [pad + _dumps(v, indent + 1, bad, f"{path}[{n}]") for n, v in enumerate(data)]
+            return "[\n" + ",\n".join(items) + "\n" + "  " * indent + "]"
+        return (
+            "["
+            + ", ".join(_dumps(v, indent, bad, f"{path}[{n}]") for n, v in enumerate(data))
+            + "]"
+        )
+    if isinstance(data, float) and not math.isfinite(data):
+        bad.append(path or "the value")
+        return "null"
+    return json.dumps(data, allow_nan=False)
