@@ -394,3 +394,14 @@ def test_json_output_is_always_json(capsys: pytest.CaptureFixture[str]) -> None:
     assert "NaN" not in text and "Infinity" not in text
     err = capsys.readouterr().err
     assert err == "flightmix: warning: --json: not a finite number, written as null: a[1], b.c\n"
+
+
+def test_design_says_what_check_would_say_of_its_file(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "q.yaml"
+    assert main(["design", str(AIRFRAMES / "quad_x.yaml"), "-o", str(out)]) == 0
+    assert "check:" not in capsys.readouterr().err  # its own file passes
+    argv = ["design", str(AIRFRAMES / "quad_x.yaml"), "--set", "FAILSAFE_THR=-1"]
+    assert main(argv) == 0
+    assert "flightmix: warning: check: error failsafe-throttle: " in capsys.readouterr().err

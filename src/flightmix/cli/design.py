@@ -100,6 +100,22 @@ def add_parser(subparsers: Any) -> None:
     p.set_defaults(run=run)
 
 
+def _check_findings(params: Any, airframe: Any, board: str, already: list[str]) -> list[str]:
+    """What ``flightmix check --airframe`` would say of the file being written, errors and
+    warnings (the design's own file passes; ``--set`` and ``--merge`` can change that)."""
+    from flightmix.check import check_params
+    from flightmix.check.findings import Severity
+
+    out = []
+    for f in check_params(params, board=board, airframe=airframe):
+        if f.severity == Severity.INFO:
+            continue
+        line = f"check: {f.severity.value} {f.rule}: {f.message}; {f.fix}"
+        if line not in already and line not in out:
+            out.append(line)
+    return out
+
+
 def run(args: argparse.Namespace) -> int:
     """Run ``flightmix design`` with parsed ``args``; returns the exit code."""
     from flightmix.design.airframe_file import load_airframe
@@ -122,6 +138,7 @@ def run(args: argparse.Namespace) -> int:
         warnings.extend(extra)
     if args.set:
         params = params.updated(parse_sets(args.set))
+    warnings.extend(_check_findings(params, airframe, args.board, warnings))
     if args.output is not None:
         save_params(params, args.output, force=args.force)
     report = design.report
