@@ -405,3 +405,18 @@ def test_design_says_what_check_would_say_of_its_file(
     argv = ["design", str(AIRFRAMES / "quad_x.yaml"), "--set", "FAILSAFE_THR=-1"]
     assert main(argv) == 0
     assert "flightmix: warning: check: error failsafe-throttle: " in capsys.readouterr().err
+
+
+def test_design_prints_each_warning_once(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    saved = tmp_path / "saved.yaml"
+    assert main(["params", "--mixer", "quad_x", "-o", str(saved)]) == 0
+    capsys.readouterr()
+    argv = ["design", str(AIRFRAMES / "quad_x.yaml"), "--secondary", "--normalised"]
+    assert main([*argv, "--merge", str(saved), "-o", str(tmp_path / "m.yaml")]) == 0
+    out, err = capsys.readouterr()
+    assert "secondary mixer" not in out and err.count("secondary mixer: the firmware uses") == 1
+    assert "use --merge" not in err and "checked against the primary of the --merge file" in err
+    assert main(argv) == 0
+    assert "use --merge with the board's saved parameters" in capsys.readouterr().err

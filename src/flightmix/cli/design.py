@@ -17,6 +17,7 @@ The report (text, or JSON with ``--json``) goes to stdout, warnings to stderr. E
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 from typing import Any
 
@@ -119,7 +120,7 @@ def _check_findings(params: Any, airframe: Any, board: str, already: list[str]) 
 def run(args: argparse.Namespace) -> int:
     """Run ``flightmix design`` with parsed ``args``; returns the exit code."""
     from flightmix.design.airframe_file import load_airframe
-    from flightmix.design.design import design_mixer
+    from flightmix.design.design import MERGE_ADVICE, MERGED_NOTE, design_mixer
     from flightmix.params import load_params, save_params
     from flightmix.params.loading import load_instructions
 
@@ -135,7 +136,10 @@ def run(args: argparse.Namespace) -> int:
         warnings.extend(redone.loud)
     if args.merge is not None:
         params, extra = design.merged_into(load_params(args.merge))
-        warnings.extend(extra)
+        # The design was checked against the saved primary: no advice to --merge.
+        said = tuple(w.replace(MERGE_ADVICE, MERGED_NOTE) for w in design.warnings)
+        design = dataclasses.replace(design, warnings=said)
+        warnings = [*said, *warnings[len(said) :], *extra]
     if args.set:
         params = params.updated(parse_sets(args.set))
     warnings.extend(_check_findings(params, airframe, args.board, warnings))
@@ -152,7 +156,7 @@ def run(args: argparse.Namespace) -> int:
             data["redesign"] = {**redone.data, "notes": list(redone.notes)}
         print(dumps_json(data))
     else:
-        print(report.text())
+        print(report.text(with_warnings=False))  # the warnings go to stderr, once
         if redone is not None:
             print(
                 "\n".join(
@@ -162,8 +166,6 @@ def run(args: argparse.Namespace) -> int:
                     ]
                 )
             )
-        for w in warnings[len(design.warnings) :]:
-            print(f"  {w}")
     for w in warnings:
         print(f"flightmix: warning: {w}", file=sys.stderr)
     if args.output is not None:

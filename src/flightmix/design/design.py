@@ -87,6 +87,12 @@ MOTOR_PARAMS: tuple[str, ...] = (
 
 
 # -- the design ---------------------------------------------------------------------------------
+#: The end of the secondary-mixer warning of a design not merged into a saved board; a merged
+#: one (``--merge``) has been checked against the primary instead.
+MERGE_ADVICE = "(use --merge with the board's saved parameters to check)"
+MERGED_NOTE = "(checked against the primary of the --merge file)"
+
+
 @dataclass(frozen=True, eq=False)
 class Design:
     """A designed custom mixer.
@@ -578,8 +584,7 @@ def _design_warnings(
         out.append(
             "secondary mixer: the firmware uses the primary's header (PRI_MIXER_OUT_i, "
             "PRI_MIXER_PWM_i) and its USE_MOTOR_PARAM for both mixers; the primary must drive "
-            "the same outputs in the same units (use --merge with the board's saved parameters "
-            "to check)"
+            f"the same outputs in the same units {MERGE_ADVICE}"
         )
     used_rates = {
         i: (table.output_types[i], table.pwm_rate_hz[i])

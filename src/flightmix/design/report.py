@@ -214,8 +214,9 @@ class DesignReport:
         return self.design.warnings
 
     # -- text -----------------------------------------------------------------------------------
-    def text(self) -> str:
-        """The report as readable text."""
+    def text(self, *, with_warnings: bool = True) -> str:
+        """The report as readable text; its warnings at the end unless ``with_warnings`` is
+        false (the command line prints them on stderr instead, once)."""
         lines: list[str] = []
         slot = "secondary" if self.secondary else "primary"
         form = (
@@ -300,7 +301,7 @@ class DesignReport:
                 )
         lines.append("")
         lines.append(f"{self.parameter_count} parameters")
-        if self.warnings:
+        if self.warnings and with_warnings:
             lines.append("")
             lines.append("warnings:")
             lines.extend(f"  {w}" for w in self.warnings)
