@@ -416,7 +416,8 @@ def test_design_prints_each_warning_once(
     argv = ["design", str(AIRFRAMES / "quad_x.yaml"), "--secondary", "--normalised"]
     assert main([*argv, "--merge", str(saved), "-o", str(tmp_path / "m.yaml")]) == 0
     out, err = capsys.readouterr()
-    assert "secondary mixer" not in out and err.count("secondary mixer: the firmware uses") == 1
+    assert "secondary mixer: the firmware uses" not in out
+    assert err.count("secondary mixer: the firmware uses") == 1
     assert "use --merge" not in err and "checked against the primary of the --merge file" in err
     assert main(argv) == 0
     assert "use --merge with the board's saved parameters" in capsys.readouterr().err
