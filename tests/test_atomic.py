@@ -139,10 +139,9 @@ def test_file_appearing_while_writing_is_not_replaced(
 
 def test_directory_target_is_refused(tmp_path: pathlib.Path) -> None:
     (tmp_path / "d").mkdir()
-    with pytest.raises(OutputExistsError):
-        write_text_atomic(tmp_path / "d", "x\n")
-    with pytest.raises(FlightmixError, match="not a regular file"):
-        write_text_atomic(tmp_path / "d", "x\n", force=True)
+    for force in (False, True):  # "is a directory" at once, not "exists; use --force"
+        with pytest.raises(OutputPathError, match="d: is a directory; give the name of a file"):
+            write_text_atomic(tmp_path / "d", "x\n", force=force)
     assert _names(tmp_path) == ["d"]
     assert _names(tmp_path / "d") == []
 
@@ -188,7 +187,7 @@ def test_review_refuses_non_regular_targets_and_names_the_target(tmp_path: pathl
     assert fifo.is_fifo()
     folder = tmp_path / "adir.yaml"
     folder.mkdir()
-    with pytest.raises(OutputPathError, match="not a regular file"):
+    with pytest.raises(OutputPathError, match="is a directory"):
         write_text_atomic(folder, "x", force=True)
     with pytest.raises(OSError) as info:
         write_text_atomic(tmp_path / "missing" / "x.csv", "x")

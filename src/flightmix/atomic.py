@@ -152,6 +152,8 @@ def _atomic_replace(path: str | os.PathLike[str], *, force: bool) -> Iterator[st
         raise OutputPathError("the output file name is empty")
     if "\x00" in target:
         raise OutputPathError(f"{target}: the output file name contains a NUL character")
+    if os.path.isdir(target):
+        raise OutputPathError(f"{target}: is a directory; give the name of a file to write")
     if not force and os.path.lexists(target):
         raise _exists(target)
     if force and os.path.exists(target) and not os.path.isfile(target):
