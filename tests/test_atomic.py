@@ -140,7 +140,7 @@ def test_file_appearing_while_writing_is_not_replaced(
 def test_directory_target_is_refused(tmp_path: pathlib.Path) -> None:
     (tmp_path / "d").mkdir()
     for force in (False, True):  # "is a directory" at once, not "exists; use --force"
-        with pytest.raises(OutputPathError, match="d: is a directory; give the name of a file"):
+        with pytest.raises(FlightmixError, match="d: is a directory; give the name of a file"):
             write_text_atomic(tmp_path / "d", "x\n", force=force)
     assert _names(tmp_path) == ["d"]
     assert _names(tmp_path / "d") == []
