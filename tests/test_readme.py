@@ -88,3 +88,7 @@ def test_readme_links_stay_inside_the_repository() -> None:
         if target.startswith(("#", *PUBLIC_PAGES)):
             continue
         assert (ROOT / target.split("#")[0]).exists(), f"README links a missing file: {target}"
+
+
+def test_readme_names_no_file_outside_the_repository() -> None:
+    assert "../" not in README, "the README points at a file a user's clone does not have"
