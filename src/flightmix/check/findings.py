@@ -434,7 +434,8 @@ RULES: Mapping[str, Rule] = _rules(
         W,
         "airframe",
         "without --airframe, a custom multirotor mixer that matches a canned layout except for "
-        "one swapped pair of motor columns or one flipped spin",
+        "one swapped pair of motor columns or one flipped spin, or whose columns imply a rotor "
+        "spinning like its neighbours (or its coaxial partner)",
     ),
     Rule(
         "layout-unchecked",
