@@ -16,7 +16,7 @@ import pytest
 from flightmix.cli import main
 from flightmix.design import Airframe, AirframeError, design_mixer, load_airframe
 from flightmix.design.maths import GRAVITY, omega_for_voltage
-from flightmix.errors import ScenarioError, SimError
+from flightmix.errors import FlightmixError, ScenarioError, SimError
 from flightmix.params.paramset import ParamSet
 from flightmix.sim import Scenario, builtin_scenario, simulate, vehicle_from_airframe
 from flightmix.sim import physics as ph
@@ -403,6 +403,29 @@ def test_monte_carlo_is_reproducible(quad: Airframe) -> None:
         variation=Variation(thrust_rel=0.0, mass_rel=0.0, wind_m_s=0.0, cg_m=0.2),
     )
     assert heavy.flown < 3  # a CG 20 cm off: the default gains cannot hold it
+
+
+def test_monte_carlo_flies_the_allocator_asked_for(
+    quad: Airframe, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """``allocator=`` is passed to every flight, and an unknown name is refused at once."""
+    import flightmix.sim.montecarlo as mc_module
+    from flightmix.sim.montecarlo import monte_carlo
+
+    sc = builtin_scenario("hover").with_duration(1.0)
+    params = _params(quad).updated(TUNED)
+    seen: list[str] = []
+    real = mc_module.simulate
+
+    def recording(*args: object, **kwargs: object) -> object:
+        seen.append(str(kwargs["allocator"]))
+        return real(*args, **kwargs)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(mc_module, "simulate", recording)
+    mc = monte_carlo(params, quad, sc, 3, workers=1, seed=5, allocator="optimal")
+    assert mc.fraction == 1.0 and seen == ["optimal"] * 3
+    with pytest.raises(FlightmixError, match="allocator"):
+        monte_carlo(params, quad, sc, 2, workers=1, allocator="nonesuch")
 
 
 def test_rc_lost_enters_failsafe_throttle(quad: Airframe) -> None:

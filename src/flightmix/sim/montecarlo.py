@@ -24,6 +24,7 @@ import numpy as np
 from flightmix.design import Airframe
 from flightmix.errors import SimError
 from flightmix.params.paramset import ParamSet
+from flightmix.sim.allocation import FIRMWARE, check_allocator_name
 from flightmix.sim.loop import SensorModel, simulate
 from flightmix.sim.scenario import Scenario
 from flightmix.sim.vehicle import Vehicle, vehicle_from_airframe
@@ -100,6 +101,7 @@ def _run_chunk(
     noise: float,
     rate_hz: float,
     substeps: int,
+    allocator: str = FIRMWARE,
 ) -> list[Outcome]:
     out = []
     for index, vehicle, wind, seed in chunk:
@@ -112,6 +114,7 @@ def _run_chunk(
             sensors=SensorModel(gyro_noise_rad_s=noise, seed=seed),
             vehicle=vehicle,
             wind_ned_m_s=wind,
+            allocator=allocator,
         )
         out.append(Outcome(index, r.flew, r.reason, r.crash_t_s))
     return out
@@ -129,6 +132,7 @@ def monte_carlo(
     workers: int | None = None,
     rate_hz: float = 500.0,
     substeps: int = 2,
+    allocator: str = FIRMWARE,
 ) -> MonteCarloResult:
     """Fly ``n`` random variants of ``airframe`` through ``scenario``.
 
@@ -146,11 +150,15 @@ def monte_carlo(
         ``"local"``: a process pool on this machine (``workers`` processes, default every
         core; 1 runs in this process). ``"dask"``: ``dask.compute`` (a cluster's client if
         one is active).
+    allocator
+        The allocation strategy that drives the motors in every flight, as in
+        :func:`flightmix.sim.simulate` (default the firmware's own mix).
     """
     if isinstance(n, bool) or not isinstance(n, int) or n < 1:
         raise SimError(f"n: expected a number of flights >= 1, got {n!r}")
     if engine not in ("local", "dask"):
         raise SimError(f"engine: expected 'local' or 'dask', got {engine!r}")
+    check_allocator_name(allocator)
     variation = variation or Variation()
     pmap: Mapping[str, object] = (
         {k: params.value(k) for k in params} if isinstance(params, ParamSet) else dict(params)
@@ -169,21 +177,27 @@ def monte_carlo(
         except ImportError:
             raise SimError("engine='dask' needs dask: pip install 'flightmix[dask]'") from None
         tasks = [
-            dask.delayed(_run_chunk)(pmap, airframe, scenario, c, noise, rate_hz, substeps)
+            dask.delayed(_run_chunk)(
+                pmap, airframe, scenario, c, noise, rate_hz, substeps, allocator
+            )
             for c in chunks
         ]
         for part in dask.compute(*tasks, scheduler=_dask_scheduler()):
             results.extend(part)
     elif n_workers == 1:
         for c in chunks:
-            results.extend(_run_chunk(pmap, airframe, scenario, c, noise, rate_hz, substeps))
+            results.extend(
+                _run_chunk(pmap, airframe, scenario, c, noise, rate_hz, substeps, allocator)
+            )
     else:
         ctx: Any = None
         if "fork" in multiprocessing.get_all_start_methods():
             ctx = multiprocessing.get_context("fork")
         with ProcessPoolExecutor(max_workers=n_workers, mp_context=ctx) as pool:
             futures = [
-                pool.submit(_run_chunk, pmap, airframe, scenario, c, noise, rate_hz, substeps)
+                pool.submit(
+                    _run_chunk, pmap, airframe, scenario, c, noise, rate_hz, substeps, allocator
+                )
                 for c in chunks
             ]
             for f in futures:
