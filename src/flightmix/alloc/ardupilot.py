@@ -64,6 +64,8 @@ class ArduPilotAllocator(Allocator):
     ) -> None:
         super().__init__(effectiveness, lower, upper)
         self._c = Collective.of(self._w, self.lower, self.upper)
+        self._lo_live = self._lo[self._c.live]
+        self._span_live = (self._hi - self._lo)[self._c.live]
         self.yaw_headroom = float(yaw_headroom)
         self.thr_mix = float(thr_mix)
         half = self._c.half_throttle()
@@ -116,7 +118,7 @@ class ArduPilotAllocator(Allocator):
         """One command through the compiled loop (:func:`flightmix.alloc.kernels.
         ardupilot_one`), the same arithmetic as the batch."""
         w = np.asarray(wanted, dtype=np.float64).ravel()
-        if w.shape[0] not in (4, self._b.shape[0]) or not np.all(np.isfinite(w)):
+        if w.shape[0] not in (4, self._b.shape[0]) or not np.isfinite(w).all():
             raise AllocationError(
                 f"wanted: expected {self._b.shape[0]} or 4 finite values, got {w.tolist()}"
             )
@@ -124,5 +126,5 @@ class ArduPilotAllocator(Allocator):
         s = ardupilot_one(np.ascontiguousarray(w[-4:]), c.s0, c.v, c.torque, self.thr_mix,
                           self._hover_t, self._half_t, self._yaw_min)  # fmt: skip
         u = self._lo.copy()
-        u[c.live] = self._lo[c.live] + (self._hi - self._lo)[c.live] * s
+        u[c.live] = self._lo_live + self._span_live * s
         return Allocation(u, self._b @ u)

@@ -48,6 +48,9 @@ class BetaflightAllocator(Allocator):
         self._c = Collective.of(self._w, self.lower, self.upper)
         self.airmode = bool(airmode)
         self._half_t = self._c.half_throttle()
+        live = self._c.live
+        self._lo_live = self._lo[live]
+        self._span_live = (self._hi - self._lo)[live]
 
     def _commands(self, wanted4: Array) -> Array:
         c = self._c
@@ -66,7 +69,7 @@ class BetaflightAllocator(Allocator):
         """One command through the compiled loop (:func:`flightmix.alloc.kernels.
         betaflight_one`), the same arithmetic as the batch."""
         w = np.asarray(wanted, dtype=np.float64).ravel()
-        if w.shape[0] not in (4, self._b.shape[0]) or not np.all(np.isfinite(w)):
+        if w.shape[0] not in (4, self._b.shape[0]) or not np.isfinite(w).all():
             raise AllocationError(
                 f"wanted: expected {self._b.shape[0]} or 4 finite values, got {w.tolist()}"
             )
@@ -74,5 +77,5 @@ class BetaflightAllocator(Allocator):
         s = betaflight_one(np.ascontiguousarray(w[-4:]), c.s0, c.v, c.torque, self.airmode,
                            self._half_t)  # fmt: skip
         u = self._lo.copy()
-        u[c.live] = self._lo[c.live] + (self._hi - self._lo)[c.live] * s
+        u[c.live] = self._lo_live + self._span_live * s
         return Allocation(u, self._b @ u)

@@ -23,12 +23,16 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from flightmix.alloc.base import Allocation, AllocationError, Allocator, pinv_mixer
+from flightmix.firmware.kernel import matrix_index
 from flightmix.firmware.mixer import Mixer
+from flightmix.firmware.schema import FLOAT32_MAX, N_OUTPUTS
 from flightmix.params.paramset import ParamSet
 
 Array = NDArray[np.float64]
 #: Use the primary mixer's rows for every input (no offboard stream: the default).
 PRIMARY = 0x3
+#: The kernel's row selection for :data:`PRIMARY` (every row from the primary).
+_PRIMARY_ROWS = matrix_index(PRIMARY)
 #: The board has 10 mixer outputs.
 MAX_OUTPUTS = 10
 
@@ -144,8 +148,22 @@ class FirmwareAllocator(Allocator):
         w = np.asarray(wanted, dtype=np.float64).ravel()
         if w.shape[0] not in (4, self._b.shape[0]):
             raise AllocationError(f"wanted: expected {self._b.shape[0]} values, got {w.shape}")
-        u = np.zeros(6)
-        u[2:6] = w[-4:]
-        raw = self.mixer.mix(u, override=PRIMARY).raw
-        vals = self._actuators(raw.reshape(1, -1))[0]
+        tail = w[-4:].tolist()
+        if not all(abs(x) <= FLOAT32_MAX for x in tail):  # NaN, inf, past float32: mix() says so
+            self.mixer.mix([0.0, 0.0, *tail], override=PRIMARY)
+        u, raw = self._one_buffers()
+        u[0, 2:6] = tail
+        self.mixer.raw_into(u, _PRIMARY_ROWS, raw)
+        vals = raw[0, self._column_index].astype(np.float64)  # a copy: the buffer is reused
+        if self._to_actuator is not None:
+            vals = self._to_actuator(vals.reshape(1, -1))[0]
         return Allocation(vals, self._b @ vals)
+
+    def _one_buffers(self) -> tuple[Array, NDArray[np.float32]]:
+        """The command (1, 10) and raw output (1, 14) arrays :meth:`allocate` reuses."""
+        buffers = getattr(self, "_buffers", None)
+        if buffers is None:
+            buffers = (np.zeros((1, 10)), np.empty((1, N_OUTPUTS), dtype=np.float32))
+            self._buffers = buffers
+            self._column_index = np.asarray(self._columns, dtype=np.intp)
+        return buffers

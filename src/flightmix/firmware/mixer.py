@@ -590,6 +590,27 @@ class Mixer:
             errors = (*errors, _NO_BATTERY)
         return MixOutput(raw[0], pwm[0], types, peak, warnings, errors)
 
+    def raw_into(self, u: NDArray[np.float64], which: int, raw: NDArray[np.float32]) -> None:
+        """The raw outputs of one checked command, into ``raw``: the single-command kernel with
+        none of :meth:`mix`'s checks or reporting, for callers that mix many single commands
+        (an allocator called every control cycle). Armed, default battery and density, no aux.
+
+        Parameters
+        ----------
+        u : (1, 10) float64
+            Fx, Fy, Fz, Qx, Qy, Qz, u6..u9, finite and within float32.
+        which
+            The row selection, :func:`flightmix.firmware.kernel.matrix_index` of an override.
+        raw : (1, 14) float32
+            Where the raw outputs go.
+        """
+        kinds, aux_values, _ = self._default_channels
+        pwm = np.empty((1, N_OUTPUTS), dtype=np.int32)
+        k.mix_one_compiled(
+            u, self._mats, self._live_rows, which, kinds, aux_values, self._icfg, self._fcfg,
+            True, self._default_battery, DEFAULT_RHO, raw, pwm,
+        )  # fmt: skip
+
     def mix_batch(
         self,
         commands: ArrayLike,
