@@ -56,8 +56,9 @@ def main() -> None:
         batch = wanted(w, args.rows)
         for name in STRATEGY_NAMES:
             a = strategy(name, w, 0.1, 1.0)
-            a.allocate(batch[0])
             first = batch[:200]
+            for b in first:  # warm up: compiled paths, caches, the CPU's clock
+                a.allocate(b)
             one = [
                 timeit.timeit(lambda a=a, first=first: [a.allocate(b) for b in first], number=1)
                 / 200
