@@ -13,7 +13,14 @@ from collections.abc import Iterable
 
 from flightmix.errors import FlightmixError, expect_type, located
 
-__all__ = ["MAX_FILE_BYTES", "clip", "close_matches", "open_regular", "read_text"]
+__all__ = [
+    "MAX_FILE_BYTES",
+    "clip",
+    "close_matches",
+    "open_regular",
+    "read_text",
+    "stat_refusal",
+]
 
 #: The largest file :func:`read_text` reads (parameter files, airframes, scenarios and case files
 #: are a few kB; logs stream and are not read this way).
@@ -116,6 +123,24 @@ def open_regular(source: str, error_type: type[FlightmixError], *, hint: str = "
         os.close(fd)
         raise error_type(located(source, None, f"cannot read: {_kind(mode)}{hint}"))
     return fd
+
+
+def stat_refusal(text: str) -> str | None:
+    """Why the system refuses to look at the path ``text`` (a symbolic link loop, a file on the
+    way, a name too long, a NUL character), or ``None`` when it exists or simply does not.
+
+    >>> stat_refusal("/"), stat_refusal("/no/such/file")
+    (None, None)
+    """
+    try:
+        os.stat(text)
+    except FileNotFoundError:
+        return None
+    except OSError as exc:
+        return _reason(exc)
+    except ValueError as exc:
+        return str(exc)
+    return None
 
 
 def _reason(exc: OSError) -> str:

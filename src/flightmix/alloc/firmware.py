@@ -100,7 +100,11 @@ class FirmwareAllocator(Allocator):
             raise AllocationError("firmware: the primary mixer is invalid (PRIMARY_MIXER)")
         self.mixer = mixer
         self._columns = list(columns)
+        self._column_index = np.asarray(self._columns, dtype=np.intp)
         self._to_actuator = to_actuator
+        # The command (1, 10) and raw output (1, 14) arrays allocate() reuses.
+        self._u_one = np.zeros((1, 10))
+        self._raw_one = np.empty((1, N_OUTPUTS), dtype=np.float32)
 
     @classmethod
     def from_mixer(
@@ -151,19 +155,9 @@ class FirmwareAllocator(Allocator):
         tail = w[-4:].tolist()
         if not all(abs(x) <= FLOAT32_MAX for x in tail):  # NaN, inf, past float32: mix() says so
             self.mixer.mix([0.0, 0.0, *tail], override=PRIMARY)
-        u, raw = self._one_buffers()
-        u[0, 2:6] = tail
-        self.mixer.raw_into(u, _PRIMARY_ROWS, raw)
-        vals = raw[0, self._column_index].astype(np.float64)  # a copy: the buffer is reused
+        self._u_one[0, 2:6] = tail
+        self.mixer.raw_into(self._u_one, _PRIMARY_ROWS, self._raw_one)
+        vals = self._raw_one[0, self._column_index].astype(np.float64)  # a copy: buffer reused
         if self._to_actuator is not None:
             vals = self._to_actuator(vals.reshape(1, -1))[0]
         return Allocation(vals, self._b @ vals)
-
-    def _one_buffers(self) -> tuple[Array, NDArray[np.float32]]:
-        """The command (1, 10) and raw output (1, 14) arrays :meth:`allocate` reuses."""
-        buffers = getattr(self, "_buffers", None)
-        if buffers is None:
-            buffers = (np.zeros((1, 10)), np.empty((1, N_OUTPUTS), dtype=np.float32))
-            self._buffers = buffers
-            self._column_index = np.asarray(self._columns, dtype=np.intp)
-        return buffers

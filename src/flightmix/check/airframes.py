@@ -24,6 +24,7 @@ from flightmix.errors import FlightmixError, MixerError
 from flightmix.firmware.canned import CANNED_NAMES, LAYOUTS, canned_id, canned_mixer
 from flightmix.firmware.schema import N_MIXER_OUTPUTS
 from flightmix.model.airframe import Airframe, effectiveness
+from flightmix.textio import stat_refusal
 
 ActuatorKind = Literal["motor", "servo"]
 
@@ -127,7 +128,7 @@ def expected_airframe(
         mixer_id = None
     if mixer_id is not None and not os.path.exists(text):
         return from_canned(mixer_id)
-    if not os.path.lexists(text) and not _names_a_path(text):
+    if not os.path.lexists(text) and stat_refusal(text) is None:
         raise CheckInputError(
             f"--airframe {text}: no such file, and not a canned layout "
             f"({', '.join(CANNED_NAMES[1:])})"
@@ -135,17 +136,6 @@ def expected_airframe(
     # A file that exists but cannot be read (a symbolic link loop, a directory on the way, no
     # permission, a name too long): the airframe reader says what is wrong with it.
     return from_airframe(_load_airframe_file(text))
-
-
-def _names_a_path(text: str) -> bool:
-    """Whether ``text`` is a path the system refuses for a reason other than "no such file"."""
-    try:
-        os.stat(text)
-    except FileNotFoundError:
-        return False
-    except (OSError, ValueError):
-        return True
-    return True
 
 
 def _load_airframe_file(path: str) -> Airframe:

@@ -30,6 +30,7 @@ from flightmix.params import load_params
 from flightmix.params.paramset import ParamSet
 from flightmix.plot import PlotError
 from flightmix.plot.geometry import Layout, airframe_layout, canned_layout, params_layout
+from flightmix.textio import stat_refusal
 
 SourceKind = Literal["canned", "params", "airframe"]
 
@@ -185,15 +186,10 @@ def load_source(text: str | os.PathLike[str]) -> PlotSource:
     """
     arg = os.fspath(text)
     path = Path(arg)
-    try:
-        os.stat(arg)
-        exists = True
-    except FileNotFoundError:
-        exists = os.path.lexists(arg)  # a dangling link: read it, to say so
-    except (OSError, ValueError) as exc:  # a loop, a file on the way, a name too long, a NUL
-        reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
-        raise PlotError(f"{arg}: cannot read: {reason}") from None
-    if not exists:
+    refused = stat_refusal(arg)  # a loop, a file on the way, a name too long, a NUL
+    if refused is not None:
+        raise PlotError(f"{arg}: cannot read: {refused}")
+    if not os.path.lexists(arg):  # (a dangling link is read, to say so)
         try:
             return canned_source(canned_id(arg))
         except MixerError:
