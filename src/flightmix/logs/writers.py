@@ -91,7 +91,9 @@ class ParquetWriter(OutputWriter):
         import pyarrow.parquet as pq
 
         self._schema = _arrow_schema()
-        self._w = pq.ParquetWriter(f, self._schema)
+        # No dictionary pages: outputs are floats that rarely repeat, and building the
+        # dictionaries (then dropping them) took two thirds of the writing time.
+        self._w = pq.ParquetWriter(f, self._schema, use_dictionary=False)
 
     def write(self, raw: NDArray[np.float32], pwm_us: NDArray[np.int32]) -> None:
         self._w.write_batch(_record_batch(raw, pwm_us, self._schema))
