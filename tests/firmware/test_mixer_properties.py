@@ -18,7 +18,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
-from flightmix import Mixer
+from flightmix import Mixer, MixerError
 from flightmix.firmware import kernel
 
 N_CHANNELS = 14
@@ -258,3 +258,23 @@ def test_parallel_kernel_with_scalar_override_and_float32_input(kernel_calls):
     for i in rng.integers(0, 9000, 200):
         s = mixer.mix(commands[i], override=0)
         assert np.array_equal(_bits(big.raw[i]), _bits(s.raw)), i
+
+
+@pytest.mark.parametrize("rows", [300, 5000], ids=["serial", "parallel"])
+def test_a_bad_command_inside_a_block_names_its_row_and_first_input(rows):
+    """The kernel mixes blocks of commands stage by stage; the first unfit input of the first
+    unfit row is the one reported, wherever in a block it is, and a float64 just above the
+    largest float32 (which would round to it) is refused as the board's link would."""
+    rng = np.random.default_rng(rows)
+    commands = rng.uniform(-0.5, 0.5, (rows, 6))
+    bad_row = rows // 2 + 7  # inside a block, not on its boundary
+    commands[bad_row, 3] = float(np.finfo(np.float32).max) * (1 + 2**-30)
+    commands[bad_row, 5] = np.nan  # later in the same row: not the one named
+    commands[rows - 1, 0] = np.inf  # a later row: not the one named
+    mixer = Mixer({"PRIMARY_MIXER": 2})
+    with pytest.raises(MixerError, match=rf"^commands: row {bad_row} input 3 \(Qx\): "):
+        mixer.mix_batch(commands)
+    # The rows before it are mixed as they are on their own.
+    good = mixer.mix_batch(commands[:bad_row])
+    for i in (0, bad_row - 1):
+        assert np.array_equal(_bits(good.raw[i]), _bits(mixer.mix(commands[i]).raw))

@@ -5,7 +5,7 @@ the motor model, before the output stage clamps them to ``[idle, 1]`` or ``[-1, 
 returns what goes to the output stage, with the divisor the firmware reports as
 ``max_output``. The firmware's own step is :data:`FIRMWARE_SCALING` (every motor multiplied by
 ``1 / max |motor|`` when that exceeds 1, in float32): it is the very function the compiled
-mixing loop calls (:func:`flightmix.firmware.kernel.firmware_saturation`), so the
+mixing loop calls (:func:`flightmix.firmware.kernel.saturate_block`), so the
 firmware-equivalent :class:`~flightmix.Mixer` stays exact and keeps its speed. Other strategies
 (other allocation methods, priorities between axes) implement the same interface beside it.
 

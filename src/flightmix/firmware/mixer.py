@@ -661,7 +661,7 @@ class Mixer:
         else:
             raw, pwm, peak = _out_arrays(out, n)
         if n:
-            kernel = k.mix_many_parallel if n >= 2 * k.CHUNK_ROWS else k.mix_many_serial
+            kernel = k.mix_many_parallel if n >= k.PARALLEL_MIN_ROWS else k.mix_many_serial
             kernel(
                 cmd,
                 self._mats,

@@ -487,11 +487,9 @@ def control_cycle(
     :data:`OK` or the ``CRASH_*`` code of the state after the period."""
     raw = np.empty((1, 14), dtype=np.float32)
     pwm = np.empty((1, 14), dtype=np.int32)
-    scratch_u = np.empty(10, dtype=np.float32)
-    scratch_o = np.empty(10, dtype=np.float32)
     fk.mix_row(
         u_in, 0, mats, live_rows, which, kinds, aux_values, icfg, fcfg, armed,
-        np.float32(batt_sensed), np.float32(rho_mixer), scratch_u, scratch_o, raw, pwm,
+        np.float32(batt_sensed), np.float32(rho_mixer), raw, pwm,
     )  # fmt: skip
     return _advance(t, u_in, raw, x, st, rot, surf, par, jmat, jinv, health, n_sub, dt_sub,
                     trace, row)  # fmt: skip
@@ -530,11 +528,9 @@ def control_cycle_outputs(
     and the firmware's loop the rest (servos, aux outputs)."""
     raw = np.empty((1, 14), dtype=np.float32)
     pwm = np.empty((1, 14), dtype=np.int32)
-    scratch_u = np.empty(10, dtype=np.float32)
-    scratch_o = np.empty(10, dtype=np.float32)
     fk.mix_row(
         u_in, 0, mats, live_rows, which, kinds, aux_values, icfg, fcfg, armed,
-        np.float32(batt_sensed), np.float32(rho_mixer), scratch_u, scratch_o, raw, pwm,
+        np.float32(batt_sensed), np.float32(rho_mixer), raw, pwm,
     )  # fmt: skip
     for j in range(channels.shape[0]):
         raw[0, channels[j]] = values[j]
