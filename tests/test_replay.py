@@ -171,6 +171,18 @@ def test_results_do_not_depend_on_chunk_size_or_engine(tmp_path: Path, engine: s
         out = tmp_path / f"out{chunk}.npy"
         replay(_mixer(), npy, out, chunk_rows=chunk)
         assert np.array_equal(_read_outputs(out)[0], _read_outputs(reference)[0])
+    # Columnar outputs (Fortran-ordered buffers, one set per chunk size): 3,000 rows read 700
+    # or 1,500 at a time, the last chunk of 700 shorter.
+    pq_in = tmp_path / "in.parquet"
+    _write_log(pq_in, cols)
+    for chunk in (700, 1500):
+        for kind in ("parquet", "arrow"):
+            out = tmp_path / f"out{chunk}.{kind}"
+            replay(_mixer(), pq_in, out, chunk_rows=chunk)
+            raw, pwm = _read_outputs(out)
+            ref_raw, ref_pwm = _read_outputs(reference)
+            assert np.array_equal(raw.view(np.uint32), ref_raw.view(np.uint32)), (chunk, kind)
+            assert np.array_equal(pwm, ref_pwm), (chunk, kind)
 
 
 def _big_csv(path: Path, rows: int, bad_line: int, bad: str) -> None:
@@ -328,8 +340,29 @@ def test_mix_batch_writes_into_the_callers_arrays() -> None:
     assert np.array_equal(reused.raw, fresh.raw[::-1])
     with pytest.raises(MixerError, match="out: raw"):
         mixer.mix_batch(cmds, out=(raw[:10], pwm, peak))
-    with pytest.raises(MixerError, match="C-contiguous"):
+    with pytest.raises(MixerError, match="expected a writable contiguous array"):
         mixer.mix_batch(cmds[:2500], out=(raw[::2], pwm[::2], peak[::2]))
+    with pytest.raises(MixerError, match="the same memory order"):
+        mixer.mix_batch(cmds, out=(np.asfortranarray(raw), pwm, peak))
+
+
+@pytest.mark.parametrize("n", [1, 700, 5000], ids=["one", "serial", "parallel"])
+def test_mix_batch_into_fortran_ordered_arrays_gives_the_same_bits(n: int) -> None:
+    """Fortran-ordered out arrays (one contiguous column per output, for columnar writers)
+    hold exactly what C-ordered ones do, and the caller's arrays are the result's."""
+    mixer = _mixer()
+    rng = np.random.default_rng(n)
+    cmds = rng.uniform(-1.5, 1.5, (n, 10))
+    armed = rng.random(n) < 0.8
+    fresh = mixer.mix_batch(cmds, armed=armed)
+    raw = np.full((n, 14), np.nan, dtype=np.float32, order="F")
+    pwm = np.zeros((n, 14), dtype=np.int32, order="F")
+    peak = np.zeros(n, dtype=np.float32)
+    got = mixer.mix_batch(cmds, armed=armed, out=(raw, pwm, peak))
+    assert got.raw is raw and got.pwm_us is pwm
+    assert np.array_equal(raw.view(np.int32), fresh.raw.view(np.int32))
+    assert np.array_equal(pwm, fresh.pwm_us)
+    assert np.array_equal(peak, fresh.max_output)
 
 
 def test_mix_chunks_equals_one_batch(tmp_path: Path) -> None:

@@ -172,6 +172,7 @@ def _mix_block(
     raw: np.ndarray,
     pwm: np.ndarray,
     max_output: np.ndarray,
+    columns: bool,
 ) -> None:
     """What ``Mixer::mix_output`` and the output stage do, for the commands ``first`` to
     ``first + count - 1`` (at most :data:`CHUNK_ROWS`): the one implementation of the
@@ -319,10 +320,17 @@ def _mix_block(
             max_output[n] = -(bad[b] + 1)
             continue
         max_output[n] = peak[b]
-        for i in range(14):
-            raw[n, i] = res[i, b]
-        for i in range(14):
-            pwm[n, i] = pulses[i, b]
+    # Into the caller's arrays: one row per command, or (columns) one row per output. Either way
+    # this block's part is a few kB, so the order of the stores costs nothing.
+    for i in range(14):
+        for b in range(count):
+            if bad[b] < 0:
+                if columns:
+                    raw[i, first + b] = res[i, b]
+                    pwm[i, first + b] = pulses[i, b]
+                else:
+                    raw[first + b, i] = res[i, b]
+                    pwm[first + b, i] = pulses[i, b]
 
 
 def _mix_row(
@@ -361,6 +369,7 @@ def _mix_row(
         raw,
         pwm,
         peak,
+        False,
     )
     result: np.float32 = peak[n]
     return result
@@ -406,6 +415,7 @@ def mix_many(
     raw: np.ndarray,
     pwm: np.ndarray,
     max_output: np.ndarray,
+    columns: bool,
 ) -> None:
     """Mix every row of ``u_in`` as the firmware does, writing ``raw``, ``pwm``, ``max_output``.
 
@@ -436,14 +446,18 @@ def mix_many(
     raw : float32 (N, 14), pwm : int32 (N, 14), max_output : float32 (N,)
         Raw output values, STM32 pulse widths (us), and the firmware's max_output (the
         saturation divisor, >= 1) of each row; ``-(j + 1)`` for a row that was not mixed
-        because its input ``j`` is not a finite number that fits in float32.
+        because its input ``j`` is not a finite number that fits in float32 (its outputs are
+        left as they were).
+    columns : bool
+        ``raw`` and ``pwm`` are (14, N) instead: one row per output (the transpose of an
+        (N, 14) Fortran-ordered array, which columnar file formats take without a copy).
     """
     n_rows = u_in.shape[0]
     rho32 = np.float32(rho)
     for first in range(0, n_rows, CHUNK_ROWS):
         mix_block(
             u_in, first, min(CHUNK_ROWS, n_rows - first), mats, live_rows, which, kinds,
-            aux_values, icfg, fcfg, armed, battery, rho32, raw, pwm, max_output,
+            aux_values, icfg, fcfg, armed, battery, rho32, raw, pwm, max_output, columns,
         )  # fmt: skip
 
 
@@ -462,6 +476,7 @@ def mix_many_threads(
     raw: np.ndarray,
     pwm: np.ndarray,
     max_output: np.ndarray,
+    columns: bool,
 ) -> None:
     """:func:`mix_many` with the blocks shared among threads (numba ``prange``)."""
     n_rows = u_in.shape[0]
@@ -471,7 +486,7 @@ def mix_many_threads(
         first = c * CHUNK_ROWS
         mix_block(
             u_in, first, min(CHUNK_ROWS, n_rows - first), mats, live_rows, which, kinds,
-            aux_values, icfg, fcfg, armed, battery, rho32, raw, pwm, max_output,
+            aux_values, icfg, fcfg, armed, battery, rho32, raw, pwm, max_output, columns,
         )  # fmt: skip
 
 

@@ -640,9 +640,11 @@ class Mixer:
             As in :meth:`mix`, for all rows.
         out : BatchOutput or (raw, pwm_us, max_output), optional
             Arrays the caller owns to write into instead of new ones: ``raw`` (N, 14) float32,
-            ``pwm_us`` (N, 14) int32, ``max_output`` (N,) float32, C-contiguous (a previous
+            ``pwm_us`` (N, 14) int32, ``max_output`` (N,) float32, contiguous (a previous
             result of the same size will do). The result holds these arrays. Fresh arrays of
-            millions of rows cost more in page faults than the mixing itself.
+            millions of rows cost more in page faults than the mixing itself. ``raw`` and
+            ``pwm_us`` may be Fortran-ordered (``order="F"``): each output's column is then
+            contiguous, as columnar formats (Arrow, Parquet) take it without a copy.
         """
         cmd = _command_matrix(commands)
         n = cmd.shape[0]
@@ -662,6 +664,8 @@ class Mixer:
             raw, pwm, peak = _out_arrays(out, n)
         if n:
             kernel = k.mix_many_parallel if n >= k.PARALLEL_MIN_ROWS else k.mix_many_serial
+            # Fortran-ordered outputs go to the kernel as their (14, N) transposes.
+            columns = not raw.flags.c_contiguous
             kernel(
                 cmd,
                 self._mats,
@@ -674,9 +678,10 @@ class Mixer:
                 arm,
                 batt,
                 r,
-                raw,
-                pwm,
+                raw.T if columns else raw,
+                pwm.T if columns else pwm,
                 peak,
+                columns,
             )
         if n and peak.min() < 0:
             row = int(np.argmax(peak < 0))
@@ -933,8 +938,10 @@ def _out_arrays(
                 f"out: {name}: expected a {np.dtype(dtype).name} array of shape {shape}, got "
                 f"{getattr(a, 'dtype', type(a).__name__)} {getattr(a, 'shape', '')}"
             )
-        if not a.flags.c_contiguous or not a.flags.writeable:
-            raise MixerError(f"out: {name}: expected a writable C-contiguous array")
+        if not (a.flags.c_contiguous or a.flags.f_contiguous) or not a.flags.writeable:
+            raise MixerError(f"out: {name}: expected a writable contiguous array")
+    if raw.flags.c_contiguous != pwm.flags.c_contiguous:
+        raise MixerError("out: raw and pwm_us: expected the same memory order (both C or both F)")
     return raw, pwm, peak
 
 

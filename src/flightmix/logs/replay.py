@@ -16,9 +16,10 @@ import time
 from collections.abc import Callable, Generator, Iterator
 from dataclasses import dataclass
 from functools import partial
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
+from numpy.typing import NDArray
 
 from flightmix.commands import CommandLog
 from flightmix.firmware.mixer import DEFAULT_RHO, OUTPUT_WARNING_LEVEL, AuxLike, Mixer
@@ -92,21 +93,16 @@ def replay(
     """
     rows = over = low = yaw_cut = 0
     largest = 1.0
-    buffers: tuple[Any, Any, Any] | None = None
     with (
         open_commands(source, engine=engine, chunk_rows=chunk_rows, block_bytes=block_bytes) as r,
         open_outputs(dest, force=force) as w,
     ):
+        buffers = _OutputBuffers(columns=w.columnar)
         chunks = _prefetched(iter(r)) if prefetch else _plain(iter(r))
         with contextlib.closing(chunks):
             for log in chunks:
                 n = log.commands.shape[0]
-                if buffers is None or buffers[0].shape[0] < n:
-                    buffers = (
-                        np.empty((n, N_OUTPUTS), dtype=np.float32),
-                        np.empty((n, N_OUTPUTS), dtype=np.int32),
-                        np.empty(n, dtype=np.float32),
-                    )
+                out = buffers.get(n)
                 batch = mixer.mix_batch(
                     log.commands,
                     override=log.override if log.override is not None else override,
@@ -114,7 +110,7 @@ def replay(
                     battery_voltage=log.battery if log.battery is not None else battery_voltage,
                     rho=rho,
                     aux=aux,
-                    out=(buffers[0][:n], buffers[1][:n], buffers[2][:n]),
+                    out=out,
                 )
                 w.write(batch.raw, batch.pwm_us)
                 rows += n
@@ -129,6 +125,33 @@ def replay(
                     progress(rows, r.fraction_done())
     warnings, errors = mixer.batch_report(rows, over, largest, low, yaw_cut=yaw_cut)
     return ReplayResult(rows, warnings, errors)
+
+
+class _OutputBuffers:
+    """Output arrays reused from chunk to chunk (fresh arrays of a million rows cost more in
+    page faults than mixing them). A columnar writer gets Fortran-ordered ones, whose first n
+    rows are not contiguous: one set is kept for each of the few chunk sizes a file has."""
+
+    def __init__(self, *, columns: bool) -> None:
+        self._order: Literal["C", "F"] = "F" if columns else "C"
+        self._sets: dict[int, tuple[NDArray[np.float32], NDArray[np.int32], NDArray[np.float32]]]
+        self._sets = {}
+
+    def get(self, n: int) -> tuple[NDArray[np.float32], NDArray[np.int32], NDArray[np.float32]]:
+        if self._order == "C" and self._sets:
+            raw, pwm, peak = next(iter(self._sets.values()))
+            if raw.shape[0] >= n:
+                return raw[:n], pwm[:n], peak[:n]
+            self._sets.clear()
+        if n not in self._sets:
+            if len(self._sets) >= 4:  # sizes keep changing: keep the newest only
+                self._sets.clear()
+            self._sets[n] = (
+                np.empty((n, N_OUTPUTS), dtype=np.float32, order=self._order),
+                np.empty((n, N_OUTPUTS), dtype=np.int32, order=self._order),
+                np.empty(n, dtype=np.float32),
+            )
+        return self._sets[n]
 
 
 def _low_battery(mixer: Mixer, log: CommandLog, battery_voltage: float | None, n: int) -> int:

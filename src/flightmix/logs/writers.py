@@ -36,6 +36,9 @@ class OutputWriter:
     """Writes chunks of outputs; see :func:`open_outputs`."""
 
     rows: int = 0
+    #: Whether the writer takes one output column at a time: it is then handed Fortran-ordered
+    #: arrays, whose columns it stores without a copy.
+    columnar: bool = False
 
     def write(self, raw: NDArray[np.float32], pwm_us: NDArray[np.int32]) -> None:
         """Append rows: ``raw`` (n, 14) float32 and ``pwm_us`` (n, 14) int32."""
@@ -81,12 +84,15 @@ def _arrow_schema() -> Any:
 def _record_batch(raw: NDArray[np.float32], pwm_us: NDArray[np.int32], schema: Any) -> Any:
     import pyarrow as pa
 
+    # A column of a Fortran-ordered array is contiguous: no copy, here or in pyarrow.
     arrays = [pa.array(np.ascontiguousarray(raw[:, i])) for i in range(N_OUTPUTS)]
     arrays += [pa.array(np.ascontiguousarray(pwm_us[:, i])) for i in range(N_OUTPUTS)]
     return pa.record_batch(arrays, schema=schema)
 
 
 class ParquetWriter(OutputWriter):
+    columnar = True
+
     def __init__(self, f: BinaryIO) -> None:
         import pyarrow.parquet as pq
 
@@ -104,6 +110,8 @@ class ParquetWriter(OutputWriter):
 
 
 class ArrowWriter(OutputWriter):
+    columnar = True
+
     def __init__(self, f: BinaryIO) -> None:
         import pyarrow as pa
 
