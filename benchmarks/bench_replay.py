@@ -64,22 +64,23 @@ def make_logs(rows: int, folder: Path, formats: list[str]) -> dict[str, Path]:
     return paths
 
 
-def run_child(argv: list[str]) -> tuple[float, float]:
-    """Wall seconds and peak RSS (MB) of one child process.
+def run_child(argv: list[str]) -> tuple[float, float, float]:
+    """Wall seconds, CPU seconds (user + system) and peak RSS (MB) of one child process.
 
     The peak comes from GNU time (``/usr/bin/time -f %M``): a child forked from this process
     directly would count this process's own memory (the generated logs) as its own.
     """
-    with tempfile.NamedTemporaryFile("r", suffix=".time") as rss:
+    with tempfile.NamedTemporaryFile("r", suffix=".time") as facts:
         t0 = time.perf_counter()
         proc = subprocess.run(
-            ["/usr/bin/time", "-f", "%M", "-o", rss.name, *argv],
+            ["/usr/bin/time", "-f", "%M %U %S", "-o", facts.name, *argv],
             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, check=False,
         )  # fmt: skip
         wall = time.perf_counter() - t0
         if proc.returncode != 0:
             raise SystemExit(f"{' '.join(argv)} failed: {proc.stderr.decode()}")
-        return wall, int(rss.read().split()[-1]) / 1024
+        rss_kb, user, system = facts.read().split()[-3:]
+        return wall, float(user) + float(system), int(rss_kb) / 1024
 
 
 def bench_out(rows: int) -> float:
@@ -120,19 +121,25 @@ def main() -> None:
             else:
                 print(f"\n{rows:,} rows ({size:.0f} MB of CSV)")
             print(
-                f"{'format':8s} {'wall s':>8s} {'peak MB':>8s} {'x loadtxt':>10s} {'M rows/s':>9s}"
+                f"{'format':8s} {'wall s':>8s} {'CPU s':>7s} {'peak MB':>8s} {'x loadtxt':>10s} "
+                f"{'M rows/s':>9s}"
             )
-            times = {}
+            times, cpus = {}, {}
             for kind in args.formats:
                 out = folder / f"out{rows}.{kind}"
-                wall, peak = run_child([*FLIGHTMIX, "mix", "--mixer", "quad_x", "--input",
-                                        str(paths[kind]), "--output", str(out)])  # fmt: skip
+                wall, cpu, peak = run_child([*FLIGHTMIX, "mix", "--mixer", "quad_x", "--input",
+                                             str(paths[kind]), "--output", str(out)])  # fmt: skip
                 out.unlink()
-                times[kind] = wall
+                times[kind], cpus[kind] = wall, cpu
                 ratio = f"{wall / loadtxt:10.1f}" if loadtxt else f"{'':10s}"
-                print(f"{kind:8s} {wall:8.2f} {peak:8.0f} {ratio} {rows / wall / 1e6:9.2f}")
+                print(
+                    f"{kind:8s} {wall:8.2f} {cpu:7.2f} {peak:8.0f} {ratio} {rows / wall / 1e6:9.2f}"
+                )
             if "csv" in times and "parquet" in times:
-                print(f"parquet is {times['csv'] / times['parquet']:.1f} x faster than CSV")
+                print(
+                    f"parquet is {times['csv'] / times['parquet']:.1f} x faster than CSV "
+                    f"(wall; {cpus['csv'] / cpus['parquet']:.1f} x in CPU time)"
+                )
             for p in paths.values():
                 p.unlink()
         top = max(args.rows)

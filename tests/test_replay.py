@@ -22,7 +22,7 @@ from flightmix.errors import CommandFileError, MixerError, OutputExistsError
 from flightmix.logs.csvformat import RowFormatter, python_row
 from flightmix.logs.readers import open_commands
 from flightmix.logs.replay import replay
-from flightmix.logs.writers import NPY_DTYPE
+from flightmix.logs.writers import NPY_DTYPE, ParquetWriter
 
 FORMATS = ("csv", "parquet", "arrow", "npy")
 N_ROWS = 3000
@@ -252,6 +252,43 @@ def test_interrupted_replay_leaves_no_output(tmp_path: Path) -> None:
     with pytest.raises(KeyboardInterrupt):
         replay(_mixer(), src, out, block_bytes=20_000, progress=interrupt)
     assert os.listdir(tmp_path) == ["in.csv"]
+
+
+@pytest.mark.parametrize("write_behind", [True, False], ids=["write-behind", "inline"])
+def test_a_failed_write_stops_the_replay_and_leaves_no_output(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, write_behind: bool
+) -> None:
+    """A chunk is written on another thread while the next is mixed: an error there (a full
+    disk) is raised in the caller, in order, and the output is thrown away."""
+    src = tmp_path / "in.npy"
+    _write_log(src, _columns(N_ROWS))
+    written: list[int] = []
+    real_write = ParquetWriter.write
+
+    def failing_write(self: ParquetWriter, raw: np.ndarray, pwm: np.ndarray) -> None:
+        if len(written) == 3:
+            raise OSError(28, "No space left on device")
+        written.append(raw.shape[0])
+        real_write(self, raw, pwm)
+
+    monkeypatch.setattr(ParquetWriter, "write", failing_write)
+    with pytest.raises(OSError, match="No space left"):
+        replay(_mixer(), src, tmp_path / "out.parquet", chunk_rows=500, write_behind=write_behind)
+    assert written == [500, 500, 500]
+    assert os.listdir(tmp_path) == ["in.npy"]
+
+
+def test_write_behind_gives_the_same_file(tmp_path: Path) -> None:
+    src = tmp_path / "in.npy"
+    _write_log(src, _columns(N_ROWS))
+    for kind in ("csv", "parquet"):
+        a, b = tmp_path / f"a.{kind}", tmp_path / f"b.{kind}"
+        replay(_mixer(), src, a, chunk_rows=333, write_behind=True)
+        replay(_mixer(), src, b, chunk_rows=333, write_behind=False)
+        if kind == "csv":
+            assert a.read_bytes() == b.read_bytes()
+        else:
+            assert pq.read_table(a).equals(pq.read_table(b))
 
 
 def _writing_into(pid: int, folder: Path) -> bool:

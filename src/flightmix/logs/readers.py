@@ -587,10 +587,13 @@ class ParquetReader(CommandReader):
         import pyarrow as pa
 
         try:
-            for batch in self._file.iter_batches(batch_size=self._chunk):
-                cols = _arrow_columns_of(batch, self.source, self._done + 1)
-                yield log_from_columns(cols, self.source, self._done + 1)
-                self._done += batch.num_rows
+            # One row group at a time: asked for all of them at once, pyarrow reads ahead and
+            # holds a growing share of the file (280 MB more for 10 M rows).
+            for group in range(self._file.num_row_groups):
+                for batch in self._file.iter_batches(batch_size=self._chunk, row_groups=[group]):
+                    cols = _arrow_columns_of(batch, self.source, self._done + 1)
+                    yield log_from_columns(cols, self.source, self._done + 1)
+                    self._done += batch.num_rows
         except (pa.ArrowException, OSError) as exc:
             raise CommandFileError(f"{self.source}: cannot read: {exc}") from None
 

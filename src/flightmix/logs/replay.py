@@ -14,6 +14,7 @@ import signal
 import threading
 import time
 from collections.abc import Callable, Generator, Iterator
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass
 from functools import partial
 from typing import Any, Literal
@@ -25,7 +26,7 @@ from flightmix.commands import CommandLog
 from flightmix.firmware.mixer import DEFAULT_RHO, OUTPUT_WARNING_LEVEL, AuxLike, Mixer
 from flightmix.firmware.schema import N_OUTPUTS
 from flightmix.logs.readers import CHUNK_ROWS, CSV_BLOCK_BYTES, open_commands
-from flightmix.logs.writers import open_outputs
+from flightmix.logs.writers import OutputWriter, open_outputs
 
 ReplayProgress = Callable[[int, "float | None"], None]
 """Called after each chunk with (rows done, fraction of the input read or None if unknown)."""
@@ -57,6 +58,7 @@ def replay(
     chunk_rows: int = CHUNK_ROWS,
     block_bytes: int = CSV_BLOCK_BYTES,
     prefetch: bool = True,
+    write_behind: bool = True,
 ) -> ReplayResult:
     """Mix every command of the log ``source`` and write the outputs to ``dest``.
 
@@ -83,6 +85,9 @@ def replay(
         Chunk size: rows for binary formats, bytes of text for CSV.
     prefetch
         Read the next chunk on a second thread while this one is mixed and written.
+    write_behind
+        Write each chunk on a third thread while the next one is mixed (one write in flight;
+        the outputs alternate between two sets of buffers).
 
     Raises
     ------
@@ -99,10 +104,10 @@ def replay(
     ):
         buffers = _OutputBuffers(columns=w.columnar)
         chunks = _prefetched(iter(r)) if prefetch else _plain(iter(r))
-        with contextlib.closing(chunks):
-            for log in chunks:
+        with contextlib.closing(chunks), _WriteBehind(w, enabled=write_behind) as writes:
+            for index, log in enumerate(chunks):
                 n = log.commands.shape[0]
-                out = buffers.get(n)
+                out = buffers.get(n, slot=index % 2)
                 batch = mixer.mix_batch(
                     log.commands,
                     override=log.override if log.override is not None else override,
@@ -112,7 +117,7 @@ def replay(
                     aux=aux,
                     out=out,
                 )
-                w.write(batch.raw, batch.pwm_us)
+                writes.write(batch.raw, batch.pwm_us)
                 rows += n
                 peak = batch.max_output
                 high = int(np.count_nonzero(peak > OUTPUT_WARNING_LEVEL))
@@ -123,35 +128,85 @@ def replay(
                 yaw_cut += mixer.yaw_cut_rows(log.commands)
                 if progress is not None:
                     progress(rows, r.fraction_done())
+            writes.wait()
     warnings, errors = mixer.batch_report(rows, over, largest, low, yaw_cut=yaw_cut)
     return ReplayResult(rows, warnings, errors)
 
 
 class _OutputBuffers:
     """Output arrays reused from chunk to chunk (fresh arrays of a million rows cost more in
-    page faults than mixing them). A columnar writer gets Fortran-ordered ones, whose first n
-    rows are not contiguous: one set is kept for each of the few chunk sizes a file has."""
+    page faults than mixing them), in two slots: one is written while the other is mixed into.
+    A columnar writer gets Fortran-ordered arrays, whose first n rows are not contiguous: one
+    set is kept for each of the few chunk sizes a file has."""
 
     def __init__(self, *, columns: bool) -> None:
         self._order: Literal["C", "F"] = "F" if columns else "C"
-        self._sets: dict[int, tuple[NDArray[np.float32], NDArray[np.int32], NDArray[np.float32]]]
-        self._sets = {}
+        self._sets: dict[tuple[int, int], _Outputs] = {}
 
-    def get(self, n: int) -> tuple[NDArray[np.float32], NDArray[np.int32], NDArray[np.float32]]:
-        if self._order == "C" and self._sets:
-            raw, pwm, peak = next(iter(self._sets.values()))
-            if raw.shape[0] >= n:
-                return raw[:n], pwm[:n], peak[:n]
-            self._sets.clear()
-        if n not in self._sets:
-            if len(self._sets) >= 4:  # sizes keep changing: keep the newest only
+    def get(self, n: int, slot: int) -> _Outputs:
+        if self._order == "C":
+            have = self._sets.get((slot, 0))
+            if have is None or have[0].shape[0] < n:
+                have = self._sets[(slot, 0)] = self._new(n)
+            return have[0][:n], have[1][:n], have[2][:n]
+        if (slot, n) not in self._sets:
+            if len(self._sets) >= 8:  # sizes keep changing: start again
                 self._sets.clear()
-            self._sets[n] = (
-                np.empty((n, N_OUTPUTS), dtype=np.float32, order=self._order),
-                np.empty((n, N_OUTPUTS), dtype=np.int32, order=self._order),
-                np.empty(n, dtype=np.float32),
-            )
-        return self._sets[n]
+            self._sets[(slot, n)] = self._new(n)
+        return self._sets[(slot, n)]
+
+    def _new(self, n: int) -> _Outputs:
+        return (
+            np.empty((n, N_OUTPUTS), dtype=np.float32, order=self._order),
+            np.empty((n, N_OUTPUTS), dtype=np.int32, order=self._order),
+            np.empty(n, dtype=np.float32),
+        )
+
+
+_Outputs = tuple[NDArray[np.float32], NDArray[np.int32], NDArray[np.float32]]
+
+
+def _block_sigint() -> None:
+    """In a helper thread: Ctrl-C goes to the main thread, which then stops at once (delivered
+    to a helper, it would wait until that thread had finished its work)."""
+    if hasattr(signal, "pthread_sigmask"):
+        signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+
+
+class _WriteBehind:
+    """Hands each chunk's outputs to ``writer`` on a thread of its own, one write in flight:
+    :meth:`write` first waits for the previous write (and raises its error). On leaving, the
+    write in flight is finished before the output file is completed or thrown away."""
+
+    def __init__(self, writer: OutputWriter, *, enabled: bool) -> None:
+        self._writer = writer
+        self._pool = (
+            ThreadPoolExecutor(1, thread_name_prefix="flightmix-writer", initializer=_block_sigint)
+            if enabled
+            else None
+        )
+        self._pending: Future[None] | None = None
+
+    def __enter__(self) -> _WriteBehind:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self._pool is not None:
+            self._pool.shutdown(wait=True)  # an error of the last write, if any, is dropped:
+            # leaving on an error already; otherwise wait() raised it
+
+    def write(self, raw: NDArray[np.float32], pwm_us: NDArray[np.int32]) -> None:
+        if self._pool is None:
+            self._writer.write(raw, pwm_us)
+            return
+        self.wait()
+        self._pending = self._pool.submit(self._writer.write, raw, pwm_us)
+
+    def wait(self) -> None:
+        """Wait for the write in flight; raise its error."""
+        pending, self._pending = self._pending, None
+        if pending is not None:
+            pending.result()
 
 
 def _low_battery(mixer: Mixer, log: CommandLog, battery_voltage: float | None, n: int) -> int:
@@ -177,10 +232,7 @@ def _prefetched(chunks: Iterator[CommandLog]) -> Generator[CommandLog, None, Non
     stop = threading.Event()
 
     def work() -> None:
-        if hasattr(signal, "pthread_sigmask"):
-            # Ctrl-C goes to the main thread, whose wait for the next chunk it then interrupts
-            # at once (delivered here, it would wait until this thread had read more).
-            signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+        _block_sigint()
         try:
             for c in chunks:
                 while not stop.is_set():
