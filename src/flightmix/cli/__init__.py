@@ -11,7 +11,9 @@ be in error, a check failed); 2 bad input (one line on stderr, no traceback); 13
 
 from __future__ import annotations
 
+import argparse
 import importlib
+import json
 import sys
 from collections.abc import Sequence
 from typing import Any
@@ -57,13 +59,35 @@ PLUGIN_MODULES: tuple[str, ...] = (
 )
 
 
-def build_parser() -> ArgumentParser:
-    """The argument parser of ``flightmix`` and its subcommands."""
+class VersionAction(argparse.Action):
+    """``--version``: prints ``flightmix X.Y.Z`` and exits 0; as JSON (``{"name": "flightmix",
+    "version": "X.Y.Z"}``) when ``--json`` is on the command line too, so a script that asks
+    for JSON gets JSON."""
+
+    def __init__(self, option_strings: list[str], dest: str, json_wanted: bool = False) -> None:
+        super().__init__(option_strings, dest, nargs=0, help="print the version and exit")
+        self.json_wanted = json_wanted
+
+    def __call__(self, parser: argparse.ArgumentParser, *args: object) -> None:
+        if self.json_wanted:
+            text = json.dumps({"name": "flightmix", "version": __version__})
+        else:
+            text = f"flightmix {__version__}"
+        print(text)
+        parser.exit(0)
+
+
+def build_parser(argv: Sequence[str] = ()) -> ArgumentParser:
+    """The argument parser of ``flightmix`` and its subcommands (``argv``: the arguments it
+    will parse, for ``--version --json``)."""
     parser = ArgumentParser(
         prog="flightmix",
         description="The ROSflight mixer, exactly as the firmware computes it.",
     )
-    parser.add_argument("--version", action="version", version=f"flightmix {__version__}")
+    json_wanted = any(
+        isinstance(a, str) and (a == "--json" or a.startswith("--json=")) for a in argv
+    )
+    parser.add_argument("--version", action=VersionAction, json_wanted=json_wanted)
     sub = parser.add_subparsers(dest="command", required=True, parser_class=ArgumentParser)
     for module in _plugin_modules():
         module.add_parser(sub)
@@ -135,7 +159,8 @@ def _main(argv: Sequence[str] | None, flag: InterruptFlag) -> int:
         reconfigure = getattr(stream, "reconfigure", None)
         if reconfigure is not None:
             reconfigure(errors="backslashreplace")
-    args = build_parser().parse_args(argv)
+    words = list(sys.argv[1:] if argv is None else argv)
+    args = build_parser(words).parse_args(words)
     real_stderr = sys.stderr
     held = HeldStderr(real_stderr)
     sys.stderr = held
