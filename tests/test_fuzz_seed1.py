@@ -148,7 +148,7 @@ def test_ctrl_c_while_the_command_line_loads_is_one_line(
 ) -> None:
     import flightmix.cli as cli
 
-    def interrupted() -> None:
+    def interrupted(argv: object = ()) -> None:
         raise KeyboardInterrupt
 
     monkeypatch.setattr(cli, "build_parser", interrupted)
