@@ -204,13 +204,15 @@ def _mix_block(
     bad = np.empty(count, dtype=np.int32)
     for b in range(count):
         n = first + b
-        first_bad = -1
-        for j in range(n_in - 1, -1, -1):
+        bad[b] = -1
+        for j in range(n_in):
             x = u_in[n, j]
-            fits = abs(x) <= FLOAT32_MAX
-            u[j, b] = np.float32(x) if fits else zero
-            first_bad = first_bad if fits else j
-        bad[b] = first_bad
+            if abs(x) <= FLOAT32_MAX:
+                u[j, b] = np.float32(x)
+            else:
+                u[j, b] = zero
+                if bad[b] < 0:
+                    bad[b] = j
         for j in range(n_in, 10):
             u[j, b] = zero
 
@@ -320,17 +322,22 @@ def _mix_block(
             max_output[n] = -(bad[b] + 1)
             continue
         max_output[n] = peak[b]
-    # Into the caller's arrays: one row per command, or (columns) one row per output. Either way
-    # this block's part is a few kB, so the order of the stores costs nothing.
-    for i in range(14):
-        for b in range(count):
-            if bad[b] < 0:
-                if columns:
+    # Into the caller's arrays: one row per command, or (columns) one row per output, each in
+    # the order of its memory (the other order takes twice as long).
+    if columns:
+        for i in range(14):
+            for b in range(count):
+                if bad[b] < 0:
                     raw[i, first + b] = res[i, b]
                     pwm[i, first + b] = pulses[i, b]
-                else:
-                    raw[first + b, i] = res[i, b]
-                    pwm[first + b, i] = pulses[i, b]
+    else:
+        for b in range(count):
+            if bad[b] < 0:
+                n = first + b
+                for i in range(14):
+                    raw[n, i] = res[i, b]
+                for i in range(14):
+                    pwm[n, i] = pulses[i, b]
 
 
 def _mix_row(
