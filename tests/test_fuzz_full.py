@@ -4,11 +4,15 @@
 from __future__ import annotations
 
 import json
+import re
+import warnings
+from pathlib import Path
 
 import pytest
 
-from flightmix import __version__
+from flightmix import __version__, load_airframe
 from flightmix.cli import main
+from flightmix.errors import AirframeError
 
 
 @pytest.mark.parametrize(
@@ -36,3 +40,48 @@ def test_version_without_json_is_text(capsys: pytest.CaptureFixture[str]) -> Non
     with pytest.raises(SystemExit):
         main(["--version"])
     assert capsys.readouterr().out == f"flightmix {__version__}\n"
+
+
+AIRFRAMES = Path(__file__).resolve().parents[1] / "examples" / "airframes"
+
+
+@pytest.mark.parametrize(
+    ("old", "field"),
+    [("name: quadplane", "name"), ("{name: aileron,", "surfaces[0].name")],
+)
+def test_names_longer_than_100_characters_are_refused_at_their_field(
+    tmp_path: Path, old: str, field: str
+) -> None:
+    """A 1,000-character surface name reached the picture, whose layout then collapsed with a
+    matplotlib warning on stderr."""
+    text = (AIRFRAMES / "quadplane.yaml").read_text()
+    assert old in text
+    path = tmp_path / "long.yaml"
+    path.write_text(
+        text.replace(old, old.replace("aileron", "x" * 1000).replace("quadplane", "x" * 1000), 1)
+    )
+    with pytest.raises(
+        AirframeError, match=rf"{re.escape(field)}: expected at most 100 characters"
+    ):
+        load_airframe(path)
+    path.write_text(
+        text.replace(old, old.replace("aileron", "x" * 100).replace("quadplane", "x" * 100), 1)
+    )
+    assert load_airframe(path).name
+
+
+def test_long_surface_names_are_drawn_short_and_without_warnings(tmp_path: Path) -> None:
+    pytest.importorskip("matplotlib")
+    from flightmix.plot.draw import render
+    from flightmix.plot.source import load_source
+
+    path = tmp_path / "long.yaml"
+    text = (AIRFRAMES / "quadplane.yaml").read_text()
+    path.write_text(text.replace("{name: aileron,", "{name: " + "x" * 100 + ",", 1))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        drawing = render(load_source(path))
+        drawing.savefig("png")
+    labels = [str(s.label.get_text()) for s in drawing.surfaces]
+    long = [t for t in labels if "xxx" in t]
+    assert long and all(len(t.split("\n")[0]) < 45 for t in long), long

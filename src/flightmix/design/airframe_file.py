@@ -124,6 +124,8 @@ _MOTOR_KEYS = ("resistance_ohm", "kv_v_s_per_rad", "kv_rpm_per_v", "no_load_curr
 #: spare; 1e300 or 5e-324 would overflow the mixer's float32 or the design's arithmetic.
 MAX_MAGNITUDE = 1e7
 MIN_MAGNITUDE = 1e-9
+#: The longest name of an airframe, a rotor or a surface: names label reports and pictures.
+MAX_NAME_CHARS = 100
 
 _FLOAT_RE = re.compile(r"[-+]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?")
 _INCH = 0.0254
@@ -293,12 +295,18 @@ class _Map:
             raise self.error(key, f"expected an integer ({what}), got {_show(raw)}")
         return raw
 
-    def text(self, key: str, what: str, default: str | None = None) -> str:
+    def text(
+        self, key: str, what: str, default: str | None = None, max_chars: int | None = None
+    ) -> str:
         if key not in self.values and default is not None:
             return default
         raw = self.require(key, what)
         if not isinstance(raw, str) or not raw.strip():
             raise self.error(key, f"expected a text ({what}), got {_show(raw)}")
+        if max_chars is not None and len(raw.strip()) > max_chars:
+            raise self.error(
+                key, f"expected at most {max_chars} characters ({what}), got {len(raw.strip())}"
+            )
         return raw.strip()
 
     def vector(
@@ -381,7 +389,7 @@ def _flightmix(reader: _Reader, top: _Map, default_name: str) -> Airframe:
                 "flightmix_airframe",
                 f"format version {version} is not known (this is {FORMAT_VERSION})",
             )
-    name = top.text("name", "airframe name", default=default_name)
+    name = top.text("name", "airframe name", default=default_name, max_chars=MAX_NAME_CHARS)
     if top.has("description"):
         top.text("description", "free text")
     mass = top.number("mass_kg", "vehicle mass, kg")
@@ -477,7 +485,7 @@ def _aero(m: _Map, reader: _Reader) -> Aero:
         c.check_keys(_CONTROL_KEYS, "a control")
         controls.append(
             AeroControl(
-                c.text("surface", "the name of a surface"),
+                c.text("surface", "the name of a surface", max_chars=MAX_NAME_CHARS),
                 c.vector("rad_per_unit", "[delta_a, delta_e, delta_r] rad per unit command"),
             )
         )
@@ -556,7 +564,7 @@ def _rotor(item: object, path: str, reader: _Reader) -> Rotor:
         motor=_motor(m.sub("motor", "resistance_ohm, kv, no_load_current_a"))
         if m.has("motor")
         else None,
-        name=m.text("name", "a label") if m.has("name") else None,
+        name=m.text("name", "a label", max_chars=MAX_NAME_CHARS) if m.has("name") else None,
     )
 
 
@@ -568,7 +576,7 @@ def _surface(item: object, path: str, reader: _Reader) -> Surface:
             path, "missing field 'torque_per_unit' (N m per unit command; or force_per_unit)"
         )
     return Surface(
-        name=m.text("name", "a label, e.g. aileron"),
+        name=m.text("name", "a label, e.g. aileron", max_chars=MAX_NAME_CHARS),
         output=_output(m.require("output", "output channel 0..9"), m.child("output"), reader),
         torque_per_unit=m.vector("torque_per_unit", "[Qx, Qy, Qz] N m per unit", (0.0, 0.0, 0.0)),
         force_per_unit=m.vector("force_per_unit", "[Fx, Fy, Fz] N per unit", (0.0, 0.0, 0.0)),

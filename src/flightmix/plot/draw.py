@@ -15,6 +15,7 @@ from __future__ import annotations
 import io
 import math
 import textwrap
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
@@ -175,12 +176,16 @@ def figure_bytes(fig: Figure, fmt: str = "png", dpi: float = DEFAULT_DPI) -> byt
         raise PlotError(f"unknown picture format {fmt!r}: expected png, svg or pdf")
     # Constrained layout settles in two passes when an equal-aspect axes changes its tick
     # labels; without the first, a y label can end up outside the figure.
-    fig.draw_without_rendering()
     buf = io.BytesIO()
     metadata: dict[str, Any] = {"Software": None} if fmt == "png" else {}
     if fmt == "svg":
         metadata = {"Date": None}
-    fig.savefig(buf, format=fmt, dpi=dpi, metadata=metadata)
+    with warnings.catch_warnings():
+        # Text too wide for the figure makes matplotlib give up the layout with a warning the
+        # user cannot act on; the picture is written all the same (labels are kept short).
+        warnings.filterwarnings("ignore", "constrained_layout not applied", UserWarning)
+        fig.draw_without_rendering()
+        fig.savefig(buf, format=fmt, dpi=dpi, metadata=metadata)
     return buf.getvalue()
 
 
