@@ -98,8 +98,10 @@ class ParquetWriter(OutputWriter):
 
         self._schema = _arrow_schema()
         # No dictionary pages: outputs are floats that rarely repeat, and building the
-        # dictionaries (then dropping them) took two thirds of the writing time.
-        self._w = pq.ParquetWriter(f, self._schema, use_dictionary=False)
+        # dictionaries (then dropping them) took two thirds of the writing time. No column
+        # statistics (min/max per row group) either: a fifth of what was left, for files that
+        # are read whole.
+        self._w = pq.ParquetWriter(f, self._schema, use_dictionary=False, write_statistics=False)
 
     def write(self, raw: NDArray[np.float32], pwm_us: NDArray[np.int32]) -> None:
         self._w.write_batch(_record_batch(raw, pwm_us, self._schema))
