@@ -85,3 +85,20 @@ def test_long_surface_names_are_drawn_short_and_without_warnings(tmp_path: Path)
     labels = [str(s.label.get_text()) for s in drawing.surfaces]
     long = [t for t in labels if "xxx" in t]
     assert long and all(len(t.split("\n")[0]) < 45 for t in long), long
+
+
+def test_an_airframe_of_a_thousand_rotors_is_refused_as_it_is_read(tmp_path: Path) -> None:
+    """Seed 2: 1,000 rotors took ``plot`` 12 s (past the fuzzer's 20 s under load). A mixer
+    drives 10 outputs; a file may list up to 64 actuators (the design then says what is wrong)
+    and no more."""
+    text = (AIRFRAMES / "hex_x.yaml").read_text()
+    rotor = "  - {output: 0, arm_m: 0.275, angle_deg: 30, spin: CCW}\n"
+    head = text[: text.index("rotors:")] + "rotors:\n"
+    path = tmp_path / "many.yaml"
+    path.write_text(head + rotor * 1000)
+    with pytest.raises(
+        AirframeError, match=r"many\.yaml:\d+: rotors, surfaces: expected at most 64 actuators"
+    ):
+        load_airframe(path)
+    path.write_text(head + rotor * 64)
+    assert len(load_airframe(path).rotors) == 64

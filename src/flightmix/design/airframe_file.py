@@ -126,6 +126,10 @@ MAX_MAGNITUDE = 1e7
 MIN_MAGNITUDE = 1e-9
 #: The longest name of an airframe, a rotor or a surface: names label reports and pictures.
 MAX_NAME_CHARS = 100
+#: The most rotors and surfaces a file may list. A mixer drives 10 outputs, and the design says
+#: so for 11 to 64; beyond that the file is refused as it is read (a picture of 1,000 rotors
+#: took 12 s).
+MAX_ACTUATORS = 64
 
 _FLOAT_RE = re.compile(r"[-+]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?")
 _INCH = 0.0254
@@ -406,10 +410,19 @@ def _flightmix(reader: _Reader, top: _Map, default_name: str) -> Airframe:
         )
     else:
         motor = Motor.firmware_default()
+    surfaces_raw = list(top.items("surfaces", "the control surfaces"))
+    if len(rotors_raw) + len(surfaces_raw) > MAX_ACTUATORS:
+        raise AirframeError(
+            located(
+                reader.source,
+                reader.lines.get("rotors" if rotors_raw else "surfaces"),
+                f"rotors, surfaces: expected at most {MAX_ACTUATORS} actuators in all (a mixer "
+                f"drives {N_MIXER_OUTPUTS}), got {len(rotors_raw)} rotors and "
+                f"{len(surfaces_raw)} surfaces",
+            )
+        )
     rotors = tuple(_rotor(item, path, reader) for item, path in rotors_raw)
-    surfaces = tuple(
-        _surface(item, path, reader) for item, path in top.items("surfaces", "the control surfaces")
-    )
+    surfaces = tuple(_surface(item, path, reader) for item, path in surfaces_raw)
     allow: list[str] = []
     for item, path in top.items("allow_uncontrolled", "torque axes, e.g. [Qz]"):
         if not isinstance(item, str):
