@@ -102,3 +102,33 @@ def test_an_airframe_of_a_thousand_rotors_is_refused_as_it_is_read(tmp_path: Pat
         load_airframe(path)
     path.write_text(head + rotor * 64)
     assert len(load_airframe(path).rotors) == 64
+
+
+def test_after_an_interrupt_nothing_more_is_printed(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Scale 0.1, seed 1, kill test: a Ctrl-C while numba built an llvmlite object printed
+    ``flightmix: interrupted`` and then, as the interpreter exited, that half-built object's
+    failing ``__del__`` ("Exception ignored in ..."): 11 lines instead of one."""
+    import gc
+    import sys
+
+    import flightmix.cli as cli
+
+    seen: list[object] = []
+    monkeypatch.setattr(sys, "unraisablehook", seen.append)  # restored afterwards
+
+    def interrupted(argv: object = ()) -> None:
+        raise KeyboardInterrupt
+
+    class HalfBuilt:
+        def __del__(self) -> None:
+            raise AttributeError("'PassBuilder' object has no attribute '_as_parameter_'")
+
+    monkeypatch.setattr(cli, "build_parser", interrupted)
+    assert main(["mix", "--mixer", "quad_x"]) == 130
+    obj = HalfBuilt()
+    del obj
+    gc.collect()
+    assert seen == []
+    assert capsys.readouterr().err == "flightmix: interrupted\n"

@@ -134,8 +134,15 @@ def main(argv: Sequence[str] | None = None) -> int:
             raise KeyboardInterrupt
     except KeyboardInterrupt:
         print("flightmix: interrupted", file=sys.stderr)
+        # What the interrupt left half built (an llvmlite object numba was making) fails in
+        # its __del__ later, as the interpreter exits: that is no news to the user.
+        sys.unraisablehook = _ignore_unraisable
         return EXIT_INTERRUPTED
     return code
+
+
+def _ignore_unraisable(info: Any) -> None:
+    """``sys.unraisablehook`` after an interrupt: nothing more is printed."""
 
 
 class InterruptFlag:
