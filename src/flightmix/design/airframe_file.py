@@ -307,11 +307,12 @@ class _Map:
         raw = self.require(key, what)
         if not isinstance(raw, str) or not raw.strip():
             raise self.error(key, f"expected a text ({what}), got {_show(raw)}")
-        if max_chars is not None and len(raw.strip()) > max_chars:
+        text = raw.strip()
+        if max_chars is not None and len(text) > max_chars:
             raise self.error(
-                key, f"expected at most {max_chars} characters ({what}), got {len(raw.strip())}"
+                key, f"expected at most {max_chars} characters ({what}), got {len(text)}"
             )
-        return raw.strip()
+        return text
 
     def vector(
         self, key: str, what: str, default: tuple[float, float, float] | None = None

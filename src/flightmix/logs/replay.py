@@ -191,9 +191,10 @@ class _WriteBehind:
         return self
 
     def __exit__(self, *exc: object) -> None:
+        # The write in flight finishes first. Its error, if any, is dropped here: either we are
+        # leaving on an error already, or wait() has raised it.
         if self._pool is not None:
-            self._pool.shutdown(wait=True)  # an error of the last write, if any, is dropped:
-            # leaving on an error already; otherwise wait() raised it
+            self._pool.shutdown(wait=True)
 
     def write(self, raw: NDArray[np.float32], pwm_us: NDArray[np.int32]) -> None:
         if self._pool is None:

@@ -26,13 +26,17 @@ from typing import Literal
 import numpy as np
 
 from flightmix.analysis.layout import Spin, Vector, infer_rotors
-from flightmix.errors import ArgumentTypeError
+from flightmix.errors import ArgumentTypeError, one_line
 from flightmix.firmware.canned import FIXED_WING_IDS, LAYOUTS, canned_mixer
 from flightmix.firmware.tables import MixerTable, OutputType
 from flightmix.model.constants import INPUT_LABELS
 from flightmix.model.vehicle import actuator_columns
 from flightmix.model.vehicle import table_effectiveness as mixer_effectiveness
 from flightmix.plot import PlotError
+
+#: Characters of a surface's name shown beside it (names may be up to 100 long): longer ones
+#: are cut in the middle, and control characters escaped, by :func:`flightmix.errors.one_line`.
+LABEL_CHARS = 24
 
 #: Arm length (m) of the nominal geometry drawn for canned mixers and inferred layouts.
 NOMINAL_ARM_M = 0.25
@@ -510,6 +514,7 @@ def place_surfaces(
     free_slot = 0
     parts = {"fuselage"}
     for sp, role in zip(specs, roles, strict=True):
+        shown = one_line(sp.name, LABEL_CHARS)
         side = _side_of(sp.name, role, sp.effect, inverted_v)
         same_role = sum(1 for r in roles if r == role)
         if role in ("aileron", "elevon") and side is None:
@@ -517,10 +522,10 @@ def place_surfaces(
                 "both" if same_role == 1 else ("right", "left")[len(used_sides.get(role, [])) % 2]
             )
             if same_role > 1:
-                notes.append(f"out{sp.output} {_short(sp.name)}: side not known, drawn {side}")
+                notes.append(f"out{sp.output} {shown}: side not known, drawn {side}")
         elif role == "ruddervator" and side is None:
             side = ("left", "right")[len(used_sides.get(role, [])) % 2]
-            notes.append(f"out{sp.output} {_short(sp.name)}: side not known, drawn {side}")
+            notes.append(f"out{sp.output} {shown}: side not known, drawn {side}")
         elif role in ("elevator", "rudder"):
             side = "centre"
         used_sides.setdefault(role, []).append(side or "")
@@ -549,10 +554,10 @@ def place_surfaces(
             y0 = 0.25 * s - 0.12 * s * free_slot
             free_slot += 1
             outlines = (_rect(x0, x0 + 0.06 * s, y0, y0 + 0.06 * s),)
-            notes.append(f"out{sp.output} {_short(sp.name)}: no single clear torque, drawn beside")
+            notes.append(f"out{sp.output} {shown}: no single clear torque, drawn beside")
         named = _side_from_name(sp.name) is not None
         place = "" if side in (None, "both", "centre") or named else f" {side}"
-        label = f"S{sp.output + 1} {_short(sp.name)}{place} / out{sp.output}"
+        label = f"S{sp.output + 1} {shown}{place} / out{sp.output}"
         glyphs.append(
             SurfaceGlyph(
                 sp.name, sp.output, role, side or "centre", sp.effect, outlines, label, sp.detail
@@ -855,12 +860,3 @@ def _coaxial_roles(rotors: list[RotorGlyph], tol_m: float = 1e-3) -> list[RotorG
             r.number, r.output, r.position_m, r.centre, r.axis, r.spin, r.diameter_m, role, label
         )
     return out
-
-
-#: Characters of a surface's name shown beside it (names may be up to 100 long).
-LABEL_CHARS = 24
-
-
-def _short(name: str) -> str:
-    """``name`` as drawn beside its surface: cut to :data:`LABEL_CHARS` with an ellipsis."""
-    return name if len(name) <= LABEL_CHARS else name[: LABEL_CHARS - 1] + "\u2026"
