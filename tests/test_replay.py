@@ -437,3 +437,69 @@ def test_open_commands_reports_progress_fraction(tmp_path: Path) -> None:
         fractions = [r.fraction_done() for _ in r]
     assert fractions[-1] == 1.0 and all(a is not None for a in fractions)
     assert fractions == sorted(fractions)  # type: ignore[type-var]
+
+
+@pytest.mark.parametrize("n", [700, 5000], ids=["serial-size", "parallel-size"])
+def test_mix_batch_on_one_thread_or_all_gives_the_same_bits(n: int) -> None:
+    mixer = _mixer()
+    cmds = np.random.default_rng(n).uniform(-1.2, 1.2, (n, 10))
+    auto = mixer.mix_batch(cmds)
+    for parallel in (False, True):
+        got = mixer.mix_batch(cmds, parallel=parallel)
+        assert np.array_equal(got.raw.view(np.int32), auto.raw.view(np.int32)), parallel
+        assert np.array_equal(got.pwm_us, auto.pwm_us), parallel
+
+
+def test_parquet_output_compresses_only_the_constant_columns(tmp_path: Path) -> None:
+    """The codecs come from the first chunk: unused outputs (constant) are snappy, the mixed
+    ones are stored plain; every value still reads back exactly."""
+    src = tmp_path / "in.parquet"
+    cols = _columns(N_ROWS)
+    _write_log(src, cols)
+    out = tmp_path / "out.parquet"
+    replay(_mixer(), src, out, chunk_rows=1024)
+    meta = pq.ParquetFile(out).metadata
+    raw, pwm = _read_outputs(out)
+    first = {**{f"raw_{i}": raw[:1024, i] for i in range(14)},
+             **{f"pwm_us_{i}": pwm[:1024, i] for i in range(14)}}  # fmt: skip
+    codecs = {meta.schema.column(j).name: meta.row_group(0).column(j).compression
+              for j in range(meta.num_columns)}  # fmt: skip
+    constant = {name for name, v in first.items() if (v == v[0]).all()}
+    assert constant and constant != set(codecs)  # both kinds are present in this log
+    for name, codec in codecs.items():
+        assert codec == ("SNAPPY" if name in constant else "UNCOMPRESSED"), name
+    # Later row groups keep the codecs of the first.
+    assert {meta.row_group(2).column(j).compression for j in range(28)} == {
+        "SNAPPY",
+        "UNCOMPRESSED",
+    }
+
+
+def test_an_empty_log_gives_a_valid_empty_parquet_file(tmp_path: Path) -> None:
+    src = tmp_path / "in.csv"
+    src.write_text("Fx,Fy,Fz,Qx,Qy,Qz\n")
+    out = tmp_path / "out.parquet"
+    assert replay(_mixer(), src, out).rows == 0
+    table = pq.read_table(out)
+    assert table.num_rows == 0 and table.schema.names == list(OUTPUT_COLUMNS)
+
+
+def test_large_parquet_row_groups_are_read_in_batches(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, expected: tuple[np.ndarray, np.ndarray]
+) -> None:
+    """Row groups above WHOLE_GROUP_ROWS are read chunk by chunk (bounded memory), the smaller
+    ones whole and then cut: the same rows either way."""
+    import flightmix.logs.readers as readers
+
+    src = tmp_path / "in.parquet"
+    _write_log(src, _columns(N_ROWS))  # row groups of 1,000 rows
+    for limit in (999, 1000):
+        monkeypatch.setattr(readers, "WHOLE_GROUP_ROWS", limit)
+        with open_commands(src, chunk_rows=300) as r:
+            sizes = [log.commands.shape[0] for log in r]
+        assert sizes == [300, 300, 300, 100] * 3, limit
+        out = tmp_path / f"out{limit}.npy"
+        replay(_mixer(), src, out, chunk_rows=300)
+        raw, pwm = _read_outputs(out)
+        assert np.array_equal(raw.view(np.uint32), expected[0].view(np.uint32))
+        assert np.array_equal(pwm, expected[1])

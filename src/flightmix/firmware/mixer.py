@@ -623,6 +623,7 @@ class Mixer:
         out: BatchOutput
         | tuple[NDArray[np.float32], NDArray[np.int32], NDArray[np.float32]]
         | None = None,
+        parallel: bool | None = None,
     ) -> BatchOutput:
         """Mix N commands; row n of the result equals ``mix(commands[n], ...)`` bit for bit.
 
@@ -645,6 +646,11 @@ class Mixer:
             millions of rows cost more in page faults than the mixing itself. ``raw`` and
             ``pwm_us`` may be Fortran-ordered (``order="F"``): each output's column is then
             contiguous, as columnar formats (Arrow, Parquet) take it without a copy.
+        parallel : bool or None
+            Mix on every core (numba's threads) or on the calling thread only; by default on
+            every core from 2,048 rows. One thread is the better choice when other threads of
+            the program keep the cores busy (a replay's reader and writer do): numba's
+            workers would compete with them.
         """
         cmd = _command_matrix(commands)
         n = cmd.shape[0]
@@ -663,7 +669,8 @@ class Mixer:
         else:
             raw, pwm, peak = _out_arrays(out, n)
         if n:
-            kernel = k.mix_many_parallel if n >= k.PARALLEL_MIN_ROWS else k.mix_many_serial
+            threads = n >= k.PARALLEL_MIN_ROWS if parallel is None else parallel
+            kernel = k.mix_many_parallel if threads else k.mix_many_serial
             # Fortran-ordered outputs go to the kernel as their (14, N) transposes.
             columns = not raw.flags.c_contiguous
             kernel(

@@ -87,7 +87,8 @@ def replay(
         Read the next chunk on a second thread while this one is mixed and written.
     write_behind
         Write each chunk on a third thread while the next one is mixed (one write in flight;
-        the outputs alternate between two sets of buffers).
+        the outputs alternate between two sets of buffers). Chunks are then mixed on one
+        thread; without it, on every core.
 
     Raises
     ------
@@ -116,6 +117,10 @@ def replay(
                     rho=rho,
                     aux=aux,
                     out=out,
+                    # With a writer thread, and the reader, busy beside it, a chunk mixes
+                    # faster on this thread alone than on numba's workers: they would wait
+                    # for cores those threads hold (10 M rows to Parquet: 1.4 s against 1.8).
+                    parallel=False if write_behind else None,
                 )
                 writes.write(batch.raw, batch.pwm_us)
                 rows += n

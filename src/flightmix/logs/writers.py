@@ -90,24 +90,54 @@ def _record_batch(raw: NDArray[np.float32], pwm_us: NDArray[np.int32], schema: A
     return pa.record_batch(arrays, schema=schema)
 
 
+def parquet_compression(raw: NDArray[np.float32], pwm_us: NDArray[np.int32]) -> dict[str, str]:
+    """The codec of each Parquet output column, chosen from the first chunk: ``"snappy"`` for a
+    column that is constant there (an unused output: snappy shrinks it about twenty-fold at
+    memory speed), ``"none"`` for the others (mixed floats barely compress, and compressing
+    them took twice as long as everything else the writer does).
+
+    >>> raw = np.zeros((3, 14), np.float32); raw[:, 0] = [0.1, 0.2, 0.3]
+    >>> codecs = parquet_compression(raw, np.full((3, 14), 1000, np.int32))
+    >>> codecs["raw_0"], codecs["raw_1"], codecs["pwm_us_0"]
+    ('none', 'snappy', 'snappy')
+    """
+    codecs: dict[str, str] = {}
+    for prefix, values in (("raw", raw), ("pwm_us", pwm_us)):
+        constant = np.all(values == values[:1], axis=0) if values.shape[0] else np.ones(N_OUTPUTS)
+        for i in range(N_OUTPUTS):
+            codecs[f"{prefix}_{i}"] = "snappy" if constant[i] else "none"
+    return codecs
+
+
 class ParquetWriter(OutputWriter):
     columnar = True
 
     def __init__(self, f: BinaryIO) -> None:
+        self._f = f
+        self._schema = _arrow_schema()
+        self._w: Any = None  # opened at the first chunk, which chooses the codecs
+
+    def _open(self, codecs: dict[str, str]) -> None:
         import pyarrow.parquet as pq
 
-        self._schema = _arrow_schema()
         # No dictionary pages: outputs are floats that rarely repeat, and building the
         # dictionaries (then dropping them) took two thirds of the writing time. No column
         # statistics (min/max per row group) either: a fifth of what was left, for files that
         # are read whole.
-        self._w = pq.ParquetWriter(f, self._schema, use_dictionary=False, write_statistics=False)
+        self._w = pq.ParquetWriter(
+            self._f, self._schema, use_dictionary=False, write_statistics=False,
+            compression=codecs,
+        )  # fmt: skip
 
     def write(self, raw: NDArray[np.float32], pwm_us: NDArray[np.int32]) -> None:
+        if self._w is None:
+            self._open(parquet_compression(raw, pwm_us))
         self._w.write_batch(_record_batch(raw, pwm_us, self._schema))
         self.rows += raw.shape[0]
 
     def finish(self) -> None:
+        if self._w is None:  # no rows: a valid file with the schema and nothing else
+            self._open({name: "snappy" for name in self._schema.names})
         self._w.close()
 
 
