@@ -18,7 +18,7 @@ import pytest
 SRC = Path(__file__).resolve().parents[1] / "src" / "flightmix"
 
 #: The "core": everything that is neither a shell (plot, cli) nor the top-level re-exports.
-UTIL = {"errors", "textio", "yamlnodes", "atomic"}
+UTIL = {"errors", "textio", "yamlnodes", "atomic", "jit"}
 #: unit -> the flightmix units it may import (itself always allowed); a dotted entry such as
 #: ``firmware.schema`` allows that module (and its submodules) only.
 ALLOWED: dict[str, set[str]] = {
@@ -26,6 +26,7 @@ ALLOWED: dict[str, set[str]] = {
     "textio": {"errors"},
     "yamlnodes": {"errors", "textio"},
     "atomic": {"errors"},
+    "jit": set(),
     # The value layer: nothing of flightmix but the errors and the firmware's constants/schema.
     "model": {"errors", "constants", "firmware.schema", "firmware.names"},
     # The firmware-equivalent mixer: parameter sets are its input (params.paramset).
@@ -58,15 +59,8 @@ EXTERNAL_ONLY_IN: dict[str, set[str]] = {
         "flightmix.plot.sim_trace",
         "flightmix.plot.authority_set",
     },
-    # The compiled kernels (and the command that compiles them ahead of use).
-    "numba": {
-        "flightmix.firmware.kernel",
-        "flightmix.firmware.controller_kernel",
-        "flightmix.alloc.kernels",
-        "flightmix.sim.physics",
-        "flightmix.logs.csvformat",
-        "flightmix.cli.warmup",
-    },
+    # Loaded once, for every compiled kernel.
+    "numba": {"flightmix.jit"},
 }
 #: Units nothing in the core may import.
 SHELLS = {"plot", "cli", "__main__"}

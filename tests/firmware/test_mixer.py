@@ -18,8 +18,7 @@ import numpy as np
 import pytest
 
 import flightmix
-from flightmix import FlightmixError, Mixer, MixerError, ParamError, ParamSet, canned_mixer
-from flightmix.firmware import kernel
+from flightmix import FlightmixError, Mixer, MixerError, ParamError, ParamSet, canned_mixer, jit
 
 RAW_TOL = 1e-5
 PWM_TOL = 1
@@ -717,10 +716,9 @@ _NO_JIT_SCRIPT = textwrap.dedent(
     """
     import json, sys
     import numpy as np
-    from flightmix.firmware import kernel
-    from flightmix import Mixer
+    from flightmix import Mixer, jit
     jobs = json.loads(sys.stdin.read())
-    out = {"have_jit": kernel.HAVE_JIT, "single": [], "batch": []}
+    out = {"have_jit": jit.HAVE_JIT, "single": [], "batch": []}
     for job in jobs:
         m = Mixer(job["params"])
         aux = {int(k): tuple(v) for k, v in job["aux"].items()} if job["aux"] else None
@@ -780,7 +778,7 @@ def test_pure_python_fallback_gives_the_same_bits(example_cases):
     except ImportError:  # pragma: no cover
         pass
     else:
-        assert kernel.HAVE_JIT is True  # this process compares against the compiled kernel
+        assert jit.HAVE_JIT is True  # this process compares against the compiled kernel
     for job, case, (raw_bits, pwm, peak), (b_raw, b_pwm) in zip(
         jobs, picks, got["single"], got["batch"], strict=True
     ):

@@ -8,21 +8,10 @@ command costs microseconds, not the overhead of dozens of small numpy calls. Wit
 
 from __future__ import annotations
 
-import os
-from collections.abc import Callable
-from typing import Any
-
 import numpy as np
 from numpy.typing import NDArray
 
-try:
-    if os.environ.get("FLIGHTMIX_NO_JIT"):
-        raise ImportError("FLIGHTMIX_NO_JIT is set")
-    import numba
-
-    _njit: Callable[..., Any] | None = numba.njit
-except ImportError:  # pragma: no cover - exercised without numba
-    _njit = None
+from flightmix.jit import njit as _njit
 
 Array = NDArray[np.float64]
 _EPS = float(np.finfo(np.float32).eps)

@@ -34,7 +34,7 @@ def add_parser(subparsers: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``flightmix warmup``; returns the exit code."""
-    from flightmix.firmware.kernel import HAVE_JIT
+    from flightmix.jit import HAVE_JIT
     from flightmix.logs.replay import warm_up
 
     done = warm_up()

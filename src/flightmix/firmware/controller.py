@@ -18,6 +18,7 @@ from numpy.typing import NDArray
 from flightmix.firmware import controller_kernel as ck
 from flightmix.firmware.f32 import round_f32
 from flightmix.firmware.schema import ParamValue
+from flightmix.jit import HAVE_JIT
 
 #: Parameters whose change re-runs the controller init (reference §3, §7.6).
 REINIT_PARAMS: frozenset[str] = frozenset(
@@ -163,7 +164,7 @@ class Controller:
         """One control cycle on the combined command in :attr:`buf`, with IMU time difference
         ``diff_us`` >= 0 (us); returns (dt (s), u0, ..., u9)."""
         roll, pitch, p, q, r = state
-        if ck.HAVE_JIT:
+        if HAVE_JIT:
             return ck.control_cycle(diff_us, armed, roll, pitch, p, q, r, self.buf)
         with np.errstate(all="ignore"):  # pragma: no cover - without numba
             return ck.control_cycle(diff_us, armed, roll, pitch, p, q, r, self.buf)

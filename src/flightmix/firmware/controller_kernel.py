@@ -14,22 +14,11 @@ parameters. The kernel can also be called from other numba code (a compiled simu
 
 from __future__ import annotations
 
-import os
-from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 
-try:  # pragma: no cover - exercised by whichever environment runs the tests
-    if os.environ.get("FLIGHTMIX_NO_JIT"):
-        raise ImportError("FLIGHTMIX_NO_JIT is set")
-    import numba
-
-    _njit: Callable[..., Any] | None = numba.njit
-    HAVE_JIT = True
-except ImportError:  # pragma: no cover
-    _njit = None
-    HAVE_JIT = False
+from flightmix.jit import njit as _njit
 
 #: Command channel types (reference §1).
 RATE = 0

@@ -58,6 +58,7 @@ from flightmix.firmware.rc import (
     RCInput,
 )
 from flightmix.firmware.schema import SCHEMA, ParamValue, coerce_value, spec_of
+from flightmix.jit import HAVE_JIT
 from flightmix.params.paramset import ParamSet
 
 __all__ = [
@@ -550,7 +551,7 @@ class FlightController:
             return
         self._time_errors = 0
         out: tuple[float, ...]
-        if ck.HAVE_JIT:  # the compiled kernel directly: the hot path of a simulation
+        if HAVE_JIT:  # the compiled kernel directly: the hot path of a simulation
             roll, pitch, p, q, r = self._state
             out = ck.control_cycle(diff, self.armed, roll, pitch, p, q, r, self._ctrl.buf)
         else:  # pragma: no cover - without numba

@@ -13,24 +13,12 @@ Inputs are plain arrays (see :func:`mix_many`); :mod:`flightmix.firmware.mixer` 
 
 from __future__ import annotations
 
-import os
 from collections.abc import Callable
-from typing import Any
 
 import numpy as np
 
-try:  # pragma: no cover - exercised by whichever environment runs the tests
-    if os.environ.get("FLIGHTMIX_NO_JIT"):
-        raise ImportError("FLIGHTMIX_NO_JIT is set")
-    import numba
-
-    _njit: Callable[..., Any] | None = numba.njit
-    prange: Any = numba.prange
-    HAVE_JIT = True
-except ImportError:  # pragma: no cover
-    _njit = None
-    prange = range
-    HAVE_JIT = False
+from flightmix.jit import njit as _njit
+from flightmix.jit import prange
 
 # Indices into the integer configuration array.
 I_FIXED_WING = 0

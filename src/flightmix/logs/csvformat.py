@@ -16,21 +16,13 @@ flagged and printed by Python's own ``%`` operator, so the result is always exac
 
 from __future__ import annotations
 
-import os
 from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-try:  # pragma: no cover - whichever environment runs the tests
-    if os.environ.get("FLIGHTMIX_NO_JIT"):
-        raise ImportError("FLIGHTMIX_NO_JIT is set")
-    import numba
-
-    HAVE_JIT = True
-except ImportError:  # pragma: no cover
-    HAVE_JIT = False
+from flightmix.jit import HAVE_JIT, njit, prange
 
 #: Bytes reserved per printed value: the longest ``%.9g`` in fixed notation is
 #: ``-0.000123456789`` (15 bytes); an int32 is at most 11.
@@ -218,15 +210,15 @@ def _format_all_threads(
         _format_block(b, rows, raw, raw_bits, pwm, buf, row_bytes, ends, pow10, pow10f)
 
 
-if HAVE_JIT:
-    _prange: Any = numba.prange
-    _jit = numba.njit(cache=True, nogil=True, inline="always")
+if njit is not None:
+    _prange: Any = prange
+    _jit = njit(cache=True, nogil=True, inline="always")
     _put_uint = _jit(_put_uint)
     _put_g9 = _jit(_put_g9)
     _put_int = _jit(_put_int)
     _format_row = _jit(_format_row)
     _format_block = _jit(_format_block)
-    format_kernel: Callable[..., None] = numba.njit(cache=True, nogil=True, parallel=True)(
+    format_kernel: Callable[..., None] = njit(cache=True, nogil=True, parallel=True)(
         _format_all_threads
     )
 else:  # pragma: no cover

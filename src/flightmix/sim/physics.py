@@ -33,22 +33,12 @@ rotor speeds of the previous step).
 from __future__ import annotations
 
 import math
-import os
 from collections.abc import Callable
-from typing import Any
 
 import numpy as np
 
 from flightmix.firmware import kernel as fk
-
-try:  # pragma: no cover - whichever environment runs the tests
-    if os.environ.get("FLIGHTMIX_NO_JIT"):
-        raise ImportError("FLIGHTMIX_NO_JIT is set")
-    import numba
-
-    _njit: Callable[..., Any] | None = numba.njit
-except ImportError:  # pragma: no cover
-    _njit = None
+from flightmix.jit import njit as _njit
 
 # Columns of the rotor table (n, N_ROTOR_COLS).
 R_POS = 0  # 0..2 position, m
