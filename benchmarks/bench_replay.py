@@ -12,6 +12,10 @@ is measured in-process (median of 5). ``flightmix warmup`` runs first, so no fig
 numba compiling. Targets (2-core machine): CSV replay of 1 M rows <= 5 x loadtxt's read time;
 Parquet >= 3 x faster than CSV; peak memory at 10 M rows <= 500 MB; mix_batch(out=) at 10 M
 rows >= 30 M mixes/s. The machine may be shared: the figures are wall-clock.
+
+The children run without ``PYTHONDONTWRITEBYTECODE`` (set in some sandboxes), so that
+flightmix's modules load from their bytecode cache as they do on a user's machine; compiling
+them from source added about 0.1 s to every run.
 """
 
 from __future__ import annotations
@@ -29,6 +33,7 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 FLIGHTMIX = [sys.executable, "-m", "flightmix"]
+CHILD_ENV = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
 
 
 def make_logs(rows: int, folder: Path, formats: list[str]) -> dict[str, Path]:
@@ -74,7 +79,7 @@ def run_child(argv: list[str]) -> tuple[float, float, float]:
         t0 = time.perf_counter()
         proc = subprocess.run(
             ["/usr/bin/time", "-f", "%M %U %S", "-o", facts.name, *argv],
-            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, check=False,
+            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, check=False, env=CHILD_ENV,
         )  # fmt: skip
         wall = time.perf_counter() - t0
         if proc.returncode != 0:
@@ -104,7 +109,7 @@ def main() -> None:
     parser.add_argument("--loadtxt-max", type=int, default=10_000_000,
                         help="skip loadtxt above this many rows")  # fmt: skip
     args = parser.parse_args()
-    subprocess.run([*FLIGHTMIX, "warmup"], check=True, stdout=subprocess.DEVNULL)
+    subprocess.run([*FLIGHTMIX, "warmup"], check=True, stdout=subprocess.DEVNULL, env=CHILD_ENV)
     print(f"cores: {os.cpu_count()} (shared with other work: figures are wall-clock)")
     with tempfile.TemporaryDirectory(dir=ROOT / "benchmarks") as tmp:
         folder = Path(tmp)

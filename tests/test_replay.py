@@ -9,6 +9,7 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pyarrow as pa
@@ -484,22 +485,48 @@ def test_an_empty_log_gives_a_valid_empty_parquet_file(tmp_path: Path) -> None:
     assert table.num_rows == 0 and table.schema.names == list(OUTPUT_COLUMNS)
 
 
-def test_large_parquet_row_groups_are_read_in_batches(
+def test_parquet_and_arrow_logs_are_cut_into_full_chunks(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, expected: tuple[np.ndarray, np.ndarray]
 ) -> None:
-    """Row groups above WHOLE_GROUP_ROWS are read chunk by chunk (bounded memory), the smaller
-    ones whole and then cut: the same rows either way."""
+    """Whatever the sizes of a file's row groups or record batches, chunks are full (the last
+    one shorter) and the rows are the same. A Parquet row group up to WHOLE_GROUP_ROWS is
+    read whole; a larger one in batches (bounded memory)."""
     import flightmix.logs.readers as readers
 
-    src = tmp_path / "in.parquet"
-    _write_log(src, _columns(N_ROWS))  # row groups of 1,000 rows
-    for limit in (999, 1000):
+    table = pa.table(_columns(N_ROWS))
+    batched: list[int] = []
+    real_iter_batches = pq.ParquetFile.iter_batches
+
+    def spy(self: pq.ParquetFile, *args: object, **kwargs: object) -> object:
+        batched.append(1)
+        return real_iter_batches(self, *args, **kwargs)
+
+    monkeypatch.setattr(pq.ParquetFile, "iter_batches", spy)
+    mixed = (250, 1200, 50, 500, 1000)
+    for sizes, limit, in_batches in [
+        ((1000,) * 3, 1000, False),
+        ((1000,) * 3, 999, True),
+        ((70,) * 42 + (60,), 1000, False),
+        (mixed, 1000, True),
+    ]:
+        batched.clear()
         monkeypatch.setattr(readers, "WHOLE_GROUP_ROWS", limit)
-        with open_commands(src, chunk_rows=300) as r:
-            sizes = [log.commands.shape[0] for log in r]
-        assert sizes == [300, 300, 300, 100] * 3, limit
-        out = tmp_path / f"out{limit}.npy"
-        replay(_mixer(), src, out, chunk_rows=300)
-        raw, pwm = _read_outputs(out)
-        assert np.array_equal(raw.view(np.uint32), expected[0].view(np.uint32))
-        assert np.array_equal(pwm, expected[1])
+        for kind in ("parquet", "arrow"):
+            src = tmp_path / f"in{len(sizes)}_{limit}.{kind}"
+            if kind == "parquet":
+                writer: Any = pq.ParquetWriter(src, table.schema)
+            else:
+                writer = pa.ipc.new_file(src, table.schema)
+            with writer:
+                start = 0
+                for size in sizes:
+                    writer.write_table(table.slice(start, size))
+                    start += size
+            with open_commands(src, chunk_rows=300) as r:
+                assert [log.commands.shape[0] for log in r] == [300] * 10, (kind, sizes, limit)
+            out = tmp_path / f"out{len(sizes)}_{limit}_{kind}.npy"
+            replay(_mixer(), src, out, chunk_rows=300)
+            raw, pwm = _read_outputs(out)
+            assert np.array_equal(raw.view(np.uint32), expected[0].view(np.uint32))
+            assert np.array_equal(pwm, expected[1])
+        assert bool(batched) == in_batches, (sizes, limit)

@@ -44,8 +44,9 @@ CSV_BLOCK_BYTES = 4 << 20
 #: The longest line of a CSV command log (a row of ten numbers and three flags is a few hundred
 #: bytes): a file with no line break, such as /dev/zero's output, is refused, not read whole.
 MAX_CSV_LINE_BYTES = 1 << 20
-#: Rows per chunk for the binary formats.
-CHUNK_ROWS = 65536
+#: Rows per chunk for the binary formats (10 M rows to Parquet: 1.2 s in process, against 1.5
+#: with chunks of 65,536).
+CHUNK_ROWS = 1 << 18
 
 FORMATS = ("csv", "parquet", "arrow", "npy")
 
@@ -146,7 +147,7 @@ def open_commands(
             return NpyReader(f, source, chunk_rows)
         if kind == "parquet":
             return ParquetReader(f, source, chunk_rows)
-        return ArrowReader(f, source)
+        return ArrowReader(f, source, chunk_rows)
     except BaseException:
         f.close()
         raise
@@ -563,7 +564,8 @@ WHOLE_GROUP_ROWS = 1 << 20
 
 
 class ParquetReader(CommandReader):
-    """A Parquet log, read a batch of rows at a time."""
+    """A Parquet log, read a row group (or a batch of a large one) at a time, in chunks of
+    ``chunk_rows``."""
 
     def __init__(self, f: BinaryIO, source: str, chunk_rows: int) -> None:
         pa = _need_pyarrow(source, "Parquet")
@@ -592,33 +594,70 @@ class ParquetReader(CommandReader):
         import pyarrow as pa
 
         try:
-            # One row group at a time: asked for all of them at once, pyarrow reads ahead and
-            # holds a growing share of the file (280 MB more for 10 M rows). A row group of up
-            # to WHOLE_GROUP_ROWS is read whole, then cut (in 60% of the time iter_batches
-            # takes); a larger one, in batches, so that memory stays bounded.
-            meta = self._file.metadata
-            for group in range(self._file.num_row_groups):
-                batches: Iterable[Any]
-                if meta.row_group(group).num_rows <= WHOLE_GROUP_ROWS:
-                    table = self._file.read_row_group(group)
-                    batches = table.to_batches(max_chunksize=self._chunk)
-                else:
-                    batches = self._file.iter_batches(batch_size=self._chunk, row_groups=[group])
-                for batch in batches:
-                    cols = _arrow_columns_of(batch, self.source, self._done + 1)
-                    yield log_from_columns(cols, self.source, self._done + 1)
-                    self._done += batch.num_rows
+            for batch in _rechunk(self._batches(), self._chunk):
+                cols = _arrow_columns_of(batch, self.source, self._done + 1)
+                yield log_from_columns(cols, self.source, self._done + 1)
+                self._done += batch.num_rows
         except (pa.ArrowException, OSError) as exc:
             raise CommandFileError(f"{self.source}: cannot read: {exc}") from None
 
+    def _batches(self) -> Iterator[Any]:
+        """The file's record batches, one row group after the other (:func:`_rechunk` then
+        cuts them into chunks).
+
+        A row group of up to :data:`WHOLE_GROUP_ROWS` is read whole (in 60% of the time
+        ``iter_batches`` takes); a larger one in batches, so that memory stays bounded. The
+        file is never asked for all its groups at once: pyarrow then reads ahead and holds a
+        growing share of the file (280 MB more for 10 M rows).
+        """
+        meta = self._file.metadata
+        for group in range(self._file.num_row_groups):
+            if meta.row_group(group).num_rows <= WHOLE_GROUP_ROWS:
+                yield from self._file.read_row_group(group).to_batches()
+            else:
+                yield from self._file.iter_batches(batch_size=self._chunk, row_groups=[group])
+
+
+def _rechunk(batches: Iterable[Any], rows: int) -> Iterator[Any]:
+    """Record batches regrouped into batches of ``rows`` (the last one shorter).
+
+    A file of small row groups or record batches (say 1,000 rows) still gives full chunks:
+    10 M rows would otherwise make 10,000 chunks, each with its own overhead (and its own row
+    group in a Parquet output). Rows wait here until they fill a chunk: memory holds at most one
+    chunk and one batch.
+    """
+    import pyarrow as pa
+
+    pending: list[Any] = []
+    have = 0
+    for batch in batches:
+        if batch.num_rows == 0:
+            continue
+        if not pending and batch.num_rows == rows:
+            yield batch  # as it is: no copy
+            continue
+        pending.append(batch)
+        have += batch.num_rows
+        if have >= rows:
+            # One buffer per column (no copy when it already is), cut at the chunk size.
+            table = pa.Table.from_batches(pending).combine_chunks()
+            whole = have - have % rows
+            yield from table.slice(0, whole).to_batches(max_chunksize=rows)
+            rest = table.slice(whole)
+            pending, have = rest.to_batches(), rest.num_rows
+    if have:
+        yield from pa.Table.from_batches(pending).combine_chunks().to_batches(max_chunksize=rows)
+
 
 class ArrowReader(CommandReader):
-    """An Arrow IPC log (the file format, or the stream format), a record batch at a time."""
+    """An Arrow IPC log (the file format, or the stream format), a record batch at a time,
+    regrouped into chunks of ``chunk_rows`` (a batch is the smallest piece the format reads)."""
 
-    def __init__(self, f: BinaryIO, source: str) -> None:
+    def __init__(self, f: BinaryIO, source: str, chunk_rows: int) -> None:
         pa = _need_pyarrow(source, "Arrow")
         self.source = source
         self._f = f
+        self._chunk = max(1, chunk_rows)
         self._reader: Any
         try:
             self._reader = pa.ipc.open_file(f)
@@ -647,13 +686,18 @@ class ArrowReader(CommandReader):
 
         row = 1
         try:
-            if self._batches >= 0:
-                batches: Any = (self._reader.get_batch(i) for i in range(self._batches))
-            else:
-                batches = iter(self._reader)
-            for batch in batches:
+            for batch in _rechunk(self._file_batches(), self._chunk):
                 yield log_from_columns(_arrow_columns_of(batch, self.source, row), self.source, row)
                 row += batch.num_rows
-                self._done_batches += 1
         except (pa.ArrowException, OSError) as exc:
             raise CommandFileError(f"{self.source}: cannot read: {exc}") from None
+
+    def _file_batches(self) -> Iterator[Any]:
+        batches: Iterable[Any]
+        if self._batches >= 0:
+            batches = (self._reader.get_batch(i) for i in range(self._batches))
+        else:
+            batches = self._reader
+        for batch in batches:
+            self._done_batches += 1
+            yield batch

@@ -166,7 +166,7 @@ class NpyWriter(OutputWriter):
 
     def __init__(self, f: BinaryIO) -> None:
         self._f = f
-        self._row = np.empty(0, dtype=NPY_DTYPE)
+        self._words = np.empty((SLICE_ROWS, 2 * N_OUTPUTS), dtype="<u4")
         f.write(self._header(0))
 
     def _header(self, rows: int) -> bytes:
@@ -182,14 +182,16 @@ class NpyWriter(OutputWriter):
         )
 
     def write(self, raw: NDArray[np.float32], pwm_us: NDArray[np.int32]) -> None:
+        # A row of NPY_DTYPE is 14 float32 then 14 int32, packed: as 28 4-byte words, each
+        # slice is two plain 2-D copies into a small buffer that stays in the cache, then one
+        # write. (One structured field at a time, chunks of 262,144 rows took 3 s per 10 M.)
         n = raw.shape[0]
-        if self._row.shape[0] < n:
-            self._row = np.empty(n, dtype=NPY_DTYPE)
-        rows = self._row[:n]
-        for i in range(N_OUTPUTS):
-            rows[f"raw_{i}"] = raw[:, i]
-            rows[f"pwm_us_{i}"] = pwm_us[:, i]
-        self._f.write(rows.tobytes())
+        for start in range(0, n, SLICE_ROWS):
+            stop = min(n, start + SLICE_ROWS)
+            words = self._words[: stop - start]
+            words[:, :N_OUTPUTS] = raw[start:stop].view(np.uint32)
+            words[:, N_OUTPUTS:] = pwm_us[start:stop].view(np.uint32)
+            self._f.write(words.data)
         self.rows += n
 
     def finish(self) -> None:
