@@ -530,3 +530,28 @@ def test_parquet_and_arrow_logs_are_cut_into_full_chunks(
             assert np.array_equal(raw.view(np.uint32), expected[0].view(np.uint32))
             assert np.array_equal(pwm, expected[1])
         assert bool(batched) == in_batches, (sizes, limit)
+
+
+@pytest.mark.parametrize(
+    ("dst_kind", "write_behind", "parallel"),
+    [("parquet", True, False), ("npy", True, False), ("csv", True, None), ("parquet", False, None)],
+)
+def test_replay_mixes_on_one_thread_only_beside_a_single_threaded_writer(
+    tmp_path: Path,
+    monkeypatch: pytest.MonkeyPatch,
+    dst_kind: str,
+    write_behind: bool,
+    parallel: bool | None,
+) -> None:
+    src = tmp_path / "in.npy"
+    _write_log(src, _columns(N_ROWS))
+    seen: list[object] = []
+    real = Mixer.mix_batch
+
+    def spy(self: Mixer, *args: Any, **kwargs: Any) -> Any:
+        seen.append(kwargs.get("parallel", "absent"))
+        return real(self, *args, **kwargs)
+
+    monkeypatch.setattr(Mixer, "mix_batch", spy)
+    replay(_mixer(), src, tmp_path / f"out.{dst_kind}", chunk_rows=1000, write_behind=write_behind)
+    assert seen == [parallel] * 3

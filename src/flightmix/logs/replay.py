@@ -88,7 +88,8 @@ def replay(
     write_behind
         Write each chunk on a third thread while the next one is mixed (one write in flight;
         the outputs alternate between two sets of buffers). Chunks are then mixed on one
-        thread; without it, on every core.
+        thread, unless the output is CSV (whose formatter runs on every core); without it,
+        on every core.
 
     Raises
     ------
@@ -104,6 +105,13 @@ def replay(
         open_outputs(dest, force=force) as w,
     ):
         buffers = _OutputBuffers(columns=w.columnar)
+        # Beside a writer thread of pyarrow's (Parquet, Arrow) or plain writes (npy), and the
+        # reader, a chunk mixes faster on this thread alone: numba's workers spin while they
+        # wait for a core those threads hold (10 M rows to Parquet, in process: 1.40-1.54 s
+        # against 1.76-2.07). Beside the CSV formatter, itself on every core, a mix on one
+        # thread held a core the formatter's workers waited for: there it runs on every core
+        # too (10 M rows: 6.8-7.3 s against 7.5-8.0, 9.6 s of CPU against 12.4).
+        parallel = None if w.parallel or not write_behind else False
         chunks = _prefetched(iter(r)) if prefetch else _plain(iter(r))
         with contextlib.closing(chunks), _WriteBehind(w, enabled=write_behind) as writes:
             for index, log in enumerate(chunks):
@@ -117,10 +125,7 @@ def replay(
                     rho=rho,
                     aux=aux,
                     out=out,
-                    # With a writer thread, and the reader, busy beside it, a chunk mixes
-                    # faster on this thread alone than on numba's workers: they would wait
-                    # for cores those threads hold (10 M rows to Parquet: 1.4 s against 1.8).
-                    parallel=False if write_behind else None,
+                    parallel=parallel,
                 )
                 writes.write(batch.raw, batch.pwm_us)
                 rows += n

@@ -39,6 +39,8 @@ class OutputWriter:
     #: Whether the writer takes one output column at a time: it is then handed Fortran-ordered
     #: arrays, whose columns it stores without a copy.
     columnar: bool = False
+    #: Whether the writer itself works on every core (numba's workers: the CSV formatter).
+    parallel: bool = False
 
     def write(self, raw: NDArray[np.float32], pwm_us: NDArray[np.int32]) -> None:
         """Append rows: ``raw`` (n, 14) float32 and ``pwm_us`` (n, 14) int32."""
@@ -53,6 +55,8 @@ SLICE_ROWS = 16384
 
 
 class CsvWriter(OutputWriter):
+    parallel = True
+
     def __init__(self, f: BinaryIO) -> None:
         self._f = f
         self._fmt = RowFormatter()
