@@ -75,6 +75,9 @@ def run_child(argv: list[str]) -> tuple[float, float, float]:
     The peak comes from GNU time (``/usr/bin/time -f %M``): a child forked from this process
     directly would count this process's own memory (the generated logs) as its own.
     """
+    # Flush what earlier runs wrote (a 10 M-row CSV output is 1.4 GB): its writeback would
+    # otherwise compete with this run's writes and its final fsync.
+    os.sync()
     with tempfile.NamedTemporaryFile("r", suffix=".time") as facts:
         t0 = time.perf_counter()
         proc = subprocess.run(
