@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -42,3 +43,48 @@ def test_numba_is_left_as_it_is_when_scipy_linalg_came_first() -> None:
         "import scipy.linalg, flightmix.jit, numba.np.arraymath as am\nprint(am._HAVE_BLAS)\n"
     )
     assert out == "True"
+
+
+@pytest.mark.skipif(not jit.HAVE_JIT, reason="numba is not in use")
+def test_single_mixes_run_before_numba_loads_and_the_next_one_loads_it() -> None:
+    out = _run(
+        "import sys, flightmix\n"
+        "from flightmix import jit\n"
+        "jit.INTERPRETED_CALLS = 3\n"
+        "m = flightmix.Mixer({'PRIMARY_MIXER': 2})\n"
+        "seen = []\n"
+        "for _ in range(4):\n"
+        "    seen.append('numba' in sys.modules)\n"
+        "    m.mix([0, 0, -0.5, 0.1, 0, 0])\n"
+        "seen.append('numba' in sys.modules)\n"
+        "import flightmix.firmware.kernel as k\n"
+        "print(seen, type(k.mix_row).__name__, type(k.mix_one_compiled).__name__)\n"
+    )
+    assert out == "[False, False, False, False, True] CPUDispatcher CPUDispatcher"
+
+
+@pytest.mark.skipif(not jit.HAVE_JIT, reason="numba is not in use")
+def test_a_check_and_a_single_mix_on_the_command_line_do_not_load_numba() -> None:
+    params = Path(__file__).resolve().parents[1] / "examples" / "params" / "quad_x.yaml"
+    out = _run(
+        "import sys\n"
+        "from flightmix.cli import main\n"
+        f"codes = [main(['check', {str(params)!r}]),\n"
+        "         main(['mix', '--mixer', 'quad_x', '--u', '0,0,-0.5,0,0,0', '--json'])]\n"
+        "print(codes, 'numba' in sys.modules)\n"
+    )
+    assert out.splitlines()[-1] == "[0, 0] False"
+
+
+@pytest.mark.skipif(not jit.HAVE_JIT, reason="numba is not in use")
+def test_kernels_of_a_module_imported_after_numba_loaded_are_compiled() -> None:
+    out = _run(
+        "import sys, numpy as np, flightmix\n"
+        "flightmix.Mixer({'PRIMARY_MIXER': 2}).mix_batch(np.zeros((3, 6)))\n"
+        "fresh = [m for m in sys.modules if m.startswith('flightmix.logs.csvformat')]\n"
+        "from flightmix.logs import csvformat\n"
+        "b = flightmix.Mixer({'PRIMARY_MIXER': 2}).mix_batch(np.zeros((3, 6)))\n"
+        "text = b''.join(csvformat.RowFormatter().format(b.raw, b.pwm_us))\n"
+        "print(fresh, type(csvformat.format_kernel).__name__, text.count(b'\\n'))\n"
+    )
+    assert out == "[] CPUDispatcher 3"

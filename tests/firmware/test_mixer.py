@@ -779,6 +779,7 @@ def test_pure_python_fallback_gives_the_same_bits(example_cases):
         pass
     else:
         assert jit.HAVE_JIT is True  # this process compares against the compiled kernel
+        jit.load()
     for job, case, (raw_bits, pwm, peak), (b_raw, b_pwm) in zip(
         jobs, picks, got["single"], got["batch"], strict=True
     ):
@@ -839,3 +840,60 @@ def test_yaw_cut_warning_only_when_the_command_is_below_the_idle_threshold():
     ]
     # Without the motor model the cut compares like with like: nothing to say.
     assert not any("yaw" in w for w in Mixer({"PRIMARY_MIXER": 2}).mix([0, 0, 0, 0, 0, 1]).warnings)
+
+
+_INTERPRETED_SCRIPT = textwrap.dedent(
+    """
+    import json, sys
+    import numpy as np
+    from flightmix import Mixer, jit
+    jit.INTERPRETED_CALLS = 10**9  # every single mix of this process runs as Python
+    jobs = json.loads(sys.stdin.read())
+    out = []
+    for job in jobs:
+        m = Mixer(job["params"])
+        aux = {int(k): tuple(v) for k, v in job["aux"].items()} if job["aux"] else None
+        kw = dict(battery_voltage=job["battery"], rho=job["rho"], aux=aux)
+        o = m.mix(job["u"], override=job["override"], armed=job["armed"], **kw)
+        out.append([o.raw.view(np.uint32).tolist(), o.pwm_us.tolist(), o.max_output])
+    print(json.dumps({"numba_loaded": jit.loaded() or "numba" in sys.modules, "single": out}))
+    """
+)
+
+
+@pytest.mark.subprocess
+@pytest.mark.skipif(not jit.HAVE_JIT, reason="numba is not in use")
+def test_single_mixes_before_numba_loads_give_the_compiled_bits(example_cases):
+    """The first single mixes of a process run as Python while numba is not loaded
+    (flightmix.jit): on every firmware example, the bits of the compiled kernel."""
+    jobs = [
+        {
+            "params": c.config.params,
+            "aux": {str(k): list(v) for k, v in (c.config.aux or {}).items()},
+            "battery": c.config.battery,
+            "rho": c.config.rho,
+            "u": c.u,
+            "override": c.override,
+            "armed": c.armed,
+        }
+        for c in example_cases
+    ]
+    proc = subprocess.run(
+        [sys.executable, "-c", _INTERPRETED_SCRIPT],
+        input=json.dumps(jobs),
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
+    assert proc.returncode == 0, proc.stderr
+    got = json.loads(proc.stdout)
+    assert got["numba_loaded"] is False
+    jit.load()
+    for case, (raw_bits, pwm, peak) in zip(example_cases, got["single"], strict=True):
+        o = Mixer(case.config.params).mix(
+            case.u, override=case.override, armed=case.armed, **case.config.mix_kwargs()
+        )
+        assert _bits(o.raw).tolist() == raw_bits, case.id
+        assert o.pwm_us.tolist() == pwm, case.id
+        assert o.max_output == peak, case.id

@@ -492,7 +492,9 @@ if _njit is not None:
     saturate_rows_compiled: Callable[..., None] = _njit(cache=True, nogil=True)(saturate_rows)
     mix_block: Callable[..., None] = _njit(cache=True, nogil=True)(_mix_block)
     mix_row: Callable[..., np.float32] = _njit(cache=True, nogil=True)(_mix_row)
-    mix_one_compiled: Callable[..., float] = _njit(cache=True, nogil=True)(mix_one)
+    mix_one_compiled: Callable[..., float] = _njit(cache=True, nogil=True, interpret_first=True)(
+        mix_one
+    )
     # Separate Python functions: numba's on-disk cache is keyed by function, not by flags.
     mix_many_serial: Callable[..., None] = _njit(cache=True, nogil=True)(mix_many)
     mix_many_parallel: Callable[..., None] = _njit(cache=True, nogil=True, parallel=True)(
