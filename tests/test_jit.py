@@ -88,3 +88,27 @@ def test_kernels_of_a_module_imported_after_numba_loaded_are_compiled() -> None:
         "print(fresh, type(csvformat.format_kernel).__name__, text.count(b'\\n'))\n"
     )
     assert out == "[] CPUDispatcher 3"
+
+
+@pytest.mark.skipif(not jit.HAVE_JIT, reason="numba is not in use")
+def test_extreme_commands_mix_without_numpy_warnings_before_and_after_numba_loads() -> None:
+    """Interpreted, the kernel overflows to inf as the compiled one does, silently (a warning
+    on stderr would be a second line after a command's output)."""
+    out = _run(
+        "import warnings, numpy as np, flightmix\n"
+        "from flightmix import jit\n"
+        "warnings.simplefilter('error')\n"
+        "cases = [([3e38, 3e38, -3e38, 3e38, 3e38, 3e38], {}), ([-3.4e38] * 6, {}),\n"
+        "         ([3e38, 0, -3e38, 0, 0, 3e38], {'battery_voltage': 1e-30}),\n"
+        "         ([0, 0, -3e38, 0, 0, 0], {'battery_voltage': 3e38, 'rho': 3e38})]\n"
+        "plain = flightmix.Mixer({'PRIMARY_MIXER': 2})\n"
+        "model = flightmix.Mixer({'PRIMARY_MIXER': 2, 'USE_MOTOR_PARAM': 1})\n"
+        "def run():\n"
+        "    outs = [m.mix(u, **kw) for m in (plain, model) for u, kw in cases]\n"
+        "    return [(o.raw.view(np.uint32).tolist(), o.pwm_us.tolist()) for o in outs]\n"
+        "before = run()\n"
+        "assert not jit.loaded()\n"
+        "jit.load()\n"
+        "print(before == run())\n"
+    )
+    assert out == "True"

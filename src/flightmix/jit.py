@@ -34,6 +34,8 @@ import threading
 from collections.abc import Callable
 from typing import Any
 
+import numpy as np
+
 #: Calls of ``interpret_first`` kernels that run as Python before numba is loaded, in a
 #: process (about 0.1 s of Python mixing, against 0.5-0.9 s to load numba).
 INTERPRETED_CALLS = 1000
@@ -72,12 +74,14 @@ class Kernel:
     def __call__(self, *args: Any) -> Any:
         if self.compiled is not None:
             return self.compiled(*args)
-        if _failed or (_numba is None and getattr(_local, "interpreted", False)):
+        if _numba is None and getattr(_local, "interpreted", False):
             return self.py_func(*args)
-        if self.interpret_first and _numba is None and _take_interpreted_call():
+        if _failed or (self.interpret_first and _numba is None and _take_interpreted_call()):
+            # As compiled code does, overflow to inf and NaNs pass without a numpy warning.
             _local.interpreted = True
             try:
-                return self.py_func(*args)
+                with np.errstate(all="ignore"):
+                    return self.py_func(*args)
             finally:
                 _local.interpreted = False
         load()
