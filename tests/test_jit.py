@@ -112,3 +112,14 @@ def test_extreme_commands_mix_without_numpy_warnings_before_and_after_numba_load
         "print(before == run())\n"
     )
     assert out == "True"
+
+
+@pytest.mark.skipif(not jit.HAVE_JIT, reason="numba is not in use")
+def test_warm_up_compiles_the_single_mix_too() -> None:
+    out = _run(
+        "from flightmix.logs.replay import warm_up\n"
+        "import flightmix.firmware.kernel as k\n"
+        "names = [name for name, _ in warm_up(include_readonly=False)]\n"
+        "print(names[:2], len(k.mix_one_compiled.signatures))\n"
+    )
+    assert out == "['load numba', 'mix (one command)'] 1"

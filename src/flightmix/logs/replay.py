@@ -22,6 +22,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
+from flightmix import jit
 from flightmix.commands import CommandLog
 from flightmix.firmware.mixer import DEFAULT_RHO, OUTPUT_WARNING_LEVEL, AuxLike, Mixer
 from flightmix.firmware.schema import N_OUTPUTS
@@ -295,6 +296,9 @@ def warm_up(include_readonly: bool = True) -> list[tuple[str, float]]:
         fn()
         done.append((name, time.perf_counter() - t0))
 
+    # numba first: the first single mixes of a process would otherwise run as Python and
+    # leave the single-mix kernel uncompiled (flightmix.jit).
+    timed("load numba", jit.load)
     timed("mix (one command)", lambda: mixer.mix([0.0, 0.0, -0.5, 0.0, 0.0, 0.0]))
     for dtype in (np.float32, np.float64):
         for readonly in (False, True) if include_readonly else (False,):
