@@ -177,6 +177,11 @@ def run(args: argparse.Namespace) -> int:
     if args.input is not None and args.output is not None:
         _check_batch_paths(args.input, args.output)
     params = resolve_params(args.mixer, args.params, args.set)
+    if args.mixer is None and args.params is None and "PRIMARY_MIXER" not in params:
+        raise MixerError(
+            "give --mixer or --params: without them the board has no mixer (PRIMARY_MIXER = "
+            "255) and every output is 0"
+        )
     mixer = Mixer(params)
     aux = _parse_aux(args.aux)
     for ch in sorted(aux or {}):
@@ -202,8 +207,9 @@ def run(args: argparse.Namespace) -> int:
             raise MixerError("batch mode needs both --input CSV and --output CSV")
         if args.u is not None:
             raise MixerError("give either --u (one command) or --input (a file), not both")
-        return _mix_file(args, mixer, aux)
+        return _mix_file(args, mixer, aux, battery_slips(mixer, args.battery))
     u = _parse_u(args.u) if args.u is not None else [0.0] * 6
+    slips = [*battery_slips(mixer, args.battery), *command_slips(mixer, u, override)]
     out = mixer.mix(
         u,
         override=override,
@@ -213,12 +219,120 @@ def run(args: argparse.Namespace) -> int:
         aux=aux,
     )
     if args.json:
-        print_json(out.to_json())
+        data = out.to_json()
+        data["warnings"] = [*slips, *data["warnings"]]
+        print_json(data)
     else:
         print(mix_text(out))
         print(override_text(mixer, override))
-    report(out.warnings, out.errors)
+    report([*slips, *out.warnings], out.errors)
     return EXIT_FIRMWARE_ERROR if out.errors else EXIT_OK
+
+
+#: A --battery above this fraction of BATT_VOLT_MAX is above a full charge: a typo.
+BATTERY_ABOVE_FULL = 1.1
+#: A --battery below this fraction of BATT_VOLT_MAX is below what a battery sags to in flight
+#: (a LiPo cell: about 3.0 V under load against 4.2 V full, 0.71).
+BATTERY_BELOW_FLAT = 0.6
+#: With a mixer in newtons, an |Fz| of at most 1 that is below this fraction of the motors'
+#: full thrust (NUM_MOTORS x T_max) looks like a throttle fraction given in place of newtons.
+THROTTLE_FRACTION_OF_MAX = 0.05
+
+
+def _motor_thrust_up(mixer: Mixer, override: int | str) -> bool:
+    """A multirotor mixer in the NED convention: on the multirotor path, and a negative Fz
+    drives some motor up (the canned tables' -1 on Fz) under the rows of ``override``."""
+    from flightmix.firmware.tables import OutputType
+
+    if not mixer.mixing_enabled or mixer.params.int_value("FIXED_WING"):
+        return False
+    row = mixer.applied_matrix(override)[2]
+    return any(
+        t == OutputType.MOTOR and float(row[i]) < 0 for i, t in enumerate(mixer.output_types)
+    )
+
+
+def _in_newtons(mixer: Mixer) -> bool:
+    """The mixer takes newtons: a custom primary with USE_MOTOR_PARAM = 1 on a multirotor."""
+    from flightmix.firmware.names import CUSTOM_MIXER_ID
+
+    return mixer.uses_motor_model and mixer.params.int_value("PRIMARY_MIXER") == CUSTOM_MIXER_ID
+
+
+def full_thrust(mixer: Mixer) -> float | None:
+    """NUM_MOTORS x T_max (N): the full thrust of the motors by the firmware's own formula
+    (its RC throttle scale with USE_MOTOR_PARAM = 1) at BATT_VOLT_MAX, or None when the motor
+    parameters give none."""
+    from flightmix.firmware.controller import max_thrust
+    from flightmix.firmware.f32 import round_f32
+    from flightmix.model.constants import DEFAULT_AIR_DENSITY
+
+    names = ("MOTOR_RESISTANCE", "PROP_DIAMETER", "PROP_CQ", "PROP_CT", "MOTOR_KV",
+             "NO_LOAD_CURRENT", "BATT_VOLT_MAX", "NUM_MOTORS")  # fmt: skip
+    thrust = max_thrust({n: mixer.params.value(n) for n in names}, round_f32(DEFAULT_AIR_DENSITY))
+    return thrust if math.isfinite(thrust) and thrust > 0 else None
+
+
+def command_slips(mixer: Mixer, u: Sequence[float], override: int | str) -> list[str]:
+    """Warnings about a command that is likely not the one meant: Fz > 0 (downwards, NED) on a
+    multirotor, or a throttle fraction given to a mixer in newtons."""
+    fz = float(u[2])
+    if not _motor_thrust_up(mixer, override):
+        return []
+    out = []
+    newtons = _in_newtons(mixer)
+    unit = " N" if newtons else ""
+    if fz > 0:
+        hover = "hover is Fz = -m g, 9.81 N per kg" if newtons else "half throttle is Fz = -0.5"
+        out.append(
+            f"Fz = {fz:+g}{unit} pushes down: the body frame is NED (z down), so thrust up is a "
+            f"negative Fz ({hover}); the outputs shown are for a downward push"
+        )
+    thrust = full_thrust(mixer) if newtons else None
+    if thrust is not None and 0 < abs(fz) <= 1 and abs(fz) < THROTTLE_FRACTION_OF_MAX * thrust:
+        motors = mixer.params.int_value("NUM_MOTORS")
+        out.append(
+            f"this mixer is in N (PRIMARY_MIXER = 11, USE_MOTOR_PARAM = 1): Fz = {fz:g} N is "
+            f"{100 * abs(fz) / thrust:.2g} % of the {thrust:.4g} N its motors give at full "
+            f"throttle (NUM_MOTORS = {motors} x T_max at BATT_VOLT_MAX); a throttle fraction? "
+            "give Fz in N (hover: -m g, 9.81 N per kg)"
+        )
+    return out
+
+
+def battery_slips(mixer: Mixer, battery: float | None) -> list[str]:
+    """Warnings about a --battery that does nothing (a mixer in throttle units) or is far from
+    BATT_VOLT_MAX; 0 V (below 1e-4) is the firmware's own error."""
+    if battery is None:
+        return []
+    if not mixer.uses_motor_model:
+        why = "FIXED_WING = 1" if mixer.params.int_value("FIXED_WING") else "USE_MOTOR_PARAM = 0"
+        return [
+            f"--battery {battery:g} V has no effect: with {why} the outputs do not depend on "
+            "the battery voltage"
+        ]
+    full = float(mixer.params.float_value("BATT_VOLT_MAX"))
+    if battery < 1e-4 or not full > 0:
+        return []
+    ratio = battery / full
+    if BATTERY_BELOW_FLAT <= ratio <= BATTERY_ABOVE_FULL:
+        return []
+    if ratio > BATTERY_ABOVE_FULL:
+        what = (
+            f"{ratio:.3g} x BATT_VOLT_MAX ({full:g} V, the full battery): above a full charge; "
+            "a typo?"
+        )
+    else:
+        what = (
+            f"{100 * ratio:.2g} % of BATT_VOLT_MAX ({full:g} V, the full battery): below what a "
+            "battery sags to in flight (a LiPo cell: 3.0 of 4.2 V); a typo, or a cell's voltage?"
+        )
+    return [
+        f"--battery {battery:g} V is {what} Each motor output "
+        f"is the voltage its speed needs over the battery's, so the outputs are "
+        f"{1 / ratio:.3g} x those at BATT_VOLT_MAX (before the firmware's saturation scaling "
+        "and the 0..1 limits)"
+    ]
 
 
 def _check_batch_paths(source: str, target: str) -> None:
@@ -262,7 +376,10 @@ def _progress_printer(label: str) -> Any:
 
 
 def _mix_file(
-    args: argparse.Namespace, mixer: Mixer, aux: dict[int, tuple[str, float]] | None
+    args: argparse.Namespace,
+    mixer: Mixer,
+    aux: dict[int, tuple[str, float]] | None,
+    slips: Sequence[str] = (),
 ) -> int:
     from flightmix.logs.replay import replay
 
@@ -286,12 +403,12 @@ def _mix_file(
     summary = {
         "rows": result.rows,
         "output": args.output,
-        "warnings": list(result.warnings),
+        "warnings": [*slips, *result.warnings],
         "errors": list(result.errors),
     }
     if args.json:
         print_json(summary, sys.stderr if args.output == "-" else None)
     else:
         print(f"mixed {result.rows} commands -> {one_line(str(args.output))}", file=sys.stderr)
-    report(result.warnings, result.errors)
+    report([*slips, *result.warnings], result.errors)
     return EXIT_FOUND_ERROR if result.errors else EXIT_OK

@@ -824,7 +824,11 @@ class Mixer:
         return f"<Mixer primary={p} secondary={s}>"
 
 
-_NO_BATTERY = "Battery voltage is below 1e-4 V: motor outputs are 0 (USE_MOTOR_PARAM = 1)"
+_NO_BATTERY = (
+    "Battery voltage is below 1e-4 V: the motor model gives 0 on every motor (USE_MOTOR_PARAM "
+    "= 1), so the motors sit at 0, or at MOTOR_IDLE_THR armed with ARM_SPIN_MOTORS, whatever "
+    "the command"
+)
 
 
 def _header_warnings(params: ParamSet, primary: MixerTable) -> list[str]:
