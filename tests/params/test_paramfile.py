@@ -15,6 +15,7 @@ from hypothesis import strategies as st
 from flightmix.errors import OutputExistsError, ParamError, ParamFileError
 from flightmix.firmware.schema import INT32_MAX, INT32_MIN, SCHEMA
 from flightmix.params import dumps_params, load_params, loads_params, save_params
+from flightmix.params.paramfile import real32_text
 from flightmix.params.paramset import ParamSet
 
 DATA = pathlib.Path(__file__).parent.parent / "data"
@@ -66,6 +67,17 @@ def _assert_bit_identical(a: ParamSet, b: ParamSet) -> None:
         assert _bits(a[name]) == _bits(b[name]), name
 
 
+def _unsigned_zeros(p: ParamSet) -> ParamSet:
+    """``p`` with each float zero as +0: what writing it and reading it back gives."""
+    data = {k: (0.0 if isinstance(v, float) and v == 0.0 else v) for k, v in p.data.items()}
+    return ParamSet(data, dict(p.type_codes))
+
+
+def _shortest(text: str) -> str:
+    """The shortest decimal text of the float32 a saved line's value text holds."""
+    return real32_text(float(text))
+
+
 def _write(tmp_path: pathlib.Path, text: str, name: str = "params.yaml") -> pathlib.Path:
     path = tmp_path / name
     path.write_text(text, encoding="utf-8")
@@ -103,16 +115,26 @@ def test_example_spot_values() -> None:
     entries = {name: (code, text) for _, name, code, text in _example_entries()}
     for name in ["RC_ARM_THRESHOLD", "PRIMARY_MIXER", "BAUD_RATE", "MOTOR_KV", "BATT_VOLT_MAX"]:
         code, text = entries[name]
+        shown = text if code == 6 else _shortest(text)
         assert dumps_params(ParamSet({name: p[name]}, {name: code})) == (
-            f"- {{name: {name}, type: {code}, value: {text}}}\n"
+            f"- {{name: {name}, type: {code}, value: {shown}}}\n"
         )
     assert isinstance(p["PRIMARY_MIXER"], int)
     assert isinstance(p["RC_ARM_THRESHOLD"], float)
 
 
-def test_example_round_trip_is_byte_identical() -> None:
+def test_example_round_trip_keeps_every_value_and_the_saver_layout() -> None:
+    """Each line as rosflight_io saved it, the value in its shortest form; the same bits."""
     p = load_params(EXAMPLE)
-    assert dumps_params(p) == EXAMPLE.read_text(encoding="utf-8")
+    text = dumps_params(p)
+    expected = "".join(
+        f"- {{name: {n}, type: {c}, value: {t if c == 6 else _shortest(t)}}}\n"
+        for _, n, c, t in _example_entries()
+    )
+    assert text == expected
+    assert "0.1500000059604645" in EXAMPLE.read_text(encoding="utf-8")
+    assert "0.1500000059604645" not in text and "value: 0.15}" in text
+    _assert_bit_identical(loads_params(text), p)
 
 
 def test_example_is_in_plain_string_order() -> None:
@@ -123,7 +145,8 @@ def test_example_is_in_plain_string_order() -> None:
 def test_save_params_writes_example_bytes(tmp_path: pathlib.Path) -> None:
     out = tmp_path / "saved.yaml"
     save_params(load_params(EXAMPLE), out)
-    assert out.read_bytes() == EXAMPLE.read_bytes()
+    assert out.read_text(encoding="utf-8") == dumps_params(load_params(EXAMPLE))
+    _assert_bit_identical(load_params(out), load_params(EXAMPLE))
 
 
 # -- styles -------------------------------------------------------------------------------------
@@ -195,7 +218,9 @@ def test_negative_zero_keeps_its_sign_as_float_and_is_zero_as_int() -> None:
     assert math.copysign(1.0, p["MOTOR_IDLE_THR"]) == -1.0
     assert p["PRIMARY_MIXER"] == 0
     assert type(p["PRIMARY_MIXER"]) is int
-    assert "value: -0}" in dumps_params(p).splitlines()[0]
+    # written as 0: the firmware computes the same with either zero; no "-0" in a file
+    assert "value: 0}" in dumps_params(p).splitlines()[0]
+    assert "-0" not in dumps_params(p)
 
 
 @pytest.mark.parametrize(("text", "expected"), [("4.0", 4), ("1e3", 1000), ("-1", -1)])
@@ -370,7 +395,7 @@ def test_unknown_names_are_kept_and_written_back(tmp_path: pathlib.Path) -> None
     assert p.lines == {"PRIMARY_MIXER": 1, "MIXER": 2, "OLD_FLOAT_PARAM": 3, "MOTOR_IDLE_THR": 4}
     assert dumps_params(p) == (
         "- {name: MIXER, type: 6, value: 2}\n"
-        "- {name: MOTOR_IDLE_THR, type: 9, value: 0.1500000059604645}\n"
+        "- {name: MOTOR_IDLE_THR, type: 9, value: 0.15}\n"
         "- {name: OLD_FLOAT_PARAM, type: 9, value: 1}\n"
         "- {name: PRIMARY_MIXER, type: 6, value: 10}\n"
     )
@@ -394,25 +419,33 @@ def test_dumps_format_of_floats() -> None:
     lines = dumps_params(p).splitlines()
     assert lines == [
         "- {name: BATT_VOLT_MAX, type: 9, value: 25}",
-        "- {name: MOTOR_IDLE_THR, type: 9, value: 0.1500000059604645}",
+        "- {name: MOTOR_IDLE_THR, type: 9, value: 0.15}",
         "- {name: MOTOR_KV, type: 9, value: 0}",
-        "- {name: PROP_CT, type: 9, value: -0}",
+        "- {name: PROP_CT, type: 9, value: 0}",
     ]
 
 
 @pytest.mark.parametrize("x", FLOAT32_SPECIAL)
-def test_dumps_float_is_16_significant_digits_and_reads_back(x: float) -> None:
+def test_dumps_float_is_shortest_and_reads_back(x: float) -> None:
     p = ParamSet({"MOTOR_KV": x}, {"MOTOR_KV": 9})
     text = dumps_params(p)
-    assert text == f"- {{name: MOTOR_KV, type: 9, value: {format(x, '.16g')}}}\n"
-    _assert_bit_identical(loads_params(text), p)
+    value = LINE_RE.fullmatch(text.rstrip("\n"))
+    assert value is not None
+    shown = value[3]
+    digits = shown.split("e")[0].lstrip("-").replace(".", "").strip("0")
+    assert len(digits) <= 9 and shown != "-0"  # a float32 needs at most 9 digits
+    # no shorter text gives the same float32 (the shortest round-trip form)
+    if len(digits) > 1:
+        shorter = format(x, f".{len(digits) - 1}g")
+        assert np.float32(float(shorter)) != np.float32(x), shown
+    _assert_bit_identical(loads_params(text), _unsigned_zeros(p))
 
 
 def test_dumps_exponent_forms() -> None:
     p = ParamSet.from_mapping({"MOTOR_KV": 1e20, "PROP_CQ": 1e-5})
     text = dumps_params(p)
-    assert "value: 1.000000020040877e+20}" in text
-    assert "value: 9.999999747378752e-06}" in text
+    assert "value: 1e+20}" in text
+    assert "value: 1e-05}" in text
     _assert_bit_identical(loads_params(text), p)
 
 
@@ -487,7 +520,7 @@ def param_sets_with_unknown_names(draw: st.DrawFn) -> ParamSet:
 def test_property_round_trip_board_params(p: ParamSet) -> None:
     text = dumps_params(p)
     back = loads_params(text)
-    _assert_bit_identical(back, p)
+    _assert_bit_identical(back, _unsigned_zeros(p))
     assert dumps_params(back) == text
     if len(p):
         names = [m[1] for m in LINE_RE.finditer(text)]
@@ -499,7 +532,7 @@ def test_property_round_trip_board_params(p: ParamSet) -> None:
 @given(param_sets_with_unknown_names())
 def test_property_round_trip_with_unknown_names(p: ParamSet) -> None:
     back = loads_params(dumps_params(p))
-    _assert_bit_identical(back, p)
+    _assert_bit_identical(back, _unsigned_zeros(p))
     assert sorted(back.unknown_names()) == sorted(p.unknown_names())
 
 

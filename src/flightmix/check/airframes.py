@@ -22,6 +22,7 @@ from numpy.typing import NDArray
 from flightmix.check.scan import CheckInputError
 from flightmix.errors import FlightmixError, MixerError
 from flightmix.firmware.canned import CANNED_NAMES, LAYOUTS, canned_id, canned_mixer
+from flightmix.firmware.names import mixer_name_hint
 from flightmix.firmware.schema import N_MIXER_OUTPUTS
 from flightmix.model.airframe import Airframe, effectiveness
 from flightmix.textio import stat_refusal
@@ -130,8 +131,9 @@ def expected_airframe(
         return from_canned(mixer_id)
     if not os.path.lexists(text) and stat_refusal(text) is None:
         raise CheckInputError(
-            f"--airframe {text}: no such file, and not a canned layout "
-            f"({', '.join(CANNED_NAMES[1:])})"
+            f"--airframe {text}: no such file, and not a canned layout"
+            f"{mixer_name_hint(text, first=1)}: expected an airframe file or one of "
+            f"{', '.join(CANNED_NAMES[1:])}"
         )
     # A file that exists but cannot be read (a symbolic link loop, a directory on the way, no
     # permission, a name too long): the airframe reader says what is wrong with it.

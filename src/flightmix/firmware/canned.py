@@ -27,6 +27,7 @@ from flightmix.firmware.names import (  # re-exported: the names are defined the
 from flightmix.firmware.names import CUSTOM_MIXER_ID as CUSTOM_MIXER_ID
 from flightmix.firmware.names import FIRMWARE_NAMES as FIRMWARE_NAMES
 from flightmix.firmware.names import FIXED_WING_IDS as FIXED_WING_IDS
+from flightmix.firmware.names import mixer_name_hint
 from flightmix.firmware.tables import MixerTable, OutputType, firmware_pinv
 
 M, S, A = OutputType.MOTOR, OutputType.SERVO, OutputType.AUX
@@ -169,7 +170,8 @@ def canned_id(name_or_id: str | int) -> int:
     if key.upper() in FIRMWARE_NAMES:
         return FIRMWARE_NAMES.index(key.upper())
     raise MixerError(
-        f"unknown mixer {name_or_id!r}: expected one of {', '.join(CANNED_NAMES)} or an id 0..10"
+        f"unknown mixer {name_or_id!r}{mixer_name_hint(key)}: expected one of "
+        f"{', '.join(CANNED_NAMES)} or an id 0..10"
     )
 
 

@@ -13,14 +13,17 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-from flightmix.errors import FormatError, located
+from flightmix.errors import FormatError, ParamError, located
 from flightmix.model.airframe import Airframe, Rotor
+from flightmix.params.paramfile import real32_text
 
 __all__ = [
     "NOMINAL_ARM_M",
     "Read",
     "Written",
+    "clean",
     "fmt_float",
+    "fmt_float32",
     "format_error",
     "lift_rotors",
     "upright",
@@ -76,24 +79,60 @@ def format_error(source: str, line: int | None, name: str, message: str) -> Form
 
 def fmt_float(x: float, digits: int | None = None) -> str:
     """A float as text every reader takes for a float: shortest round-trip form with a decimal
-    point (``1.0``, ``-0.99``, ``1.0e-05``), or ``digits`` decimals when given.
+    point (``1.0``, ``-0.99``, ``1.0e-05``), or ``digits`` decimals when given. A zero of either
+    sign is written ``0.0`` (never ``-0.0``).
 
-    >>> fmt_float(1), fmt_float(1e-5), fmt_float(-0.99), fmt_float(0.5, 3)
-    ('1.0', '1.0e-05', '-0.99', '0.500')
+    >>> fmt_float(1), fmt_float(1e-5), fmt_float(-0.99), fmt_float(0.5, 3), fmt_float(-0.0)
+    ('1.0', '1.0e-05', '-0.99', '0.500', '0.0')
     """
     value = float(x)
     if not math.isfinite(value):
         raise FormatError(f"not a finite number: {value!r}")
+    value += 0.0  # -0.0 + 0.0 is +0.0
     if digits is not None:
         text = f"{value:.{digits}f}"
         return "0." + "0" * digits if text.lstrip("-").strip("0.") == "" else text
-    text = repr(value)
+    return _with_point(repr(value))
+
+
+def fmt_float32(x: float) -> str:
+    """A float32 value (``x`` rounded to float32) as the shortest text that reads back as it,
+    with a decimal point: ``0.15``, not ``0.150000005960464478``; ``25.0``; ``1.0e+20``.
+
+    >>> fmt_float32(0.15000000596046448), fmt_float32(25), fmt_float32(1e20), fmt_float32(-0.0)
+    ('0.15', '25.0', '1.0e+20', '0.0')
+    """
+    if not math.isfinite(float(x)):
+        raise FormatError(f"not a finite number: {float(x)!r}")
+    try:
+        text = real32_text(x)
+    except ParamError as exc:
+        raise FormatError(str(exc)) from None
+    return _with_point(text)
+
+
+def clean(x: float, digits: int = 12) -> float:
+    """``x`` rounded to ``digits`` significant digits, as the airframe model rounds positions
+    computed from an arm and an angle: ``0.27500000000024194`` is ``0.275``, ``-0.0`` is
+    ``0.0``. For values computed here (distances, angles) so that files carry no noise.
+
+    >>> clean(0.27500000000024194), clean(29.999999999970903), clean(-0.0)
+    (0.275, 30.0, 0.0)
+    """
+    value = float(x)
+    if not math.isfinite(value) or value == 0.0:
+        return value + 0.0
+    return float(f"{value:.{digits}g}") + 0.0
+
+
+def _with_point(text: str) -> str:
+    """Python float text with a decimal point in the mantissa (``1`` -> ``1.0``)."""
     if "e" in text:
         mantissa, exponent = text.split("e")
         if "." not in mantissa:
             mantissa += ".0"
         return f"{mantissa}e{exponent}"
-    return text
+    return text if "." in text else text + ".0"
 
 
 def lift_rotors(airframe: Airframe, lost: list[str], who: str) -> tuple[list[Rotor], list[Rotor]]:

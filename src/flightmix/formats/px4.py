@@ -33,7 +33,7 @@ import numpy as np
 
 from flightmix.design.maths import omega_for_voltage
 from flightmix.errors import FormatError, located
-from flightmix.formats.base import Read, Written
+from flightmix.formats.base import Read, Written, fmt_float32
 from flightmix.model.airframe import Airframe, Motor, Propeller, Rotor, Surface
 
 __all__ = ["read", "write"]
@@ -295,7 +295,7 @@ def _read_surfaces(
 
 
 def _value(x: float, kind: int) -> str:
-    return str(int(x)) if kind == _INT else f"{np.float32(x):.18f}"
+    return str(int(x)) if kind == _INT else fmt_float32(x)
 
 
 def write(airframe: Airframe, extras: Mapping[str, Any]) -> Written:

@@ -27,7 +27,7 @@ from collections.abc import Mapping
 from typing import Any
 
 from flightmix.errors import FormatError, located
-from flightmix.formats.base import Read, Written, fmt_float, lift_rotors
+from flightmix.formats.base import Read, Written, clean, fmt_float, lift_rotors
 from flightmix.formats.yamlparams import Located, number, yaml_root
 from flightmix.model.airframe import Airframe, Motor, Propeller, Rotor
 
@@ -319,8 +319,13 @@ def write(airframe: Airframe, extras: Mapping[str, Any]) -> Written:
     def flist(values: list[float]) -> str:
         return "[" + ", ".join(fmt_float(v) for v in values) + "]"
 
-    dists = [math.hypot(r.position_m[0], r.position_m[1]) for r in lift]
-    angles = [math.degrees(math.atan2(r.position_m[1], r.position_m[0])) % 360.0 for r in lift]
+    # rounded as the airframe model rounds positions from an arm and an angle: 0.275, not
+    # 0.27500000000024194; 30.0 degrees, not 29.999999999970903
+    dists = [clean(math.hypot(r.position_m[0], r.position_m[1])) for r in lift]
+    angles = [
+        clean(math.degrees(math.atan2(r.position_m[1], r.position_m[0])) % 360.0) % 360.0
+        for r in lift
+    ]
     lines = [
         f"# rosflight_sim multirotor dynamics, written by flightmix convert ({airframe.name}).",
         "# rotor i is driven by PWM output i; rotor_rotation_directions -1 = CCW seen from above.",

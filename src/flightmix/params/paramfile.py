@@ -7,6 +7,10 @@ name, each float32 value widened to double and printed with 16 significant digit
     - {name: ARM_SPIN_MOTORS, type: 6, value: 1}
     - {name: RC_ARM_THRESHOLD, type: 9, value: 0.1500000059604645}
 
+flightmix writes the same lines, with each float32 value in its shortest round-trip form
+(``0.15``, not ``0.1500000059604645``; :func:`real32_text`): rosflight_io and the board read it
+back to the same float32 bits.
+
 :func:`loads_params` also reads block mappings and comments. Where rosflight_io silently skips an
 entry (a name the board does not have is kept here, see below; a type that disagrees with the
 board) or silently lets a later entry win (duplicate names), flightmix refuses the file with a
@@ -21,16 +25,18 @@ do; a type-6 value must be a whole number that fits in int32.
 >>> p["RC_ARM_THRESHOLD"]
 0.15000000596046448
 >>> print(dumps_params(p), end="")
-- {name: RC_ARM_THRESHOLD, type: 9, value: 0.1500000059604645}
+- {name: RC_ARM_THRESHOLD, type: 9, value: 0.15}
 """
 
 from __future__ import annotations
 
+import math
 import os
 import re
 from collections.abc import Callable
 from typing import cast
 
+import numpy as np
 import yaml
 from yaml.nodes import Node, ScalarNode, SequenceNode
 
@@ -50,7 +56,7 @@ from flightmix.params.paramset import ParamSet
 from flightmix.textio import read_text
 from flightmix.yamlnodes import describe, node_line
 
-__all__ = ["dumps_params", "load_params", "loads_params", "save_params"]
+__all__ = ["dumps_params", "load_params", "loads_params", "real32_text", "save_params"]
 
 _PLAIN_NAME_RE = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 #: The tag PyYAML's SafeLoader gives a plain (unquoted) scalar, e.g. bool for ``yes``.
@@ -158,12 +164,13 @@ stores it as 6 (INT32); rosflight_io would silently skip it
 
 # -- writing ------------------------------------------------------------------------------------
 def dumps_params(params: ParamSet) -> str:
-    """The text rosflight_io's ``param_save_to_file`` would write for ``params``.
+    """The text of a parameter file holding ``params``, in rosflight_io's saver's layout.
 
     One flow mapping per line, sorted by name (plain string order), type 6 values as integers,
-    type 9 values as the float32 value widened to double and printed with 16 significant digits
-    (``format(x, ".16g")``: ``0.1500000059604645``, ``25``, ``-0``, ``1.000000020040877e+20``).
-    Sixteen digits identify every float32, so :func:`loads_params` reads back the same bits.
+    type 9 values in their shortest round-trip form (:func:`real32_text`: ``0.15``, ``25``,
+    ``1e+20``, a negative zero as ``0``), which rosflight_io, the board and :func:`loads_params`
+    read back to the same float32 (a zero to the same zero). rosflight_io's own saver prints
+    the float32 widened to double with 16 digits (``0.1500000059604645``): the same value.
     An empty set is written as ``[]``. A name that would not read back as a plain YAML string
     (possible only for names the board does not have) is written double-quoted.
 
@@ -186,7 +193,7 @@ def dumps_params(params: ParamSet) -> str:
     --------
     >>> p = ParamSet.from_mapping({"PRIMARY_MIXER": 10, "MOTOR_IDLE_THR": 0.15})
     >>> print(dumps_params(p), end="")
-    - {name: MOTOR_IDLE_THR, type: 9, value: 0.1500000059604645}
+    - {name: MOTOR_IDLE_THR, type: 9, value: 0.15}
     - {name: PRIMARY_MIXER, type: 6, value: 10}
     """
     expect_type(params, ParamSet, "params", "a ParamSet")
@@ -202,9 +209,50 @@ def dumps_params(params: ParamSet) -> str:
             value = coerce_value(kind, params.data[name])
         except ParamError as exc:
             raise ParamError(f"{name}: {exc}") from None
-        text = str(value) if kind == "int" else format(value, ".16g")
+        text = str(value) if kind == "int" else real32_text(float(value))
         out.append(f"- {{name: {_yaml_name(name)}, type: {code}, value: {text}}}\n")
     return "".join(out)
+
+
+def real32_text(x: float) -> str:
+    """The shortest text that reads back (through a double, as rosflight_io reads it) as the
+    float32 nearest ``x``: ``0.15``, ``25``, ``-11731.264``, ``1e+20``, ``1e-05``.
+
+    A zero of either sign is ``0``: the firmware computes the same with both.
+
+    Parameters
+    ----------
+    x
+        A finite number; it is rounded to float32 first.
+
+    Returns
+    -------
+    str
+        Python's float notation of the shortest decimal, without a trailing ``.0``.
+
+    Raises
+    ------
+    ParamError
+        ``x`` is not finite or does not fit in float32.
+
+    Examples
+    --------
+    >>> real32_text(0.15000000596046448), real32_text(16.8), real32_text(-0.0), real32_text(1e20)
+    ('0.15', '16.8', '0', '1e+20')
+    """
+    value = float(x)
+    with np.errstate(over="ignore"):
+        single = np.float32(value)
+    if not math.isfinite(float(single)):
+        raise ParamError(f"not a finite number that fits in float32: {value!r}")
+    if single == 0.0:
+        return "0"
+    target = float(single)
+    shortest = np.format_float_scientific(single, unique=True, trim="-")
+    text = repr(float(shortest))  # at most 9 digits: the double's repr is the same decimal
+    if float(np.float32(float(text))) != target:  # pragma: no cover - Dragon4 is exact
+        text = repr(target)
+    return text[:-2] if text.endswith(".0") else text
 
 
 def _yaml_name(name: str) -> str:
