@@ -41,7 +41,8 @@ ALLOWED: dict[str, set[str]] = {
     "design": {*UTIL, "firmware", "params", "model", "analysis", "alloc"},
     "check": {*UTIL, "firmware", "params", "design", "model", "analysis", "alloc"},
     "formats": {*UTIL, "firmware", "params", "design", "model", "analysis", "alloc"},
-    "sim": {*UTIL, "firmware", "params", "design", "model", "analysis", "alloc"},
+    # The simulator runs check's rules before flying (check imports nothing of sim).
+    "sim": {*UTIL, "firmware", "params", "design", "check", "model", "analysis", "alloc"},
     "board": {*UTIL, "firmware", "params", "check", "model"},
     # Pictures: may read everything of the core, never the CLI.
     "plot": {*UTIL, "firmware", "params", "design", "check", "model", "analysis", "alloc", "sim"},

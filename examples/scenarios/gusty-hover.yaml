@@ -2,6 +2,7 @@
 flightmix_scenario: 1
 name: gusty-hover
 duration_s: 12
+vehicle: multirotor
 events:
   # RC transmitter: sticks centred, throttle stick full (TAKE_MIN_THR = 1 lets the lower of
   # the RC and offboard throttles win), switches off.

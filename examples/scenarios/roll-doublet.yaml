@@ -2,6 +2,7 @@
 flightmix_scenario: 1
 name: roll-doublet
 duration_s: 10
+vehicle: multirotor
 events:
   - {t_s: 0, rc: {us: [1500, 1500, 2000, 1500, 1000, 1000, 1000, 1000]}}
   - {t_s: 0, offboard: {mode: angle, roll: 0, pitch: 0, yaw_rate: 0}}

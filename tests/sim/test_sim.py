@@ -223,7 +223,7 @@ def test_default_failsafe_throttle_refuses_to_arm(quad: Airframe) -> None:
     # design writes a valid FAILSAFE_THR; the firmware default (-1) refuses to arm
     params = design_mixer(quad).params.updated({"FAILSAFE_THR": -1.0})
     r = simulate(params, quad, builtin_scenario("hover"))
-    assert r.verdict == "crashed" and "FAILSAFE_THR" in (r.reason or "")
+    assert r.verdict == "did-not-take-off" and "FAILSAFE_THR" in (r.reason or "")
     assert not r.armed.any() and r.position_m[-1, 2] == 0.0  # stays on the ground
 
 
@@ -248,7 +248,7 @@ def test_motor_failure_initial_acceleration_and_outcome(name: str) -> None:
     assert want[0] > 0 and want[1] < 0  # front-right lost: rolls right, nose drops
     # A quad cannot hold roll, pitch and yaw on three rotors; an alternating (PNPNPN) hex X is
     # not fault tolerant either (Du, Quan, Cai 2015): both flip with the firmware's controller.
-    assert r.verdict == "crashed" and r.reason == "tilted past 90 degrees"
+    assert r.verdict == "crashed" and (r.reason or "").startswith("tilted past 90 degrees at t =")
     assert 3.0 < (r.crash_t_s or 0.0) < 4.5
 
 
@@ -338,8 +338,13 @@ def test_cli_json_trace_and_exit_codes(
     out = json.loads(capsys.readouterr().out)
     assert code == 0 and out["verdict"] == "flew" and out["reason"] is None
     assert set(out) == {
-        "verdict", "allocator", "reason", "t_end_s", "crash_t_s", "final", "metrics", "warnings"
+        "scenario", "airframe", "airframe_file", "params", "verdict", "checked", "allocator",
+        "reason", "criteria", "t_end_s", "crash_t_s", "final", "metrics", "warnings",
     }  # fmt: skip
+    assert out["scenario"] == "hover" and out["params"] == str(quad_params) and out["checked"]
+    assert {c["name"]: c["passed"] for c in out["criteria"]}["highest point"]
+    assert all(set(c) == {"name", "value", "limit", "unit", "passed", "judged"}
+               for c in out["criteria"])  # fmt: skip
     assert set(out["final"]) == {"position_m", "velocity_m_s", "euler_rad", "rates_rad_s"}
     lines = trace.read_text(encoding="utf-8").splitlines()
     assert lines[0].split(",") == trace_columns(4) and len(lines) == 1 + 1500

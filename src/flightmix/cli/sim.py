@@ -4,9 +4,12 @@
 
     flightmix sim PARAMS --airframe AIRFRAME [--scenario NAME|FILE] [--duration S]
                   [--rate-hz HZ] [--set NAME=VALUE ...] [--allocator NAME] [-o trace.csv]
-                  [--plot FILE.png|.svg] [--json] [--force]
+                  [--plot FILE.png|.svg] [--json] [--force] [--no-check]
+                  [--monte-carlo N [--seed S] [--engine local|dask] [--variant I]]
 
-Exit codes: 0 flew; 1 crashed or lost control (a preflight gate for scripts); 2 bad input.
+Exit codes: 0 flew (every variant, with ``--monte-carlo``); 1 any other verdict
+(did-not-take-off, lost-control, crashed, not-applicable), the reason on one line; 2 bad input, or
+the preflight check found an error (the findings are listed; ``--no-check`` flies anyway).
 Top-level imports stay light (argparse and the standard library): the work is in ``run``.
 """
 
@@ -18,7 +21,7 @@ import os
 import sys
 from typing import Any
 
-from flightmix.errors import EXIT_FOUND_ERROR, EXIT_OK
+from flightmix.errors import EXIT_BAD_INPUT, EXIT_FOUND_ERROR, EXIT_OK
 
 HELP = "fly a parameter set in simulation (the firmware's controller and mixer, 6-DOF physics)"
 
@@ -35,7 +38,9 @@ def add_parser(subparsers: Any) -> None:
             "Simulate a flight: the firmware-equivalent RC / command manager / controller and "
             "mixer at the IMU rate, driving a 6-DOF rigid body built from the airframe file "
             "(rotors through the motor model, servos, drag, battery, ground). Prints the "
-            "verdict (flew or crashed, with the reason and time) and metrics."
+            "verdict (flew, did-not-take-off, lost-control, crashed or not-applicable) with "
+            "every criterion it was judged by, and metrics. Before flying, the parameter set is "
+            "checked on the airframe (flightmix check's rules)."
         ),
     )
     p.add_argument("params", metavar="PARAMS", help="parameter file (or a canned mixer name)")
@@ -74,6 +79,31 @@ def add_parser(subparsers: Any) -> None:
         "mix, default), px4, ardupilot, betaflight or optimal, built from the intact vehicle; "
         "after a motor failure only px4 and optimal are told which motor failed",
     )
+    p.add_argument(
+        "--no-check",
+        action="store_true",
+        help="fly even when the preflight check (flightmix check with the airframe) finds errors; "
+        "the verdict then says it was flown unchecked",
+    )
+    p.add_argument(
+        "--monte-carlo",
+        type=int,
+        metavar="N",
+        help="fly N random variants (mass, inertia, CG, thrust scatter, wind) and count them",
+    )
+    p.add_argument("--seed", type=int, default=0, metavar="S", help="Monte-Carlo seed (0)")
+    p.add_argument(
+        "--engine",
+        choices=("local", "dask"),
+        default="local",
+        help="Monte-Carlo engine: local processes (default) or dask (flightmix[dask])",
+    )
+    p.add_argument(
+        "--variant",
+        type=int,
+        metavar="I",
+        help="with --monte-carlo: fly only variant I of that run, with its full report",
+    )
     p.add_argument("-o", "--output", metavar="TRACE.csv", help="write the trace (CSV)")
     p.add_argument("--plot", metavar="FILE", help="draw the flight (.png, .svg or .pdf)")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
@@ -89,12 +119,10 @@ def _fail(message: str) -> Any:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``flightmix sim``; returns the exit code."""
-    from flightmix.cli.common import dumps_json, resolve_params
+    from flightmix.cli.common import resolve_params
     from flightmix.design import load_airframe
     from flightmix.sim.allocation import check_allocator_name
-    from flightmix.sim.loop import SensorModel, simulate
-    from flightmix.sim.scenario import BUILTIN, builtin_scenario
-    from flightmix.sim.scenario_file import load_scenario
+    from flightmix.sim.loop import SensorModel
 
     for label, path in (("-o", args.output), ("--plot", args.plot)):
         if path is not None and os.path.exists(path) and not args.force:
@@ -111,8 +139,42 @@ def run(args: argparse.Namespace) -> int:
         check_allocator_name(args.allocator)
     except ValueError as exc:
         raise _fail(f"--{exc}") from None
+    many = args.monte_carlo is not None and args.variant is None
+    if args.monte_carlo is not None:
+        if not 1 <= args.monte_carlo <= 100_000:
+            raise _fail(f"--monte-carlo: expected 1..100000 flights, got {args.monte_carlo}")
+        if args.variant is not None and not 0 <= args.variant < args.monte_carlo:
+            raise _fail(
+                f"--variant: expected 0..{args.monte_carlo - 1} (a flight of the run), "
+                f"got {args.variant}"
+            )
+        if many and (args.output is not None or args.plot is not None):
+            raise _fail("-o and --plot draw one flight: add --variant I to fly one of the run")
+    elif args.variant is not None:
+        raise _fail("--variant goes with --monte-carlo N")
     params = resolve_params(args.params, None, args.set)
     airframe = load_airframe(args.airframe)
+    scenario = _scenario(args)
+    bias = _gyro_bias(args)
+    sensors = SensorModel(args.gyro_noise, bias, args.estimate_delay)
+    names = {
+        "scenario": scenario.name,
+        "airframe": airframe.name,
+        "airframe_file": args.airframe,
+        "params": args.params,
+    }
+    refusal = _preflight(args, params, airframe, scenario, names)
+    if refusal is not None:
+        return refusal
+    if many:
+        return _monte_carlo(args, params, airframe, scenario, names)
+    return _one_flight(args, params, airframe, scenario, sensors, names)
+
+
+def _scenario(args: argparse.Namespace) -> Any:
+    from flightmix.sim.scenario import BUILTIN, builtin_scenario
+    from flightmix.sim.scenario_file import load_scenario
+
     if args.scenario in BUILTIN:
         scenario = builtin_scenario(args.scenario)
     elif os.path.exists(args.scenario) or args.scenario.endswith((".yaml", ".yml")):
@@ -123,6 +185,10 @@ def run(args: argparse.Namespace) -> int:
         if not 0.0 < args.duration <= 3600.0:
             raise _fail(f"--duration: expected 0 < seconds <= 3600, got {args.duration:g}")
         scenario = scenario.with_duration(args.duration)
+    return scenario
+
+
+def _gyro_bias(args: argparse.Namespace) -> tuple[float, float, float]:
     try:
         bias = tuple(float(v) for v in args.gyro_bias.split(","))
     except ValueError:
@@ -133,7 +199,79 @@ def run(args: argparse.Namespace) -> int:
         raise _fail(f"--gyro-noise: expected a number >= 0, got {args.gyro_noise}")
     if not 0 <= args.estimate_delay <= 1000:
         raise _fail(f"--estimate-delay: expected 0..1000 cycles, got {args.estimate_delay}")
-    sensors = SensorModel(args.gyro_noise, (bias[0], bias[1], bias[2]), args.estimate_delay)
+    return bias[0], bias[1], bias[2]
+
+
+def _preflight(
+    args: argparse.Namespace, params: Any, airframe: Any, scenario: Any, names: dict[str, Any]
+) -> int | None:
+    """Refuse (exit 2, the findings listed) or ground (exit 1) before flying; None: fly."""
+    from flightmix.cli.common import dumps_json
+    from flightmix.sim.preflight import preflight
+
+    pre = preflight(params, airframe, scenario)
+    for f in pre.warnings:
+        print(f"flightmix: warning: preflight check: {f.rule}: {f.text()}", file=sys.stderr)
+    if pre.errors and not args.no_check:
+        for f in pre.errors:
+            where = f"{args.params}:{f.line}" if f.line else args.params
+            print(f"{where}: error: {f.rule}: {f.text()}", file=sys.stderr)
+        n = len(pre.errors)
+        print(
+            f"flightmix: error: sim: the preflight check found {n} error{'s' * (n != 1)} in "
+            f"{args.params} on the airframe {airframe.name} (listed above): not flown; fix them, "
+            "or fly anyway with --no-check",
+            file=sys.stderr,
+        )
+        return EXIT_BAD_INPUT
+    if pre.lift is not None and not pre.lift.passed:
+        reason = (
+            f"the rotors give at most {pre.lift.value:.4g} N upward at full throttle on a full "
+            f"battery, less than the weight, {pre.lift.limit:.4g} N ({airframe.mass_kg:g} kg): "
+            "not flown"
+        )
+        if args.json:
+            print(dumps_json({
+                **names, "verdict": "did-not-take-off", "checked": not args.no_check,
+                "reason": reason, "criteria": [pre.lift.to_json()],
+            }))  # fmt: skip
+        else:
+            print(f"{scenario.name} ({airframe.name}): DID-NOT-TAKE-OFF: {reason}")
+            print(f"  {_criterion_row(pre.lift)}")
+        print(f"flightmix: sim: did-not-take-off: {reason}", file=sys.stderr)
+        return EXIT_CRASHED
+    return None
+
+
+def _one_flight(
+    args: argparse.Namespace,
+    params: Any,
+    airframe: Any,
+    scenario: Any,
+    sensors: Any,
+    names: dict[str, Any],
+) -> int:
+    import dataclasses
+
+    from flightmix.cli.common import dumps_json
+    from flightmix.sim.loop import SensorModel, simulate
+
+    vehicle, wind = None, (0.0, 0.0, 0.0)
+    if args.variant is not None:
+        from flightmix.sim.montecarlo import Variation, draw_variant
+        from flightmix.sim.vehicle import vehicle_from_airframe
+
+        vary = Variation()
+        vehicle, wind, seed = draw_variant(
+            vehicle_from_airframe(airframe), vary, args.seed, args.variant
+        )
+        sensors = SensorModel(
+            max(sensors.gyro_noise_rad_s, vary.gyro_noise_rad_s),
+            sensors.gyro_bias_rad_s,
+            sensors.delay_cycles,
+            seed,
+        )
+        names = {**names, "seed": args.seed, "variant": args.variant}
     result = simulate(
         params,
         airframe,
@@ -142,7 +280,11 @@ def run(args: argparse.Namespace) -> int:
         substeps=args.substeps,
         sensors=sensors,
         allocator=args.allocator,
+        vehicle=vehicle,
+        wind_ned_m_s=wind,
     )
+    if args.no_check:
+        result = dataclasses.replace(result, checked=False)
     if args.output is not None:
         from flightmix.sim.trace import write_trace
 
@@ -158,26 +300,112 @@ def run(args: argparse.Namespace) -> int:
 
         save_trace_plot(result, args.plot, force=args.force)
     if args.json:
-        print(dumps_json(result.to_json()))
+        print(dumps_json({**names, **result.to_json()}))
     else:
         print(render_text(result, airframe.name))
     for w in result.warnings:
         print(f"flightmix: warning: {w}", file=sys.stderr)
+    if not result.flew:
+        print(f"flightmix: sim: {result.verdict}: {result.reason}", file=sys.stderr)
     return EXIT_FLEW if result.flew else EXIT_CRASHED
 
 
+def _monte_carlo(
+    args: argparse.Namespace, params: Any, airframe: Any, scenario: Any, names: dict[str, Any]
+) -> int:
+    from flightmix.cli.common import dumps_json
+    from flightmix.sim.montecarlo import monte_carlo
+
+    show = sys.stderr.isatty() and not args.json
+
+    def progress(done: int, total: int) -> None:
+        print(f"\rflightmix: sim: {done} of {total} flights", end="", file=sys.stderr, flush=True)
+
+    mc = monte_carlo(
+        params,
+        airframe,
+        scenario,
+        args.monte_carlo,
+        seed=args.seed,
+        engine=args.engine,
+        rate_hz=args.rate_hz,
+        substeps=args.substeps,
+        allocator=args.allocator,
+        progress=progress if show else None,
+    )
+    if show:
+        print(file=sys.stderr)
+    counts: dict[str, int] = {}
+    for o in mc.outcomes:
+        counts[o.verdict] = counts.get(o.verdict, 0) + 1
+    worst = mc.worst()
+    if args.json:
+        print(dumps_json({
+            **names, "checked": not args.no_check, "n": mc.n, "flown": mc.flown,
+            "seed": mc.seed, "verdicts": counts,
+            "worst": [{**c.to_json(), "variant": i} for c, i in worst],
+            "failures": [
+                {"variant": o.index, "verdict": o.verdict, "reason": o.reason}
+                for o in mc.failures
+            ],
+        }))  # fmt: skip
+    else:
+        unchecked = "" if not args.no_check else ", flown UNCHECKED (--no-check)"
+        rows = [
+            f"{scenario.name} ({airframe.name}), Monte-Carlo of {mc.n} variants, seed {mc.seed}"
+            f"{unchecked}: {mc.flown} of {mc.n} flew"
+            + "".join(f", {v} {k}" for k, v in counts.items() if k != "flew")
+        ]
+        rows.append("  worst over the variants:")
+        rows.extend(f"  {_criterion_row(c)}  (variant {i})" for c, i in worst)
+        if mc.failures:
+            rows.append("  failures (fly one again with --variant I):")
+            rows.extend(
+                f"    variant {o.index}: {o.verdict}: {o.reason}" for o in mc.failures[:20]
+            )
+            if len(mc.failures) > 20:
+                rows.append(f"    ... and {len(mc.failures) - 20} more (--json lists them all)")
+        print("\n".join(rows))
+    if mc.failures:
+        first = mc.failures[0]
+        print(
+            f"flightmix: sim: {len(mc.failures)} of {mc.n} variants did not fly (first: variant "
+            f"{first.index}, {first.verdict}: {first.reason}); fly one with --seed {mc.seed} "
+            f"--variant I",
+            file=sys.stderr,
+        )
+        return EXIT_CRASHED
+    return EXIT_FLEW
+
+
+def _criterion_row(c: Any) -> str:
+    from flightmix.sim.verdict import format_number
+
+    value = "never" if c.value is None else f"{format_number(c.value)} {c.unit}".strip()
+    sign = ">=" if c.at_least else "<="
+    limit = f"{sign} {format_number(c.limit)} {c.unit}".strip()
+    mark = "pass" if c.passed else "FAIL"
+    if not c.judged:
+        mark = "reported"
+    return f"{c.name:<58} {value:>14}  {limit:<16} {mark}"
+
+
 def render_text(result: Any, airframe_name: str) -> str:
-    """The human report: verdict, metrics, final state."""
+    """The human report: verdict with its reason, the criteria, metrics, final state."""
     m = result.metrics
+    unchecked = "" if result.checked else " (flown UNCHECKED: --no-check)"
     head = (
         f"{result.scenario} ({airframe_name}, {result.t_end_s:.2f} s at {result.rate_hz:g} Hz, "
-        f"allocator {result.allocator}): "
+        f"allocator {result.allocator}){unchecked}: "
         f"{result.verdict.upper()}"
     )
     if result.reason:
-        at = f" at t = {result.crash_t_s:.3f} s" if result.crash_t_s is not None else ""
-        head += f": {result.reason}{at}"
+        head += f": {result.reason}"
     rows = [head]
+    if result.criteria:
+        rows.append(f"  {'criterion':<58} {'value':>14}  {'limit':<16} result")
+        rows.extend(f"  {_criterion_row(c)}" for c in result.criteria)
+    rows.append("  metrics:")
 
     def deg(x: float | None) -> str:
         return "-" if x is None else f"{math.degrees(x):.2f} deg"
@@ -188,12 +416,13 @@ def render_text(result: Any, airframe_name: str) -> str:
         f"max {deg(m['attitude_error_max_rad'])}"
     )
     for s in m["steps"]:
+        unit = "rad/s" if s["signal"] == "yaw_rate" else "rad"
         rise = "-" if s["rise_time_s"] is None else f"{s['rise_time_s']:.3f} s"
         over = "-" if s["overshoot"] is None else f"{100 * s['overshoot']:.1f} %"
-        final = "-" if s["final"] is None else f"{s['final']:.4g}"
+        final = "-" if s["final"] is None else f"{s['final']:.4g} {unit}"
         rows.append(
-            f"  {s['signal'] + ' step':<22}{s['target']:+g} at {s['t_s']:g} s: rise {rise}, "
-            f"overshoot {over}, final {final}"
+            f"  {s['signal'] + ' step':<22}{s['target']:+g} {unit} at {s['t_s']:g} s: "
+            f"rise {rise}, overshoot {over}, final {final}"
         )
     rows.append(f"  {'motor saturated':<22}{100 * m['saturation_fraction']:.1f} % of armed time")
     if m["motor_min"] is not None:
@@ -205,11 +434,20 @@ def render_text(result: Any, airframe_name: str) -> str:
             )
         ))  # fmt: skip
     hover = m["hover_throttle"]
-    rows.append(f"  {'hover throttle':<22}{'-' if hover is None else f'{hover:.3f}'}")
+    rows.append(f"  {'hover throttle':<22}{'-' if hover is None else f'{hover:.3f} (0..1)'}")
     f = result.final
+
+    def vec(values: Any, digits: int, scale: float = 1.0) -> str:
+        return ", ".join(_no_minus_zero(f"{scale * v:.{digits}f}") for v in values)
+
     rows.append(
-        f"  {'final':<22}position NED [{', '.join(f'{v:.2f}' for v in f['position_m'])}] m, "
-        f"velocity [{', '.join(f'{v:.2f}' for v in f['velocity_m_s'])}] m/s, "
-        f"roll/pitch/yaw [{', '.join(f'{math.degrees(v):.1f}' for v in f['euler_rad'])}] deg"
+        f"  {'final':<22}position NED [{vec(f['position_m'], 2)}] m, "
+        f"velocity [{vec(f['velocity_m_s'], 2)}] m/s, "
+        f"roll/pitch/yaw [{vec(f['euler_rad'], 1, 180.0 / math.pi)}] deg"
     )
     return "\n".join(rows)
+
+
+def _no_minus_zero(text: str) -> str:
+    """``-0.00`` -> ``0.00`` (a rounded tiny negative)."""
+    return text[1:] if text.startswith("-") and not text.strip("-0.") else text

@@ -19,7 +19,7 @@ from __future__ import annotations
 import bisect
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -35,8 +35,9 @@ from flightmix.params.paramset import ParamSet
 from flightmix.sim import physics as ph
 from flightmix.sim.allocation import FIRMWARE, MotorAllocator, check_allocator_name
 from flightmix.sim.board import BoardController, board_controller
-from flightmix.sim.scenario import Event, Scenario
+from flightmix.sim.scenario import Event, InitialState, Scenario
 from flightmix.sim.vehicle import Vehicle, vehicle_from_airframe
+from flightmix.sim.verdict import Criterion, judge
 
 #: Board clock at the start of a scenario, microseconds.
 BOOT_US = 2_000_000
@@ -73,9 +74,18 @@ class SimResult:
     commanded by offboard (NaN where not), armed (N,) bool
         The trace.
     verdict
-        ``"flew"`` or ``"crashed"``.
-    reason, crash_t_s
-        Why and when it crashed (``None`` when it flew).
+        One of :data:`flightmix.sim.verdict.VERDICTS`: ``flew``, ``did-not-take-off``,
+        ``lost-control``, ``crashed`` or ``not-applicable``.
+    reason
+        Why it did not fly, on one line (``None`` when it flew).
+    crash_t_s
+        When it crashed (``None`` otherwise).
+    criteria
+        Every criterion measured (:class:`flightmix.sim.verdict.Criterion`).
+    airframe
+        The airframe's name.
+    checked
+        False when it was flown without the preflight check (``flightmix sim --no-check``).
     t_end_s
         Time at the end of the simulation.
     final
@@ -116,6 +126,9 @@ class SimResult:
     events: tuple[tuple[float, str], ...]
     warnings: tuple[str, ...]
     allocator: str = FIRMWARE
+    criteria: tuple[Criterion, ...] = ()
+    airframe: str = ""
+    checked: bool = True
 
     @property
     def flew(self) -> bool:
@@ -125,9 +138,13 @@ class SimResult:
     def to_json(self) -> dict[str, Any]:
         """The stable JSON form (``flightmix sim --json``)."""
         return {
+            "scenario": self.scenario,
+            "airframe": self.airframe,
             "verdict": self.verdict,
+            "checked": self.checked,
             "allocator": self.allocator,
             "reason": self.reason,
+            "criteria": [c.to_json() for c in self.criteria],
             "t_end_s": self.t_end_s,
             "crash_t_s": self.crash_t_s,
             "final": dict(self.final),
@@ -322,6 +339,13 @@ def simulate(
     motors = None if allocator == FIRMWARE else MotorAllocator(allocator, pset, veh.rho)
     warnings = list(mixer.init_warnings) + _rotor_warnings(mixer, airframe.checked())
     lifts = any(r.axis[2] < -0.5 for r in airframe.rotors)
+    if scenario.start == "trimmed-glide" and airframe.aero is None:
+        scenario = replace(scenario, allow_tilt=True)
+        warnings.append(
+            "no aero block: instead of a trimmed glide the vehicle is released at rest 200 m "
+            "up, with no aerodynamic damping, so any attitude is allowed: the verdict judges "
+            "the sign and size of each surface's answer, not a flight"
+        )
     if airframe.aero is None and (values.get("FIXED_WING", 0) or not lifts):
         warnings.append(
             "fixed wing: simulated in hover physics only (no lift and no aerodynamic forces: "
@@ -334,6 +358,8 @@ def simulate(
     n = veh.n_rotors
     x = np.zeros(13 + n + veh.n_surfaces)
     ini = scenario.initial
+    if scenario.start == "trimmed-glide":
+        ini = trimmed_glide(airframe)
     x[0:3] = ini.position_m
     x[3:6] = ini.velocity_m_s
     x[6:10] = _quaternion(*ini.euler_rad)
@@ -347,6 +373,8 @@ def simulate(
     jmat = np.ascontiguousarray(veh.inertia_kg_m2)
     jinv = np.ascontiguousarray(np.linalg.inv(jmat))
     health = np.ones(max(n, 1))
+    if scenario.start == "trimmed-glide":
+        health[:] = 0.0  # the glide: every propeller stopped
     trace = np.zeros((n_steps, ph.TRACE_FIXED + n))
     setpoint = np.full((n_steps, 3), np.nan)
     armed_log = np.zeros(n_steps, dtype=np.bool_)
@@ -516,9 +544,8 @@ def simulate(
     for i, (k0, sp) in enumerate(sp_changes):
         k1 = sp_changes[i + 1][0] if i + 1 < len(sp_changes) else n_steps
         setpoint[k0:k1] = sp
-    if verdict == "flew" and wanted_arm and refused is not None:
-        verdict, reason = "crashed", refused
     from flightmix.sim.metrics import flight_metrics
+
 
     tr = trace[:rows]
     t_end = float(tr[-1, 0] + dt)
@@ -555,15 +582,31 @@ def simulate(
         steps=[e for e in events if e.kind == "step" and e.t_s < t_end],
         rate_hz=rate_hz,
     )
+    windy = any(wind_ned_m_s) or any(
+        e.kind in ("wind", "gust") and any(float(v) for v in e.data["velocity_m_s"])
+        for e in events
+        if e.t_s < t_end
+    )
+    judged = judge(
+        result_arrays,
+        scenario,
+        rate_hz=rate_hz,
+        crash_reason=reason if verdict == "crashed" else None,
+        crash_t_s=crash_t,
+        refused=refused if wanted_arm else None,
+        windy=windy,
+    )
     return SimResult(
         scenario=scenario.name,
         rate_hz=rate_hz,
         motor_outputs=motor_outputs,
         motor_floor=max(floor, 0.0),
         rotor_labels=veh.rotor_labels,
-        verdict=verdict,
-        reason=reason,
+        verdict=judged.verdict,
+        reason=judged.reason,
         crash_t_s=crash_t,
+        criteria=judged.criteria,
+        airframe=airframe.name,
         t_end_s=t_end,
         final=final,
         metrics=metrics,
@@ -571,6 +614,42 @@ def simulate(
         warnings=tuple(dict.fromkeys(warnings)),
         allocator=allocator,
         **result_arrays,
+    )
+
+
+def trimmed_glide(airframe: Airframe, altitude_m: float = 200.0) -> InitialState:
+    """The airframe's trimmed glide, wings level, ``altitude_m`` up: the angle of attack where
+    the pitching moment is zero (``-cm_0 / cm_alpha``), the speed at which lift and drag
+    balance the weight, the descent angle ``atan(C_D / C_L)``, elevator neutral.
+
+    An airframe without an aero block flies in hover physics only (its surfaces give their
+    ``torque_per_unit`` at every airspeed): it is released at rest ``altitude_m`` up, which is
+    enough to see each surface answer with the right sign.
+
+    Raises
+    ------
+    ScenarioError
+        The airframe has no trimmed glide (no positive lift at the trim angle of attack).
+    """
+    w = airframe.aero
+    if w is None:
+        return InitialState(position_m=(0.0, 0.0, -altitude_m))
+    alpha = -w.cm_0 / w.cm_alpha if w.cm_alpha else 0.0
+    cl = w.cl_0 + w.cl_alpha * alpha
+    aspect = w.wing_span_m**2 / w.wing_area_m2
+    cd = w.cd_p + cl**2 / (math.pi * w.oswald_efficiency * aspect)
+    if not cl > 0.0:
+        raise ScenarioError(
+            f"{airframe.name}: no trimmed glide (lift coefficient {cl:.3g} at the trim angle of "
+            f"attack {math.degrees(alpha):.3g} deg)"
+        )
+    rho = airframe.air_density
+    speed = math.sqrt(2.0 * airframe.mass_kg * GRAVITY / (rho * w.wing_area_m2 * math.hypot(cl, cd)))
+    gamma = math.atan2(cd, cl)
+    return InitialState(
+        position_m=(0.0, 0.0, -altitude_m),
+        velocity_m_s=(speed * math.cos(gamma), 0.0, speed * math.sin(gamma)),
+        euler_rad=(0.0, alpha - gamma, 0.0),
     )
 
 

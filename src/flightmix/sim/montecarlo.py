@@ -14,8 +14,8 @@ from __future__ import annotations
 import importlib
 import multiprocessing
 import os
-from collections.abc import Mapping, Sequence
-from concurrent.futures import ProcessPoolExecutor
+from collections.abc import Callable, Mapping, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from typing import Any
 
@@ -28,6 +28,7 @@ from flightmix.sim.allocation import FIRMWARE, check_allocator_name
 from flightmix.sim.loop import SensorModel, simulate
 from flightmix.sim.scenario import Scenario
 from flightmix.sim.vehicle import Vehicle, vehicle_from_airframe
+from flightmix.sim.verdict import Criterion
 
 
 @dataclass(frozen=True)
@@ -49,48 +50,95 @@ class Variation:
 
 @dataclass(frozen=True)
 class Outcome:
-    """One variant's result: its index, the verdict, the reason and crash time."""
+    """One variant's result: its index, the verdict (:data:`flightmix.sim.verdict.VERDICTS`),
+    the reason, the crash time and every criterion measured."""
 
     index: int
-    flew: bool
+    verdict: str
     reason: str | None
     crash_t_s: float | None
+    criteria: tuple[Criterion, ...] = ()
+
+    @property
+    def flew(self) -> bool:
+        """True when the verdict is ``flew``."""
+        return self.verdict == "flew"
 
 
 @dataclass(frozen=True)
 class MonteCarloResult:
-    """``n`` flights, ``flown`` of them flew (``fraction``); one :class:`Outcome` each."""
+    """``n`` flights drawn with ``seed``, ``flown`` of them flew (``fraction``); one
+    :class:`Outcome` each, in index order."""
 
     n: int
     flown: int
     outcomes: tuple[Outcome, ...]
+    seed: int = 0
 
     @property
     def fraction(self) -> float:
         """The fraction that flew."""
         return self.flown / self.n if self.n else 0.0
 
+    @property
+    def failures(self) -> tuple[Outcome, ...]:
+        """The outcomes that did not fly."""
+        return tuple(o for o in self.outcomes if not o.flew)
+
+    def worst(self) -> list[tuple[Criterion, int]]:
+        """Per criterion name (in the order first seen), the worst value over the flights and
+        the index of the flight that had it: a failed one first, else the one closest to its
+        limit (the largest value of an upper limit, the smallest of a lower one)."""
+        best: dict[str, tuple[Criterion, int]] = {}
+        for o in self.outcomes:
+            for c in o.criteria:
+                old = best.get(c.name)
+                if old is None or _worse(c, old[0]):
+                    best[c.name] = (c, o.index)
+        return list(best.values())
+
+
+def _worse(a: Criterion, b: Criterion) -> bool:
+    if a.passed != b.passed:
+        return not a.passed
+    if a.value is None or b.value is None:
+        return a.value is None and b.value is not None
+    return a.value < b.value if a.at_least else a.value > b.value
+
+
+def variant_seed(seed: int, index: int) -> int:
+    """The seed of flight ``index`` of a Monte-Carlo run with ``seed``: each variant is drawn
+    from its own generator, so one flight can be flown again alone (``flightmix sim
+    --monte-carlo N --seed S --variant I``)."""
+    return int(np.random.SeedSequence([seed, index]).generate_state(1)[0])
+
+
+def draw_variant(
+    vehicle: Vehicle, variation: Variation, seed: int, index: int
+) -> tuple[Vehicle, tuple[float, float, float], int]:
+    """Variant ``index`` of a run with ``seed``: the varied vehicle, its steady wind (NED, m/s)
+    and its gyro-noise seed."""
+    s = variant_seed(seed, index)
+    rng = np.random.default_rng(s)
+    mass = max(0.2, 1.0 + variation.mass_rel * rng.standard_normal())
+    inertia = max(0.2, 1.0 + variation.inertia_rel * rng.standard_normal())
+    cg = variation.cg_m * rng.standard_normal(3)
+    thrust = np.maximum(0.0, 1.0 + variation.thrust_rel * rng.standard_normal(vehicle.n_rotors))
+    wind = variation.wind_m_s * rng.standard_normal(2)
+    v = vehicle.varied(
+        mass_scale=mass,
+        inertia_scale=inertia,
+        cg_offset_m=(float(cg[0]), float(cg[1]), float(cg[2])),
+        thrust_scale=thrust,
+    )
+    return v, (float(wind[0]), float(wind[1]), 0.0), s
+
 
 def draw_variants(
     vehicle: Vehicle, n: int, variation: Variation, seed: int
 ) -> list[tuple[Vehicle, tuple[float, float, float], int]]:
-    """``n`` varied vehicles with their steady wind (NED, m/s) and a noise seed each."""
-    rng = np.random.default_rng(seed)
-    out = []
-    for i in range(n):
-        mass = max(0.2, 1.0 + variation.mass_rel * rng.standard_normal())
-        inertia = max(0.2, 1.0 + variation.inertia_rel * rng.standard_normal())
-        cg = variation.cg_m * rng.standard_normal(3)
-        thrust = np.maximum(0.0, 1.0 + variation.thrust_rel * rng.standard_normal(vehicle.n_rotors))
-        wind = variation.wind_m_s * rng.standard_normal(2)
-        v = vehicle.varied(
-            mass_scale=mass,
-            inertia_scale=inertia,
-            cg_offset_m=(float(cg[0]), float(cg[1]), float(cg[2])),
-            thrust_scale=thrust,
-        )
-        out.append((v, (float(wind[0]), float(wind[1]), 0.0), seed * 1_000_003 + i))
-    return out
+    """``n`` varied vehicles (:func:`draw_variant` 0 .. n - 1)."""
+    return [draw_variant(vehicle, variation, seed, i) for i in range(n)]
 
 
 def _run_chunk(
@@ -116,7 +164,7 @@ def _run_chunk(
             wind_ned_m_s=wind,
             allocator=allocator,
         )
-        out.append(Outcome(index, r.flew, r.reason, r.crash_t_s))
+        out.append(Outcome(index, r.verdict, r.reason, r.crash_t_s, r.criteria))
     return out
 
 
@@ -133,6 +181,7 @@ def monte_carlo(
     rate_hz: float = 500.0,
     substeps: int = 2,
     allocator: str = FIRMWARE,
+    progress: Callable[[int, int], None] | None = None,
 ) -> MonteCarloResult:
     """Fly ``n`` random variants of ``airframe`` through ``scenario``.
 
@@ -153,6 +202,8 @@ def monte_carlo(
     allocator
         The allocation strategy that drives the motors in every flight, as in
         :func:`flightmix.sim.simulate` (default the firmware's own mix).
+    progress
+        Called with (flights done, n) as flights finish (not with the dask engine).
     """
     if isinstance(n, bool) or not isinstance(n, int) or n < 1:
         raise SimError(f"n: expected a number of flights >= 1, got {n!r}")
@@ -189,6 +240,8 @@ def monte_carlo(
             results.extend(
                 _run_chunk(pmap, airframe, scenario, c, noise, rate_hz, substeps, allocator)
             )
+            if progress is not None:
+                progress(len(results), n)
     else:
         ctx: Any = None
         if "fork" in multiprocessing.get_all_start_methods():
@@ -200,10 +253,12 @@ def monte_carlo(
                 )
                 for c in chunks
             ]
-            for f in futures:
+            for f in as_completed(futures):
                 results.extend(f.result())
+                if progress is not None:
+                    progress(len(results), n)
     results.sort(key=lambda o: o.index)
-    return MonteCarloResult(n, sum(o.flew for o in results), tuple(results))
+    return MonteCarloResult(n, sum(o.flew for o in results), tuple(results), seed)
 
 
 def _dask_scheduler() -> str | None:

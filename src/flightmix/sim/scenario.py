@@ -32,8 +32,8 @@ event kinds (``Event.kind``) and their ``data``:
 
 from __future__ import annotations
 
-from collections.abc import Mapping
-from dataclasses import dataclass, field
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field, replace
 from types import MappingProxyType
 from typing import Any
 
@@ -52,6 +52,12 @@ EVENT_KINDS: tuple[str, ...] = (
     "altitude",
     "step",
 )
+
+#: What a scenario is for (``Scenario.vehicle``).
+VEHICLE_CLASSES: tuple[str, ...] = ("multirotor", "fixed-wing", "any")
+
+#: How a scenario starts (``Scenario.start``).
+STARTS: tuple[str, ...] = ("given", "trimmed-glide")
 
 #: RC pulses of the built-in scenarios: sticks centred, throttle stick full (with the default
 #: TAKE_MIN_THR = 1 a lower RC throttle would win over the offboard throttle), switches off.
@@ -108,6 +114,14 @@ class Scenario:
         Sorted by time (stable).
     allow_tilt
         When True, tilting past 90 degrees is not a crash (aerobatics).
+    vehicle
+        What it is for (:data:`VEHICLE_CLASSES`): ``multirotor`` (it needs lift rotors; a
+        quadplane flies it on them), ``fixed-wing`` (it needs an aero block), or ``any``.
+    start
+        ``given``: from ``initial``; ``trimmed-glide``: the simulator replaces ``initial`` by
+        the airframe's trimmed glide (wings level, 200 m up, the speed and angle of attack at
+        which lift and drag balance the weight and the pitching moment is zero) with every
+        propeller stopped (:func:`flightmix.sim.loop.trimmed_glide`).
     """
 
     name: str
@@ -115,8 +129,16 @@ class Scenario:
     initial: InitialState = field(default_factory=InitialState)
     events: tuple[Event, ...] = ()
     allow_tilt: bool = False
+    vehicle: str = "any"
+    start: str = "given"
 
     def __post_init__(self) -> None:
+        if self.start not in STARTS:
+            raise ScenarioError(f"start: expected one of {', '.join(STARTS)}, got {self.start!r}")
+        if self.vehicle not in VEHICLE_CLASSES:
+            raise ScenarioError(
+                f"vehicle: expected one of {', '.join(VEHICLE_CLASSES)}, got {self.vehicle!r}"
+            )
         if not self.duration_s > 0.0 or self.duration_s > 3600.0:
             raise ScenarioError(
                 f"duration_s: expected a positive number of seconds up to 3600, got "
@@ -134,7 +156,7 @@ class Scenario:
 
     def with_duration(self, duration_s: float) -> Scenario:
         """The same scenario flown for ``duration_s``."""
-        return Scenario(self.name, duration_s, self.initial, self.events, self.allow_tilt)
+        return replace(self, duration_s=duration_s)
 
 
 def offboard_angle(t_s: float, roll: float, pitch: float, yaw_rate: float) -> Event:
@@ -167,7 +189,9 @@ def _hover_events(t0: float = 0.0) -> list[Event]:
 
 def hover() -> Scenario:
     """Offboard angle mode at zero attitude, armed on the ground, climbs to and holds 2 m."""
-    return Scenario("hover", initial=GROUND_TILT, events=tuple(_hover_events()))
+    return Scenario(
+        "hover", initial=GROUND_TILT, events=tuple(_hover_events()), vehicle="multirotor"
+    )
 
 
 def attitude_step(axis: str) -> Scenario:
@@ -192,7 +216,9 @@ def attitude_step(axis: str) -> Scenario:
         ]
     else:
         raise ScenarioError(f"attitude step: expected roll, pitch or yaw, got {axis!r}")
-    return Scenario(f"{axis}-step", initial=GROUND_TILT, events=tuple(events))
+    return Scenario(
+        f"{axis}-step", initial=GROUND_TILT, events=tuple(events), vehicle="multirotor"
+    )
 
 
 def drop() -> Scenario:
@@ -203,7 +229,47 @@ def drop() -> Scenario:
 def motor_failure(output: int = 0, t_s: float = 3.0) -> Scenario:
     """Hover, then mixer output ``output`` stops at ``t_s``."""
     events = [*_hover_events(), Event(t_s, "motor", {"output": output, "thrust": 0.0})]
-    return Scenario("motor-failure", initial=GROUND_TILT, events=tuple(events))
+    return Scenario(
+        "motor-failure", initial=GROUND_TILT, events=tuple(events), vehicle="multirotor"
+    )
+
+
+#: The fixed-wing steps: the pass-through command (normalised, -1..1 full deflection) on one
+#: axis, held for ``FIXED_WING_PULSE_S`` from ``FIXED_WING_STEP_T_S``.
+FIXED_WING_STEP = 0.2
+FIXED_WING_STEP_T_S = 1.0
+FIXED_WING_PULSE_S = 0.5
+#: RC pulses of the fixed-wing scenarios: sticks centred, throttle stick low, switches off.
+GLIDE_RC_US: tuple[int, ...] = (1500, 1500, 1000, 1500, 1000, 1000, 1000, 1000)
+
+
+def passthrough(t_s: float, u: Sequence[float]) -> Event:
+    """Offboard mode 0 (pass-through): ``u`` (10 values) goes to the mixer as it is."""
+    return Event(t_s, "offboard", {"mode": 0, "u": [float(v) for v in u], "valid": [True] * 10})
+
+
+def fixed_wing_step(axis: str) -> Scenario:
+    """From the trimmed glide (propeller stopped), a pass-through pulse of
+    :data:`FIXED_WING_STEP` on ``axis`` (``roll``: Qx, the ailerons; ``pitch``: Qy, the
+    elevator; ``yaw``: Qz, the rudder) at 1 s for 0.5 s, flown as the firmware flies a fixed
+    wing (no attitude loop). Judged by the body rate's answer (sign and size)."""
+    index = {"roll": 3, "pitch": 4, "yaw": 5}.get(axis)
+    if index is None:
+        raise ScenarioError(f"fixed-wing step: expected roll, pitch or yaw, got {axis!r}")
+    zero = [0.0] * 10
+    pulse = list(zero)
+    pulse[index] = FIXED_WING_STEP
+    t = FIXED_WING_STEP_T_S
+    events = (
+        Event(0.0, "rc", {"us": list(GLIDE_RC_US)}),
+        passthrough(0.0, zero),
+        passthrough(t, pulse),
+        passthrough(t + FIXED_WING_PULSE_S, zero),
+    )
+    return Scenario(
+        f"fw-{axis}-step", duration_s=4.0, events=events, vehicle="fixed-wing",
+        start="trimmed-glide",
+    )  # fmt: skip
 
 
 BUILTIN: Mapping[str, Any] = MappingProxyType(
@@ -214,6 +280,9 @@ BUILTIN: Mapping[str, Any] = MappingProxyType(
         "yaw-step": lambda: attitude_step("yaw"),
         "drop": drop,
         "motor-failure": motor_failure,
+        "fw-roll-step": lambda: fixed_wing_step("roll"),
+        "fw-pitch-step": lambda: fixed_wing_step("pitch"),
+        "fw-yaw-step": lambda: fixed_wing_step("yaw"),
     }
 )
 
@@ -223,6 +292,10 @@ def builtin_scenario(name: str) -> Scenario:
     try:
         return BUILTIN[name]()  # type: ignore[no-any-return]
     except KeyError:
+        from flightmix.textio import close_matches
+
+        near = close_matches(name, BUILTIN, n=1, cutoff=0.6)
+        hint = f"; did you mean {near[0]!r}?" if near else ""
         raise ScenarioError(
-            f"unknown scenario {name!r} (built-in: {', '.join(BUILTIN)}; or a YAML file)"
+            f"unknown scenario {name!r}{hint} (built-in: {', '.join(BUILTIN)}; or a YAML file)"
         ) from None

@@ -7,6 +7,7 @@ The format is documented in ``docs/scenarios.md``; in short::
     duration_s: 10
     initial: {position_m: [0, 0, 0], euler_rad: [0, 0, 0]}
     allow_tilt: false
+    vehicle: multirotor            # multirotor, fixed-wing or any (default)
     events:
       - {t_s: 0, rc: {us: [1500, 1500, 2000, 1500, 1000, 1000, 1000, 1000]}}
       - {t_s: 0, offboard: {mode: angle, roll: 0, pitch: 0, yaw_rate: 0}}
@@ -29,7 +30,13 @@ import yaml
 from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 
 from flightmix.errors import ScenarioError, located
-from flightmix.sim.scenario import OFFBOARD_MODES, Event, InitialState, Scenario
+from flightmix.sim.scenario import (
+    OFFBOARD_MODES,
+    VEHICLE_CLASSES,
+    Event,
+    InitialState,
+    Scenario,
+)
 from flightmix.textio import close_matches, read_text
 from flightmix.yamlnodes import compose, node_line
 
@@ -41,6 +48,7 @@ _TOP = (
     "duration_s",
     "initial",
     "allow_tilt",
+    "vehicle",
     "events",
 )
 _INITIAL = ("position_m", "velocity_m_s", "euler_rad", "rates_rad_s")
@@ -182,6 +190,14 @@ class _Reader:
                     f"below the ground (z is down; 0 is the ground), got {initial.position_m[2]:g}",
                 )  # fmt: skip
         allow_tilt = self.flag(top["allow_tilt"], "allow_tilt") if "allow_tilt" in top else False
+        vehicle = "any"
+        if "vehicle" in top:
+            vehicle = str(self.scalar(top["vehicle"]))
+            if vehicle not in VEHICLE_CLASSES:
+                raise self.error(
+                    top["vehicle"], "vehicle",
+                    f"expected one of {', '.join(VEHICLE_CLASSES)}, got {vehicle!r}",
+                )  # fmt: skip
         events: list[Event] = []
         if "events" in top and not (
             isinstance(top["events"], ScalarNode) and self.scalar(top["events"]) is None
@@ -191,7 +207,7 @@ class _Reader:
                 raise self.error(node, "events", "expected a list of events")
             for i, item in enumerate(node.value):
                 events.append(self.event(item, f"events[{i}]", duration))
-        return Scenario(name, duration, initial, tuple(events), allow_tilt)
+        return Scenario(name, duration, initial, tuple(events), allow_tilt, vehicle)
 
     def event(self, node: Node, path: str, duration: float) -> Event:
         m = self.mapping(node, path, ("t_s", "label", *_KINDS))
