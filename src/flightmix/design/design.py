@@ -30,6 +30,7 @@ from numpy.typing import NDArray
 from flightmix.analysis.authority import AxisAuthority, axis_authority, idle_command
 from flightmix.analysis.authority import AxisAuthority as Authority
 from flightmix.design import maths
+from flightmix.design.gains import Gains, design_gains
 from flightmix.design.maths import Controllability
 from flightmix.design.report import DesignReport as DesignReport
 from flightmix.design.report import HoverReport as HoverReport
@@ -133,6 +134,10 @@ class Design:
         was taken and a remark.
     warnings
         Everything worth knowing before flying (also in the report).
+    gains, gains_note
+        The controller gains written to :attr:`params`
+        (:func:`flightmix.design.gains.design_gains`), or ``None`` with the reason in
+        ``gains_note`` (the firmware defaults stay).
     """
 
     airframe: Airframe
@@ -154,6 +159,8 @@ class Design:
     authority_at: str
     authority_note: str | None
     warnings: tuple[str, ...]
+    gains: Gains | None = None
+    gains_note: str | None = None
 
     def merged_into(self, saved: ParamSet) -> tuple[ParamSet, tuple[str, ...]]:
         """``saved`` (a board's saved parameters) with this design written over it; see
@@ -180,6 +187,7 @@ def design_mixer(
     normalised: bool = False,
     secondary: bool = False,
     board: str | Board = DEFAULT_BOARD,
+    bandwidth_hz: tuple[float | None, float | None] = (None, None),
 ) -> Design:
     """Design the custom mixer of ``airframe``.
 
@@ -202,6 +210,9 @@ def design_mixer(
         outputs take the rate of the actuators on their PWM timer group, and a layout whose
         groups would mix rates or use outputs the board lacks is refused
         (:func:`timer_group_moves`).
+    bandwidth_hz
+        The controller gains' target bandwidths (roll/pitch, yaw) in Hz; ``None`` keeps the
+        default rule of :mod:`flightmix.design.gains`.
 
     Returns
     -------
@@ -212,7 +223,11 @@ def design_mixer(
         MOTOR_KV, NO_LOAD_CURRENT, PROP_DIAMETER, PROP_CT, PROP_CQ, BATT_VOLT_MAX (float32, the
         values the matrix was computed with), FIXED_WING, RC_F_AXIS and FAILSAFE_THR
         (:data:`~flightmix.firmware.selection.DEFAULT_FAILSAFE_THROTTLE`, 0.3: the board
-        refuses to arm a multirotor until it is in 0..1; change it with ``--set``).
+        refuses to arm a multirotor until it is in 0..1; change it with ``--set``), and the
+        15 controller gains ``PID_{ROLL,PITCH}_{ANG,RATE}_{P,I,D}``, ``PID_YAW_RATE_{P,I,D}``
+        designed for the vehicle (:mod:`flightmix.design.gains`; in the mixer's torque unit)
+        when it hovers on rotors with every torque axis controlled, else the firmware
+        defaults stay (:attr:`Design.gains_note` says why).
 
     Raises
     ------
@@ -289,6 +304,9 @@ def design_mixer(
     authority, authority_at, authority_note = axis_authority(
         af, ctrl.controlled, mixer, auth_x0, normalised
     )
+    gains, gains_note = _gains(af, ctrl, authority, hover, primary_form, bandwidth_hz)
+    if gains is not None:
+        params = params.updated(gains.params())
     return Design(
         airframe=af,
         normalised=normalised,
@@ -309,6 +327,8 @@ def design_mixer(
         authority_at=authority_at,
         authority_note=authority_note,
         warnings=tuple(dict.fromkeys(warnings)),
+        gains=gains,
+        gains_note=gains_note,
     )
 
 
@@ -716,6 +736,69 @@ def _hover(
         idling=idling,
     )
     return hover, note, x0
+
+
+def _gains(
+    af: Airframe,
+    ctrl: Controllability,
+    authority: Sequence[AxisAuthority],
+    hover: HoverReport | None,
+    params: ParamSet,
+    bandwidth_hz: tuple[float | None, float | None],
+) -> tuple[Gains | None, str | None]:
+    """The controller gains for ``af`` (:func:`flightmix.design.gains.design_gains`) from its
+    inertia, the torque authority at hover and the motor lag; ``(None, why)`` when the design
+    does not hover on rotors or leaves a torque axis uncontrolled (the defaults stay)."""
+    if hover is None or not af.rotors:
+        return None, "firmware defaults: no vertical thrust to hover on (a fixed wing)"
+    missing = [a for a in AXES[3:] if a not in ctrl.controlled]
+    if missing:
+        return None, f"firmware defaults: {', '.join(missing)} not controlled"
+    auth: list[float] = []
+    for a in authority:
+        sides = [abs(x) for x in (a.negative_nm, a.positive_nm) if x is not None]
+        auth.append(min(sides) if sides else 0.0)
+    if len(auth) != 3 or not all(x > 0.0 for x in auth):
+        return None, "firmware defaults: no torque authority at hover on some axis"
+    unit = _torque_per_unit(af, params, hover.command[2])
+    if not all(u > 0.0 for u in unit):
+        return None, "firmware defaults: a torque command does not turn the vehicle at hover"
+    inertia = (
+        None if af.inertia_kg_m2 is None else tuple(float(af.inertia_kg_m2[k][k]) for k in range(3))
+    )
+    gains = design_gains(
+        inertia,
+        auth,
+        af.motor_time_constant_s,
+        bandwidth_hz=bandwidth_hz,
+        torque_per_unit_nm=unit,
+        mass_kg=af.mass_kg,
+        rotor_positions_m=[r.position_m for r in af.rotors],
+    )
+    return gains, None
+
+
+def _torque_per_unit(af: Airframe, params: ParamSet, fz: float) -> tuple[float, float, float]:
+    """N m about each torque axis per unit of torque command at hover (thrust command ``fz``),
+    through the firmware-equivalent mixer and the motor model (central difference over 0.01
+    of a unit); 1 for a physical mixer (its torque inputs are N m)."""
+    if int(params.value("USE_MOTOR_PARAM")) != 0:
+        return (1.0, 1.0, 1.0)
+    board = Mixer(params)
+    outputs = af.outputs()
+    b = effectiveness(af)
+    out: list[float] = []
+    h = 0.01
+    for k in range(3):
+        torque = []
+        for sign in (1.0, -1.0):
+            u = [0.0, 0.0, fz, 0.0, 0.0, 0.0]
+            u[3 + k] = sign * h
+            mixed = board.mix(u, battery_voltage=af.battery_max_v, rho=af.air_density)
+            raw = [float(mixed.raw[o]) for o in outputs]
+            torque.append(float(_wrench_of_outputs(af, b, raw, af.battery_max_v)[0][3 + k]))
+        out.append((torque[0] - torque[1]) / (2.0 * h))
+    return out[0], out[1], out[2]
 
 
 def _thrust(af: Airframe, props: Sequence[Propeller], motors: Sequence[Motor]) -> ThrustReport:
