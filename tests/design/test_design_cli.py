@@ -26,8 +26,8 @@ def test_writes_the_complete_set(
     code, out, err = run(capsys, "design", str(airframes_dir / "quad_x.yaml"), "-o", str(out_file))
     assert code == 0, err
     params = load_params(out_file)
-    assert len(params) == 134 and params["PRIMARY_MIXER"] == 11
-    assert f"wrote 134 parameters to {out_file}" in err
+    assert len(params) == 149 and params["PRIMARY_MIXER"] == 11
+    assert f"wrote 149 parameters to {out_file}" in err
     assert "controllability: rank 4 of 6" in out
     assert "not controlled: Fx (forward force), Fy (sideways force)" in out
     assert "hover at 1.6 kg" in out and "torque authority at hover" in out
@@ -46,7 +46,7 @@ def test_refuses_to_overwrite_without_force(
     assert err.strip() == f"flightmix: error: {out_file}: exists; use --force to overwrite"
     assert out_file.read_text() == "keep me\n"
     code, _, _ = run(capsys, "design", airframe, "-o", str(out_file), "--force")
-    assert code == 0 and len(load_params(out_file)) == 134
+    assert code == 0 and len(load_params(out_file)) == 149
 
 
 def test_json_report(capsys: pytest.CaptureFixture[str], airframes_dir: Path) -> None:
@@ -66,7 +66,7 @@ def test_json_report(capsys: pytest.CaptureFixture[str], airframes_dir: Path) ->
     )
     assert set(data["torque_authority"]["axes"]) == {"Qx", "Qy", "Qz"}
     assert data["max_thrust"]["thrust_to_weight"] > 1
-    assert data["output"] is None and data["parameter_count"] == 134
+    assert data["output"] is None and data["parameter_count"] == 149
 
 
 def test_merge(capsys: pytest.CaptureFixture[str], airframes_dir: Path, tmp_path: Path) -> None:

@@ -26,6 +26,9 @@ MOTOR_PARAMS = [
 ]
 
 
+GAIN_LOOPS = ("ROLL_ANG", "ROLL_RATE", "PITCH_ANG", "PITCH_RATE", "YAW_RATE")
+
+
 def _expected_names(prefix: str) -> set[str]:
     names = {f"{prefix}_MIXER_{a}_{b}" for a in range(10) for b in range(10)}
     names |= {f"PRI_MIXER_OUT_{i}" for i in range(10)} | {f"PRI_MIXER_PWM_{i}" for i in range(10)}
@@ -36,6 +39,8 @@ def _expected_names(prefix: str) -> set[str]:
         "RC_F_AXIS",
         "FAILSAFE_THR",
     }
+    # the controller gains designed for the vehicle (flightmix.design.gains)
+    names |= {f"PID_{loop}_{t}" for loop in GAIN_LOOPS for t in "PID"}
     if prefix == "PRI":
         names.add("PRIMARY_MIXER")
     return names

@@ -98,7 +98,22 @@ def add_parser(subparsers: Any) -> None:
         dest="give_up",
         help="reduced-attitude mixer: keep thrust, roll, pitch; let yaw spin",
     )
+    p.add_argument(
+        "--bandwidth-hz",
+        default=None,
+        metavar="ROLLPITCH[,YAW]",
+        help="target bandwidth of the designed controller gains, Hz (default: the highest "
+        "the motor lag and torque authority allow; docs/gains.md)",
+    )
     p.set_defaults(run=run)
+
+
+def _bandwidth(args: argparse.Namespace) -> tuple[float | None, float | None]:
+    """``--bandwidth-hz`` parsed (flightmix.design.gains.parse_bandwidth)."""
+    from flightmix.design.gains import parse_bandwidth
+
+    text = getattr(args, "bandwidth_hz", None)
+    return parse_bandwidth(text) if text else (None, None)
 
 
 def _check_findings(params: Any, airframe: Any, board: str, already: list[str]) -> list[str]:
@@ -126,7 +141,11 @@ def run(args: argparse.Namespace) -> int:
 
     airframe = load_airframe(args.airframe)
     design = design_mixer(
-        airframe, normalised=args.normalised, secondary=args.secondary, board=args.board
+        airframe,
+        normalised=args.normalised,
+        secondary=args.secondary,
+        board=args.board,
+        bandwidth_hz=_bandwidth(args),
     )
     params = design.params
     warnings = list(design.warnings)

@@ -15,6 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from flightmix.analysis.authority import AxisAuthority
+from flightmix.design.gains import gains_json, gains_section
 from flightmix.design.maths import Controllability
 from flightmix.firmware.schema import N_MIXER_OUTPUTS
 from flightmix.firmware.tables import MixerTable, format_matrix
@@ -299,6 +300,7 @@ class DesignReport:
                     f"  {auth.axis}  {auth.negative_nm:+.4g} .. {auth.positive_nm:+.4g} N m"
                     f"  (limited by {lo or '-'} / {hi or '-'})"
                 )
+        lines.extend(gains_section(self.design))
         lines.append("")
         lines.append(f"{self.parameter_count} parameters")
         if self.warnings and with_warnings:
@@ -461,6 +463,7 @@ class DesignReport:
                     for a in self.authority
                 },
             },
+            "gains": gains_json(self.design),
             "parameter_count": self.parameter_count,
             "warnings": list(self.warnings),
         }

@@ -607,6 +607,7 @@ def simulate(
         crash_t_s=crash_t,
         criteria=judged.criteria,
         airframe=airframe.name,
+        checked=True,
         t_end_s=t_end,
         final=final,
         metrics=metrics,
@@ -644,7 +645,8 @@ def trimmed_glide(airframe: Airframe, altitude_m: float = 200.0) -> InitialState
             f"attack {math.degrees(alpha):.3g} deg)"
         )
     rho = airframe.air_density
-    speed = math.sqrt(2.0 * airframe.mass_kg * GRAVITY / (rho * w.wing_area_m2 * math.hypot(cl, cd)))
+    lift_and_drag = rho * w.wing_area_m2 * math.hypot(cl, cd)
+    speed = math.sqrt(2.0 * airframe.mass_kg * GRAVITY / lift_and_drag)
     gamma = math.atan2(cd, cl)
     return InitialState(
         position_m=(0.0, 0.0, -altitude_m),

@@ -41,11 +41,7 @@ def vehicle_class(airframe: Airframe) -> str:
 
 def scenarios_for(kind: str) -> tuple[str, ...]:
     """The built-in scenarios a vehicle of class ``kind`` can fly."""
-    return tuple(
-        name
-        for name in BUILTIN
-        if builtin_scenario(name).vehicle in ("any", kind)
-    )
+    return tuple(name for name in BUILTIN if builtin_scenario(name).vehicle in ("any", kind))
 
 
 def check_scenario_fits(scenario: Scenario, airframe: Airframe) -> None:
@@ -82,10 +78,10 @@ def lift_criterion(vehicle: Vehicle, mass_kg: float) -> Criterion:
     return Criterion(
         f"upward thrust at full throttle ({vehicle.battery_v:g} V) against the weight "
         f"{weight:.4g} N ({mass_kg:g} kg)",
-        total,
+        float(total),
         weight,
         "N",
-        total > weight,
+        bool(total > weight),
         at_least=True,
         fails_as="did-not-take-off",
     )

@@ -2,11 +2,13 @@
 
 One row per control cycle, columns::
 
-    t_s,x_m,y_m,z_m,vx,vy,vz,qw,qx,qy,qz,roll,pitch,yaw,p,q,r,u_0..u_9,raw_0..raw_13,omega_0..
+    t_s,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,qw,qx,qy,qz,roll_rad,pitch_rad,yaw_rad,
+    p_rad_s,q_rad_s,r_rad_s,u_0..u_9,raw_0..raw_13,omega_rad_s_0..
 
-(NED position m and velocity m/s, attitude quaternion body -> NED, Euler angles rad, body rates
-rad/s: the state the controller saw at the start of the cycle; the controller output ``u``; the
-14 raw mixer outputs; rotor speeds rad/s, one per rotor in airframe order.)
+(each name carries its unit: NED position m and velocity m/s, the attitude quaternion body ->
+NED (no unit), Euler angles rad, body rates rad/s: the state the controller saw at the start of
+the cycle; the controller output ``u`` (the mixer's input units); the 14 raw mixer outputs
+(0..1, or -1..1 for servos); rotor speeds rad/s, one per rotor in airframe order.)
 """
 
 from __future__ import annotations
@@ -20,8 +22,8 @@ from flightmix.atomic import write_text_atomic
 from flightmix.sim.loop import SimResult
 
 STATE_COLUMNS: tuple[str, ...] = (
-    "t_s", "x_m", "y_m", "z_m", "vx", "vy", "vz", "qw", "qx", "qy", "qz",
-    "roll", "pitch", "yaw", "p", "q", "r",
+    "t_s", "x_m", "y_m", "z_m", "vx_m_s", "vy_m_s", "vz_m_s", "qw", "qx", "qy", "qz",
+    "roll_rad", "pitch_rad", "yaw_rad", "p_rad_s", "q_rad_s", "r_rad_s",
 )  # fmt: skip
 
 
@@ -29,13 +31,13 @@ def trace_columns(n_rotors: int) -> list[str]:
     """The CSV header for a vehicle with ``n_rotors`` rotors.
 
     >>> trace_columns(1)[-3:]
-    ['raw_12', 'raw_13', 'omega_0']
+    ['raw_12', 'raw_13', 'omega_rad_s_0']
     """
     return (
         list(STATE_COLUMNS)
         + [f"u_{i}" for i in range(10)]
         + [f"raw_{i}" for i in range(14)]
-        + [f"omega_{i}" for i in range(n_rotors)]
+        + [f"omega_rad_s_{i}" for i in range(n_rotors)]
     )
 
 

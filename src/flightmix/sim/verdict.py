@@ -61,7 +61,13 @@ from numpy.typing import NDArray
 
 from flightmix.sim.scenario import Event, Scenario
 
-VERDICTS: tuple[str, ...] = ("flew", "did-not-take-off", "lost-control", "crashed", "not-applicable")
+VERDICTS: tuple[str, ...] = (
+    "flew",
+    "did-not-take-off",
+    "lost-control",
+    "crashed",
+    "not-applicable",
+)
 
 #: A rate or tilt must be held this long (s) to count as lost control.
 HELD_S = 0.5
@@ -93,7 +99,11 @@ MIN_ANSWER_RAD_S = 0.02
 #: Airborne: more than this above the ground (m).
 AIRBORNE_M = 0.05
 
-_SIGNAL_COLUMN = {"roll": ("euler_rad", 0), "pitch": ("euler_rad", 1), "yaw_rate": ("rates_rad_s", 2)}
+_SIGNAL_COLUMN = {
+    "roll": ("euler_rad", 0),
+    "pitch": ("euler_rad", 1),
+    "yaw_rate": ("rates_rad_s", 2),
+}
 _SIGNAL_UNIT = {"roll": "rad", "pitch": "rad", "yaw_rate": "rad/s"}
 
 
@@ -117,11 +127,11 @@ class Criterion:
         """``{name, value, limit, unit, passed, judged}`` (``value`` None when not measured)."""
         return {
             "name": self.name,
-            "value": self.value,
-            "limit": self.limit,
+            "value": None if self.value is None else float(self.value),
+            "limit": float(self.limit),
             "unit": self.unit,
-            "passed": self.passed,
-            "judged": self.judged,
+            "passed": bool(self.passed),
+            "judged": bool(self.judged),
         }
 
     def describe(self) -> str:
@@ -190,9 +200,7 @@ def _tilt(quaternion: NDArray[np.float64]) -> NDArray[np.float64]:
 def _segments(events: Sequence[Event], kind: str, t_end: float) -> list[tuple[Event, float]]:
     """Each event of ``kind`` with the time the next one (or the end) comes."""
     chosen = [e for e in events if e.kind == kind]
-    return [
-        (e, chosen[i + 1].t_s if i + 1 < len(chosen) else t_end) for i, e in enumerate(chosen)
-    ]
+    return [(e, chosen[i + 1].t_s if i + 1 < len(chosen) else t_end) for i, e in enumerate(chosen)]
 
 
 def _offboard_changes(events: Sequence[Event]) -> list[float]:
@@ -255,15 +263,19 @@ def judge(
     crits.append(
         _crit(
             f"body rate held for {HELD_S:g} s",
-            held_max(np.linalg.norm(rates, axis=1), held), MAX_HELD_RATE_RAD_S, "rad/s",
-        )  # fmt: skip
+            held_max(np.linalg.norm(rates, axis=1), held),
+            MAX_HELD_RATE_RAD_S,
+            "rad/s",
+        )
     )
     if not scenario.allow_tilt:
         crits.append(
             _crit(
                 f"tilt held for {HELD_S:g} s",
-                math.degrees(held_max(tilt, held)), MAX_HELD_TILT_DEG, "deg",
-            )  # fmt: skip
+                math.degrees(held_max(tilt, held)),
+                MAX_HELD_TILT_DEG,
+                "deg",
+            )
         )
     angle_rows = airborne & np.isfinite(sp[:, 0])
     if angle_rows.any() and not scenario.allow_tilt:
@@ -276,15 +288,18 @@ def judge(
             _crit(
                 f"attitude error held for {ERROR_HELD_S:g} s",
                 math.degrees(held_max(np.nan_to_num(err), err_held)),
-                MAX_HELD_ATTITUDE_ERROR_DEG, "deg",
-            )  # fmt: skip
+                MAX_HELD_ATTITUDE_ERROR_DEG,
+                "deg",
+            )
         )
         commanded = float(np.max(np.maximum(np.abs(sp[angle_rows, 0]), np.abs(sp[angle_rows, 1]))))
         crits.append(
             _crit(
-                "largest tilt while airborne", math.degrees(float(tilt[airborne].max())),
-                math.degrees(commanded) + TILT_MARGIN_DEG, "deg",
-            )  # fmt: skip
+                "largest tilt while airborne",
+                math.degrees(float(tilt[airborne].max())),
+                math.degrees(commanded) + TILT_MARGIN_DEG,
+                "deg",
+            )
         )
     yaw_rows = airborne & np.isfinite(sp[:, 2])
     if yaw_rows.any() and not scenario.allow_tilt:
@@ -292,8 +307,10 @@ def judge(
         crits.append(
             _crit(
                 f"yaw-rate error held for {ERROR_HELD_S:g} s",
-                held_max(yerr, err_held), MAX_HELD_YAW_RATE_ERROR_RAD_S, "rad/s",
-            )  # fmt: skip
+                held_max(yerr, err_held),
+                MAX_HELD_YAW_RATE_ERROR_RAD_S,
+                "rad/s",
+            )
         )
     arm_t = next((e.t_s for e in events if e.kind == "arm"), 0.0)
     for e, until in _segments(events, "altitude", t_end):
@@ -307,9 +324,13 @@ def judge(
             top = float(height[rows].max()) if rows.any() else 0.0
             crits.append(
                 _crit(
-                    "highest point", top, TAKE_OFF_M, "m", at_least=True,
+                    "highest point",
+                    top,
+                    TAKE_OFF_M,
+                    "m",
+                    at_least=True,
                     fails_as="did-not-take-off",
-                )  # fmt: skip
+                )
             )
         near = rows & (np.abs(altitude - target) <= ALTITUDE_BAND_M)
         reached = float(t[np.argmax(near)] - start) if near.any() else None
@@ -318,17 +339,24 @@ def judge(
             _crit(
                 f"time to reach {target:g} m (within {ALTITUDE_BAND_M:g} m)"
                 + (" (too short a flight to judge)" if short else ""),
-                reached, REACH_S, "s", judged=not short,
+                reached,
+                REACH_S,
+                "s",
+                judged=not short,
             )
-        )  # fmt: skip
+        )
         if reached is not None:
             after = rows & (t >= start + reached + SETTLE_S)
             if after.any():
                 dev = float(np.abs(altitude[after] - target).max())
                 crits.append(
-                    _crit(f"altitude off {target:g} m from {SETTLE_S:g} s after reaching it",
-                          dev, ALTITUDE_BAND_M, "m")
-                )  # fmt: skip
+                    _crit(
+                        f"altitude off {target:g} m from {SETTLE_S:g} s after reaching it",
+                        dev,
+                        ALTITUDE_BAND_M,
+                        "m",
+                    )
+                )
     changes = _offboard_changes(events)
     for e in events:
         if e.kind != "step" or e.t_s >= t_end:
@@ -389,9 +417,7 @@ def _step_criteria(
         _crit(f"{label}: overshoot", 100.0 * overshoot, 100.0 * MAX_OVERSHOOT, "%"),
     ]  # fmt: skip
     if held >= MIN_HELD_FOR_FINAL_S:
-        out.append(
-            _crit(f"{label}: final error", 100.0 * final_err, 100.0 * FINAL_TOLERANCE, "%")
-        )
+        out.append(_crit(f"{label}: final error", 100.0 * final_err, 100.0 * FINAL_TOLERANCE, "%"))
     return out
 
 
