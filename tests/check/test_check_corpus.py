@@ -53,6 +53,19 @@ def _retype(name: str, code: int) -> Mutation:
     return lambda e: e.set(name, e.items[name][1], code)
 
 
+def _secondary_copy(row: int, col: int, factor: float) -> Mutation:
+    """A custom secondary copied from the primary, one entry scaled by ``factor``."""
+
+    def apply(e: Entries) -> None:
+        e.set("SECONDARY_MIXER", 11)
+        for a in range(10):
+            for c in range(10):
+                e.set_m(a, c, e.m(a, c), "SEC")
+        e.set_m(row, col, e.m(row, col) * factor, "SEC")
+
+    return apply
+
+
 def _swap_columns(b: int, c: int) -> Mutation:
     def apply(e: Entries) -> None:
         for a in range(10):
@@ -247,6 +260,14 @@ CASES: tuple[Case, ...] = (
     Case("battery-7v", "quad_physical", sets(BATT_VOLT_MAX=7), "hover-throttle-high",
          airframe=QUAD_AIRFRAME),
     Case("failsafe-default", "quad_x", sets(FAILSAFE_THR=-1), "failsafe-throttle"),
+    Case("failsafe-far-below-hover", "quad_physical", sets(FAILSAFE_THR=0.05),
+         "failsafe-throttle-low", airframe=QUAD_AIRFRAME, says="far below the hover throttle"),
+    Case("secondary-other-layout", "quad_normalised", sets(SECONDARY_MIXER=1),
+         "secondary-airframe", airframe=QUAD_AIRFRAME, says="SECONDARY_MIXER = 1 (quad_plus)"),
+    Case("secondary-roll-sign", "quad_normalised", _secondary_copy(3, 2, -1.0),
+         "secondary-airframe", airframe=QUAD_AIRFRAME, says="SEC_MIXER_3_2"),
+    Case("secondary-gain", "quad_normalised", _secondary_copy(3, 2, 2.0),
+         "secondary-airframe-gain", airframe=QUAD_AIRFRAME, says="SEC_MIXER_3_2"),
     Case("secondary-not-a-mixer", "quad_x", sets(SECONDARY_MIXER=200), "secondary-invalid"),
     Case("motor-param-not-in-file", "quad_x", _remove("USE_MOTOR_PARAM"), "motor-param-unset"),
     Case("failsafe-not-in-file", "quad_x", _remove("FAILSAFE_THR"), "failsafe-throttle-unset",

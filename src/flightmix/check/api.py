@@ -66,12 +66,14 @@ RULE_FUNCTIONS: tuple[RuleFunction, ...] = (
     rules_matrix.yaw_balance,
     rules_matrix.hover_output,
     rules_airframe.airframe_rules,
+    rules_airframe.secondary_airframe,
     rules_layout.layout_pattern,
     rules_airframe.motor_params_airframe,
     rules_motor.motor_constants,
     rules_motor.num_motors,
     rules_motor.hover_throttle,
     rules_motor.failsafe,
+    rules_motor.failsafe_low,
     rules_motor.idle_throttle,
 )
 

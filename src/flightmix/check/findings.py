@@ -488,6 +488,20 @@ RULES: Mapping[str, Rule] = _rules(
         "an output whose gains have the airframe's signs but not its proportions",
     ),
     Rule(
+        "secondary-airframe",
+        E,
+        "airframe",
+        "a secondary mixer (it mixes offboard commands on the rows RC override does not take) "
+        "that does not match the airframe: outputs swapped, a spin, roll or pitch reversed, a "
+        "motor on the wrong output",
+    ),
+    Rule(
+        "secondary-airframe-gain",
+        W,
+        "airframe",
+        "a secondary mixer output with the airframe's signs but not its proportions",
+    ),
+    Rule(
         "motor-params-airframe",
         W,
         "airframe",
@@ -544,6 +558,13 @@ RULES: Mapping[str, Rule] = _rules(
         E,
         "motor",
         "FAILSAFE_THR set outside 0..1 (e.g. -1) on a multirotor: the board cannot arm",
+    ),
+    Rule(
+        "failsafe-throttle-low",
+        W,
+        "motor",
+        "FAILSAFE_THR far below the airframe's hover throttle (the failsafe command under half "
+        "the hover command): on RC loss the vehicle falls instead of sinking",
     ),
     Rule(
         "motor-param-unset",

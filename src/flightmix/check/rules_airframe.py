@@ -18,6 +18,7 @@ gain counts as much as a motor's.
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Iterator, Sequence
 from dataclasses import replace
 
@@ -714,3 +715,60 @@ def _same_model(a: object, b: object) -> bool:
             if abs(float(x) - float(y)) > PARAM_TOLERANCE * max(abs(float(y)), 1e-9):
                 return False
     return True
+
+
+#: The rule a finding of :func:`airframe_rules` becomes when it is about the secondary mixer.
+_SECONDARY_RULE = {"airframe-gain": "secondary-airframe-gain"}
+
+
+def secondary_airframe(ctx: Context) -> Iterator[Finding]:
+    """``secondary-airframe``, ``secondary-airframe-gain``: the secondary mixer (SECONDARY_MIXER
+    0..11, not the primary's copy) compared with the airframe by the same rules as the primary.
+
+    The secondary mixes offboard commands on every row that RC override (the RC_ATT_OVRD_CHN
+    and RC_THR_OVRD_CHN switches, or sticks moved by more than RC_OVRD_DEV) does not take, so a
+    secondary wired for another airframe flips the vehicle as soon as offboard control starts,
+    however well the primary flies it. It has no header of its own: the primary's is used.
+    A secondary equal to the primary on Fx..Qz is left to the primary's findings."""
+    air = ctx.airframe
+    if air is None or ctx.mixer is None or ctx.secondary is None or not ctx.secondary_valid:
+        return
+    if np.allclose(ctx.secondary[:6], ctx.primary[:6], rtol=1e-6, atol=0.0):
+        return
+    primary_messages = {f.message for f in airframe_rules(ctx)}
+    as_secondary = replace(ctx, primary=ctx.secondary, primary_id=ctx.secondary_id)
+    used = (
+        f"the secondary mixer, SECONDARY_MIXER = {ctx.mixer_label(ctx.secondary_id)}, which "
+        "mixes offboard commands on the rows RC override does not take"
+    )
+    # With a primary that matches the airframe the wiring is right: only the secondary's table
+    # is to change (the primary's own fix, e.g. "swap the plugs", would break the primary).
+    own_fix = (
+        "the primary matches the airframe, so the wiring is right: correct the secondary "
+        "(flightmix design AIRFRAME --secondary --merge THIS_FILE), or set SECONDARY_MIXER = "
+        "255 to mix offboard commands with the primary"
+    )
+    for f in airframe_rules(as_secondary):
+        if f.message in primary_messages:
+            continue  # the header's own fault, reported once for the primary
+        message = _as_secondary_text(f.message)
+        message = message.replace("the mixer", "the secondary", 1)
+        if not primary_messages:
+            fix: str | None = own_fix
+        else:
+            fix = None if f.fix is None else _as_secondary_text(f.fix)
+        yield make(
+            _SECONDARY_RULE.get(f.rule, "secondary-airframe"),
+            f"{used}: {message}",
+            fix,
+            ["SECONDARY_MIXER", *(_as_secondary_text(p) for p in f.params)],
+            lines=ctx.lines,
+        )
+
+
+def _as_secondary_text(text: str) -> str:
+    """A primary finding's text about the secondary: its matrix entries are SEC_MIXER_a_b, and
+    a canned table is changed by choosing a custom SECONDARY_MIXER."""
+    out = text.replace("PRI_MIXER_a_b", "SEC_MIXER_a_b").replace("PRIMARY_MIXER", "SECONDARY_MIXER")
+    out = re.sub(r"PRI_MIXER_(\d)", r"SEC_MIXER_\1", out)
+    return out.replace("flightmix design AIRFRAME", "flightmix design --secondary AIRFRAME")

@@ -20,6 +20,9 @@ KV_RPM_PER_V_ABOVE = 1.0
 DIAMETER_INCHES_ABOVE = 2.0
 #: Hover throttle above this leaves no margin to manoeuvre.
 HOVER_THROTTLE_LIMIT = 0.8
+#: A failsafe throttle command below this fraction of the hover command is "far below hover":
+#: on RC loss the vehicle falls instead of sinking.
+FAILSAFE_BELOW_HOVER = 0.5
 
 
 def motor_constants(ctx: Context) -> Iterator[Finding]:
@@ -205,6 +208,59 @@ def failsafe(ctx: Context) -> Iterator[Finding]:
         "refuses to arm until it is set in 0..1",
         "set FAILSAFE_THR to the throttle for an RC loss, a little below hover",
         ["FAILSAFE_THR"],
+        lines=ctx.lines,
+    )
+
+
+def failsafe_low(ctx: Context) -> Iterator[Finding]:
+    """``failsafe-throttle-low``: on RC loss the board commands FAILSAFE_THR as RC throttle
+    (times RC_MAX_THR, and times NUM_MOTORS x T_max newtons with USE_MOTOR_PARAM = 1), and a
+    command below :data:`FAILSAFE_BELOW_HOVER` of the hover command drops the vehicle. Needs the
+    airframe's mass (the hover point)."""
+    hover = ctx.hover
+    air = ctx.airframe
+    if ctx.fixed_wing_flag or "FAILSAFE_THR" not in ctx.params or ctx.probe is None:
+        return
+    if hover is None or hover.basis != "mass" or not hover.reachable or air is None:
+        return
+    model = air.airframe
+    value = ctx.value("FAILSAFE_THR")
+    rc_max = ctx.value("RC_MAX_THR")
+    if model is None or not 0.0 <= value <= 1.0 or not rc_max > 0:
+        return
+    if ctx.use_motor_param and not ctx.physical:
+        return  # a canned primary with motor parameters: motor-param-canned says it
+    scale = rc_max
+    if ctx.physical:
+        if ctx.t_max is None:
+            return
+        scale *= ctx.t_max
+    command, stick = value * scale, hover.level / scale
+    if command >= FAILSAFE_BELOW_HOVER * hover.level:
+        return
+    weight = model.mass_kg * GRAVITY
+    if ctx.physical:
+        lift = command
+    else:
+        u = np.zeros(10)
+        u[ctx.throttle_axis] = ctx.throttle_sign * command
+        out = ctx.probe.mix(u, override="both", armed=True)
+        raw = out.raw[:N_MIXER_OUTPUTS].astype(np.float64)
+        lift = rotor_thrusts(model, raw, model.battery_max_v)
+    fraction = max(0.0, lift / weight)
+    if ctx.physical:
+        units = f"x RC_MAX_THR {rc_max:g} x NUM_MOTORS x T_max {ctx.t_max:.4g} N = {command:.3g} N"
+    else:
+        units = f"x RC_MAX_THR {rc_max:g} = throttle {command:.3g}"
+    yield make(
+        "failsafe-throttle-low",
+        f"FAILSAFE_THR = {value:g} is far below the hover throttle {stick:.2f} of the "
+        f"{model.mass_kg:g} kg airframe (at full battery): on RC loss the board commands "
+        f"{value:g} {units}, which lifts {100 * fraction:.0f} % of its {weight:.3g} N weight, "
+        f"so it falls (at first {GRAVITY * (1 - min(fraction, 1.0)):.2g} m/s^2) instead of "
+        "sinking slowly",
+        f"set FAILSAFE_THR a little below the hover throttle, e.g. {0.9 * stick:.2f}",
+        ["FAILSAFE_THR", "RC_MAX_THR"],
         lines=ctx.lines,
     )
 
