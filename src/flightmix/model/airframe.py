@@ -37,6 +37,16 @@ _T = TypeVar("_T")
 UNIT_TOLERANCE = 1e-6
 #: The firmware outputs 0 on every motor when MOTOR_KV is below this (section 4).
 MIN_MOTOR_KV = 1e-7
+#: A rotor farther than this from the CG (m), or a propeller larger than this (m), is refused:
+#: no aircraft a ROSflight board flies is that large, and a length typed in millimetres or
+#: centimetres (or a diameter in inches) as metres is (a 225 mm arm given as 225).
+MAX_ROTOR_DISTANCE_M = 10.0
+MAX_PROPELLER_DIAMETER_M = 3.0
+#: Above these (m) a rotor distance or a propeller diameter is unusual for a small aircraft:
+#: accepted, with a warning naming the field.
+LARGE_ROTOR_DISTANCE_M = 3.0
+LARGE_PROPELLER_DIAMETER_M = 1.0
+_INCH_M = 0.0254
 
 
 def field_line(lines: Mapping[str, int], path: str) -> int | None:
@@ -510,6 +520,7 @@ class Airframe:
                 f"at most {N_MIXER_OUTPUTS} outputs (0..9)",
             )
         propeller = self._checked_propeller(self.propeller, "propeller")
+        self._plausible_propeller(propeller, "propeller", warnings)
         motor = self._checked_motor(self.motor, "motor")
         battery = self._positive(self.battery_max_v, "battery_max_v", "V")
         rho = self._positive(self.air_density, "air_density", "kg/m^3")
@@ -517,7 +528,11 @@ class Airframe:
         used: dict[int, str] = {}
         rotors = []
         for i, r in enumerate(self.rotors):
-            rotors.append(self._checked_rotor(r, i, used, warnings))
+            rotor = self._checked_rotor(r, i, used, warnings)
+            self._plausible_position(rotor, i, warnings)
+            if rotor.propeller is not None:
+                self._plausible_propeller(rotor.propeller, f"rotors[{i}].propeller", warnings)
+            rotors.append(rotor)
         surfaces = []
         for i, s in enumerate(self.surfaces):
             surfaces.append(self._checked_surface(s, i, used, warnings))
@@ -552,6 +567,68 @@ class Airframe:
             mass_kg=mass,
             allow_uncontrolled=tuple(allow),
             warnings=tuple(dict.fromkeys(warnings)),
+        )
+
+    def _plausible_position(self, rotor: Rotor, i: int, warnings: list[str]) -> None:
+        """Refuse a rotor more than :data:`MAX_ROTOR_DISTANCE_M` from the CG, warn above
+        :data:`LARGE_ROTOR_DISTANCE_M`; the message names the field the file gives (``arm_m``,
+        ``z_m``, ``position_m`` or roscopter's ``motor_positions[i]``)."""
+        x, y, z = rotor.position_m
+        distance = math.sqrt(x * x + y * y + z * z)
+        if distance <= LARGE_ROTOR_DISTANCE_M:
+            return
+        path, shown = f"rotors[{i}].position_m", f"[{x:g}, {y:g}, {z:g}] m"
+        arm = math.hypot(x, y)
+        if f"motor_positions[{i}]" in self.lines:
+            path = f"motor_positions[{i}]"
+        elif f"rotors[{i}].arm_m" in self.lines and arm > LARGE_ROTOR_DISTANCE_M:
+            path, shown = f"rotors[{i}].arm_m", f"{arm:g} m"
+        elif f"rotors[{i}].z_m" in self.lines:
+            path, shown = f"rotors[{i}].z_m", f"{z:g} m"
+        what = (
+            f"{shown} puts {rotor.name or f'rotor{i}'} (out {rotor.output}) {distance:.4g} m "
+            "from the centre of gravity"
+        )
+        hint = _unit_hint(
+            distance, {"millimetres": 1e-3, "centimetres": 1e-2}, 0.02, LARGE_ROTOR_DISTANCE_M
+        )
+        if distance > MAX_ROTOR_DISTANCE_M:
+            raise self.error(
+                path,
+                f"{what}: no aircraft a ROSflight board flies is that large (at most "
+                f"{MAX_ROTOR_DISTANCE_M:g} m): {hint}",
+            )
+        warnings.append(
+            f"{self.where(path)}: {what}, large for a small aircraft (over "
+            f"{LARGE_ROTOR_DISTANCE_M:g} m): {hint}"
+        )
+
+    def _plausible_propeller(self, prop: Propeller, path: str, warnings: list[str]) -> None:
+        """Refuse a propeller larger than :data:`MAX_PROPELLER_DIAMETER_M`, warn above
+        :data:`LARGE_PROPELLER_DIAMETER_M`; the message names the field the file gives
+        (``diameter_m``, ``diameter_in`` or roscopter's ``prop_diameter``)."""
+        d = prop.diameter_m
+        if d <= LARGE_PROPELLER_DIAMETER_M:
+            return
+        field_path, shown, typed = f"{path}.diameter_m", f"{d:g} m", d
+        units = {"millimetres": 1e-3, "centimetres": 1e-2, "inches": _INCH_M}
+        if f"{path}.diameter_in" in self.lines:
+            typed = d / _INCH_M
+            field_path, shown = f"{path}.diameter_in", f"{typed:g} in ({d:.3g} m)"
+            del units["inches"]
+        elif path == "propeller" and "prop_diameter" in self.lines:
+            field_path = "prop_diameter"
+        hint = _unit_hint(typed, units, 0.025, LARGE_PROPELLER_DIAMETER_M)
+        what = f"a propeller of {shown}"
+        if d > MAX_PROPELLER_DIAMETER_M:
+            raise self.error(
+                field_path,
+                f"{what}: no aircraft a ROSflight board flies has one that large (at most "
+                f"{MAX_PROPELLER_DIAMETER_M:g} m); {hint}",
+            )
+        warnings.append(
+            f"{self.where(field_path)}: {what}, large for a small aircraft (over "
+            f"{LARGE_PROPELLER_DIAMETER_M:g} m): {hint}"
         )
 
     def _checked_sim_fields(self) -> dict[str, Any]:
@@ -768,6 +845,25 @@ class Airframe:
         return Surface(
             s.name.strip(), output, torque, force, self._pwm(s.pwm_rate_hz, f"{path}.pwm_rate_hz")
         )
+
+
+def _unit_hint(typed: float, units: Mapping[str, float], low: float, high: float) -> str:
+    """``did you give millimetres (0.225 m)?``: the units in which the number as ``typed``
+    would be a plausible length (``low``..``high`` metres), or a plain reminder of the unit.
+
+    >>> _unit_hint(225.0, {"millimetres": 1e-3, "centimetres": 1e-2}, 0.02, 3.0)
+    'did you give millimetres (0.225 m) or centimetres (2.25 m)?'
+    >>> _unit_hint(1.5, {"millimetres": 1e-3, "inches": 0.0254}, 0.025, 1.0)
+    'check the unit: lengths are in metres'
+    """
+    fits = [
+        f"{unit} ({typed * factor:.3g} m)"
+        for unit, factor in units.items()
+        if low <= typed * factor <= high
+    ]
+    if not fits:
+        return "check the unit: lengths are in metres"
+    return f"did you give {' or '.join(fits)}?"
 
 
 #: Format version of :meth:`Airframe.to_dict` (``flightmix_airframe: 1`` in a file).
