@@ -92,15 +92,15 @@ def test_bad_input_one_line_exit_2(
 def test_design_failed_and_give_up(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     from flightmix.params import load_params
 
-    airframe = str(ROOT / "examples" / "airframes" / "quad_x.yaml")
+    airframe = str(ROOT / "examples" / "airframes" / "hex_x.yaml")
     out = tmp_path / "degraded.yaml"
     code, _, err = run(capsys, "design", airframe, "--failed", "0", "-o", str(out))
-    assert code == 2 and "give-up Qz" in err
+    assert code == 1 and "--give-up Qz would work" in err and not out.exists()
     code, text, err = run(capsys, "design", airframe, "--failed", "0", "--give-up", "Qz",
                           "-o", str(out))  # fmt: skip
-    assert "REDUCED-ATTITUDE MIXER" in err and "Redesigned mixer" in text
+    assert code == 0 and "REDUCED-ATTITUDE MIXER" in err and "degraded design" in text
     p = load_params(out)
     assert all(p.float_value(f"PRI_MIXER_{a}_0") == 0.0 for a in range(2, 6))
-    assert all(p.float_value(f"PRI_MIXER_5_{b}") == 0.0 for b in range(4))
+    assert all(p.float_value(f"PRI_MIXER_5_{b}") == 0.0 for b in range(6))
     code, _, _ = run(capsys, "check", str(out))
-    assert code in (0, 1)  # the checker runs on it (yaw is deliberately not controlled)
+    assert code == 1  # undeclared, the missing yaw authority is an error

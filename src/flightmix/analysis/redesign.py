@@ -5,13 +5,17 @@ normalised), reads the vehicle back from them (:func:`flightmix.analysis.allocat
 vehicle_of_source`: the effectiveness in the mixer's own units and the motors' real bounds) and
 replaces the motor columns of the ``Fz, Qx, Qy, Qz`` rows of the matrix by another inverse
 (:mod:`flightmix.alloc.inverse`). Everything else in the file is kept.
+
+:func:`failed_airframe` is an airframe without its failed rotors, for the designs of
+:mod:`flightmix.design.degraded` (what ``flightmix design --failed`` makes) and the checks of
+:mod:`flightmix.check.declared` (``flightmix check --failed``).
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field
-from typing import Any
+from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -24,6 +28,12 @@ from flightmix.analysis.attainable import (
 )
 from flightmix.errors import AllocationError, AuthorityError
 from flightmix.params.paramset import ParamSet
+
+if TYPE_CHECKING:  # pragma: no cover
+    from flightmix.model.airframe import Airframe
+
+#: The axes ``--give-up`` can name (the reduced-attitude mixer keeps thrust, roll and pitch).
+GIVE_UP_CHOICES: tuple[str, ...] = ("Qz",)
 
 
 @dataclass(frozen=True, eq=False)
@@ -84,6 +94,7 @@ def redesign(
     lo[idx] = 0.0
     hi[idx] = 0.0
     hover = collective_for(vehicle) if fz is None else fz
+    at = f"{hover:.4g} N" if vehicle.units == "N" else f"{hover:.4g} (normalised)"
     notes: list[str] = []
     loud: list[str] = []
     try:
@@ -105,7 +116,7 @@ def redesign(
         res = max_authority_inverse(w4, lo, hi, hover)
         mixer = res.mixer
         notes.append(
-            f"max-authority inverse at Fz = {hover:.4g}: delivers exactly "
+            f"max-authority inverse at Fz = {at}: delivers exactly "
             f"{100 * res.fraction:.1f} % of the attainable torque set (pseudo-inverse "
             f"{100 * res.pinv_fraction:.1f} %, gain x{res.gain:.3f})"
         )
@@ -117,7 +128,7 @@ def redesign(
     data["acai"] = index
     if index <= 0:
         loud.append(
-            f"at Fz = {hover:.4g} the remaining motors cannot hold "
+            f"at Fz = {at} the remaining motors cannot hold "
             + ", ".join(("Fz", "Qx", "Qy", "Qz")[k] for k in keep)
             + f" with margin (ACAI {index:.3g} <= 0): not controllable"
             + ("" if give_up else "; consider --give-up Qz")
@@ -129,8 +140,9 @@ def redesign(
             if total > 0:
                 frac = linear_volume(mixer, lo, hi, hover) / total
                 data["fraction"] = frac
-                notes.append(f"delivers exactly {100 * frac:.1f} % of the attainable torques at "
-                             f"Fz = {hover:.4g}; hover ACAI {index:.3g}")  # fmt: skip
+                if inverse != "max-authority":  # its note said so already
+                    notes.append(f"delivers exactly {100 * frac:.1f} % of the attainable "
+                                 f"torques at Fz = {at}")  # fmt: skip
     values: dict[str, object] = {}
     for a in range(4):
         for j, b in enumerate(cols):
@@ -140,3 +152,48 @@ def redesign(
     if failed:  # the firmware's newtons-per-throttle uses NUM_MOTORS
         values["NUM_MOTORS"] = len(cols) - len(failed)
     return Redesign(params.updated(values), tuple(notes), tuple(loud), data)
+
+
+def rotor_text(label: str, output: int) -> str:
+    """A rotor in prose: ``rotor0 (out 0)``.
+
+    >>> rotor_text("front_right", 2)
+    'front_right (out 2)'
+    """
+    return f"{label} (out {output})"
+
+
+def failed_airframe(
+    airframe: Airframe, failed: Sequence[int], give_up: Sequence[str] = ()
+) -> Airframe:
+    """``airframe`` without the rotors on the board outputs ``failed``.
+
+    Each rotor left keeps its label (its name, or ``rotor{i}`` with ``i`` its index in
+    ``airframe``, so that reports name the same rotor as before), and the ``give_up`` axes may
+    stay uncontrolled (``allow_uncontrolled``).
+
+    Raises
+    ------
+    AuthorityError
+        An output without a rotor, an axis that cannot be given up, or no rotor left.
+    """
+    outputs = [r.output for r in airframe.rotors]
+    for f in failed:
+        if f not in outputs:
+            raise AuthorityError(
+                f"--failed {f}: no rotor on output {f} (rotors on outputs "
+                f"{', '.join(map(str, outputs)) or 'none'})"
+            )
+    for axis in give_up:
+        if axis not in GIVE_UP_CHOICES:
+            raise AuthorityError(
+                f"--give-up: expected one of {', '.join(GIVE_UP_CHOICES)}, got {axis!r}"
+            )
+    labels = airframe.actuator_labels()
+    rotors = tuple(
+        replace(r, name=labels[i]) for i, r in enumerate(airframe.rotors) if r.output not in failed
+    )
+    if not rotors:
+        raise AuthorityError("--failed: that is every rotor; nothing is left to fly with")
+    allow = tuple(dict.fromkeys([*airframe.allow_uncontrolled, *give_up]))
+    return replace(airframe, rotors=rotors, allow_uncontrolled=allow)

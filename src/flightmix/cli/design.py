@@ -10,8 +10,15 @@ a valid value saved in ``--merge`` is kept); ``--set`` changes any parameter (ap
 A layout whose PWM timer groups would be harmful on ``--board`` is refused with the outputs to
 move; after writing, the commands that load the file onto the board are printed.
 
+``--failed I[,J...]``, ``--give-up Qz`` and ``--inverse max-authority`` design the mixer of the
+rotors left (:func:`flightmix.design.degraded.redesigned`) and print that design's own report:
+its matrix, its hover and the torque authority left at the hover thrust of the airframe's mass.
+When the rotors left cannot control the axes kept at that thrust nothing is written (exit 1) and
+the error names the ``--give-up`` options that would work.
+
 The report (text, or JSON with ``--json``) goes to stdout, warnings to stderr. Exit codes: 0 ok;
-1 the design was made but the vehicle cannot hover at its mass; 2 bad input.
+1 the design was made but the vehicle cannot hover at its mass, or a redesign was refused (not
+controllable); 2 bad input.
 """
 
 from __future__ import annotations
@@ -76,7 +83,7 @@ def add_parser(subparsers: Any) -> None:
     )
     p.add_argument("--force", action="store_true", help="overwrite FILE if it exists")
     p.add_argument("--json", action="store_true", help="print the report as JSON")
-    # authority options (issue 9): the logic is flightmix.analysis.redesign
+    # authority options (issue 9): the logic is flightmix.design.degraded
     p.add_argument(
         "--inverse",
         choices=("pinv", "max-authority"),
@@ -88,7 +95,8 @@ def add_parser(subparsers: Any) -> None:
         "--failed",
         default="",
         metavar="I[,J...]",
-        help="design for the remaining motors (board outputs of failed ones)",
+        help="design for the rotors left when those on these board outputs have failed "
+        "(refused, exit 1, if they cannot control the vehicle at hover)",
     )
     p.add_argument(
         "--give-up",
@@ -116,14 +124,26 @@ def _bandwidth(args: argparse.Namespace) -> tuple[float | None, float | None]:
     return parse_bandwidth(text) if text else (None, None)
 
 
-def _check_findings(params: Any, airframe: Any, board: str, already: list[str]) -> list[str]:
+def _check_findings(
+    params: Any, airframe: Any, board: str, already: list[str], degraded: Any = None
+) -> list[str]:
     """What ``flightmix check --airframe`` would say of the file being written, errors and
-    warnings (the design's own file passes; ``--set`` and ``--merge`` can change that)."""
+    warnings (the design's own file passes; ``--set`` and ``--merge`` can change that). A
+    degraded design is checked as ``check --failed I --give-up Qz`` checks it: against the
+    airframe without its failed rotors."""
     from flightmix.check import check_params
     from flightmix.check.findings import Severity
 
+    if degraded is None:
+        found = check_params(params, board=board, airframe=airframe)
+    else:
+        from flightmix.check.declared import declare
+
+        failed = [o for _, o in degraded.failed]
+        declared = declare(airframe, params, failed=failed, give_up=degraded.give_up)
+        found = declared.excuse(check_params(params, board=board, airframe=declared.expected))
     out = []
-    for f in check_params(params, board=board, airframe=airframe):
+    for f in found:
         if f.severity == Severity.INFO:
             continue
         line = f"check: {f.severity.value} {f.rule}: {f.message}; {f.fix}"
@@ -140,19 +160,29 @@ def run(args: argparse.Namespace) -> int:
     from flightmix.params.loading import load_instructions
 
     airframe = load_airframe(args.airframe)
-    design = design_mixer(
-        airframe,
-        normalised=args.normalised,
-        secondary=args.secondary,
-        board=args.board,
-        bandwidth_hz=_bandwidth(args),
-    )
+    degraded = _redesign(args, airframe)
+    if degraded is not None and degraded.refused is not None:
+        if args.json:
+            print(dumps_json({"refused": degraded.refused, "output": None,
+                              "failed": [o for _, o in degraded.failed],
+                              "give_up": list(degraded.give_up)}))  # fmt: skip
+        print(f"flightmix: error: {degraded.refused}", file=sys.stderr)
+        print("flightmix: note: nothing written", file=sys.stderr)
+        return EXIT_FOUND_ERROR
+    if degraded is not None:
+        design = degraded.design
+    else:
+        design = design_mixer(
+            airframe,
+            normalised=args.normalised,
+            secondary=args.secondary,
+            board=args.board,
+            bandwidth_hz=_bandwidth(args),
+        )
     params = design.params
     warnings = list(design.warnings)
-    redone = _redesign(args, params)
-    if redone is not None:
-        params = redone.params
-        warnings.extend(redone.loud)
+    if degraded is not None:
+        warnings.extend(degraded.loud)
     if args.merge is not None:
         params, extra = design.merged_into(load_params(args.merge))
         # The design was checked against the saved primary: no advice to --merge.
@@ -161,30 +191,21 @@ def run(args: argparse.Namespace) -> int:
         warnings = [*said, *warnings[len(said) :], *extra]
     if args.set:
         params = params.updated(parse_sets(args.set))
-    warnings.extend(_check_findings(params, airframe, args.board, warnings))
+    warnings.extend(_check_findings(params, airframe, args.board, warnings, degraded))
     if args.output is not None:
         save_params(params, args.output, force=args.force)
-    report = design.report
+    report = design.report if degraded is None else degraded.report
     if args.json:
         data = report.to_dict()
         data["warnings"] = warnings
         data["output"] = args.output
         data["merged_from"] = args.merge
         data["parameter_count"] = len(params)
-        if redone is not None:
-            data["redesign"] = {**redone.data, "notes": list(redone.notes)}
+        if degraded is not None:
+            data["redesign"] = {**degraded.data, "notes": list(degraded.notes)}
         print(dumps_json(data))
     else:
         print(report.text(with_warnings=False))  # the warnings go to stderr, once
-        if redone is not None:
-            print(
-                "\n".join(
-                    [
-                        "Redesigned mixer (the report above is the pseudo-inverse's):",
-                        *(f"  {n}" for n in redone.notes),
-                    ]
-                )
-            )
     for w in warnings:
         print(f"flightmix: warning: {w}", file=sys.stderr)
     if args.output is not None:
@@ -193,6 +214,21 @@ def run(args: argparse.Namespace) -> int:
             f"wrote {len(params)} parameters to {one_line(str(args.output))}{merged}",
             file=sys.stderr,
         )
+        if degraded is not None and (degraded.failed or degraded.give_up):
+            declared = "".join(
+                [
+                    f" --failed {','.join(str(o) for _, o in degraded.failed)}"
+                    if degraded.failed
+                    else "",
+                    *(f" --give-up {a}" for a in degraded.give_up),
+                ]
+            )
+            print(
+                f"check it as the degraded mixer it is: flightmix check "
+                f"{one_line(str(args.output))} --airframe {one_line(str(args.airframe))}"
+                f"{declared}",
+                file=sys.stderr,
+            )
         print(load_instructions(args.output), file=sys.stderr)
     else:
         print(
@@ -203,18 +239,43 @@ def run(args: argparse.Namespace) -> int:
     return EXIT_CANNOT_HOVER if hover is not None and not hover.feasible else EXIT_OK
 
 
-def _redesign(args: argparse.Namespace, params: Any) -> Any:
-    """``--inverse``, ``--failed``, ``--give-up``: :func:`flightmix.analysis.redesign.redesign`."""
+def parse_failed(text: str) -> list[int]:
+    """``--failed I[,J...]``: board output numbers, sorted, without repeats.
+
+    >>> parse_failed("5, 2,2")
+    [2, 5]
+
+    Raises
+    ------
+    AuthorityError
+        Not a list of output numbers.
+    """
+    from flightmix.errors import AuthorityError
+
+    try:
+        return sorted({int(x) for x in text.split(",") if x.strip()})
+    except ValueError:
+        raise AuthorityError(f"--failed: expected output numbers like 0 or 2,5, got "
+                             f"{one_line(text)!r}") from None  # fmt: skip
+
+
+def _redesign(args: argparse.Namespace, airframe: Any) -> Any:
+    """``--inverse``, ``--failed``, ``--give-up``: :func:`flightmix.design.degraded.
+    redesigned` (``None`` when none is given)."""
     if args.inverse == "pinv" and not args.failed and not args.give_up:
         return None
-    from flightmix.analysis.redesign import redesign
+    from flightmix.design.degraded import redesigned
     from flightmix.errors import AuthorityError
 
     if args.secondary:
         raise AuthorityError("--inverse, --failed and --give-up design a primary mixer only")
-    try:
-        failed = sorted({int(x) for x in args.failed.split(",") if x.strip()})
-    except ValueError:
-        raise AuthorityError(f"--failed: expected output numbers like 0 or 2,5, got "
-                             f"{args.failed!r}") from None  # fmt: skip
-    return redesign(params, inverse=args.inverse, failed=failed, give_up=args.give_up)
+    failed = parse_failed(args.failed)
+    return redesigned(
+        airframe,
+        failed=failed,
+        give_up=args.give_up,
+        inverse=args.inverse,
+        normalised=args.normalised,
+        board=args.board,
+        bandwidth_hz=_bandwidth(args),
+    )

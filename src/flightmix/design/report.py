@@ -25,7 +25,7 @@ from flightmix.model.constants import WRENCH_AXES as AXES
 if TYPE_CHECKING:  # pragma: no cover
     from flightmix.design.design import Design
 
-__all__ = ["DesignReport", "HoverReport", "ThrustReport"]
+__all__ = ["DesignReport", "Failure", "HoverReport", "ThrustReport"]
 
 
 @dataclass(frozen=True)
@@ -115,14 +115,63 @@ class ThrustReport:
     firmware_throttle_scale_n: float
 
 
+@dataclass(frozen=True)
+class Failure:
+    """What a degraded design (``flightmix design --failed/--give-up/--inverse``, see
+    :func:`flightmix.design.degraded.redesigned`) was made for, for its report.
+
+    Attributes
+    ----------
+    failed
+        ``(label, output)`` of each failed rotor (no longer in the design's actuators; its
+        output is AUX, undriven).
+    give_up
+        The axes left uncontrolled (``("Qz",)``).
+    inverse
+        ``pinv`` or ``max-authority``.
+    notes
+        The verdict and figures of the redesign (one line each).
+    """
+
+    failed: tuple[tuple[str, int], ...] = ()
+    give_up: tuple[str, ...] = ()
+    inverse: str = "pinv"
+    notes: tuple[str, ...] = ()
+
+    def describe(self, n_rotors: int) -> str:
+        """One line: what the design is for.
+
+        >>> for part in Failure((("rotor0", 0),), ("Qz",)).describe(5).split("; "):
+        ...     print(part)
+        degraded design: rotor0 (out 0) failed (output AUX, not driven)
+        the mixer of the 5 rotors left
+        Qz given up (not controlled: the vehicle will spin)
+        """
+        parts = []
+        if self.failed:
+            gone = ", ".join(f"{label} (out {out})" for label, out in self.failed)
+            parts.append(f"{gone} failed (output AUX, not driven)")
+            parts.append(f"the mixer of the {n_rotors} rotors left")
+        if self.give_up:
+            parts.append(
+                f"{', '.join(self.give_up)} given up (not controlled: the vehicle will spin)"
+            )
+        if self.inverse != "pinv":
+            parts.append(f"{self.inverse} inverse")
+        head = "degraded design" if self.failed or self.give_up else "redesigned mixer"
+        return f"{head}: {'; '.join(parts)}"
+
+
 class DesignReport:
     """What :func:`design_mixer` found, rendered: :meth:`text` and :meth:`to_dict`.
 
-    A view of a :class:`~flightmix.design.Design`: every attribute is the design's.
+    A view of a :class:`~flightmix.design.Design`: every attribute is the design's. With a
+    ``failure`` it is a degraded design's report and says what it was made for.
     """
 
-    def __init__(self, design: Design) -> None:
+    def __init__(self, design: Design, failure: Failure | None = None) -> None:
         self.design = design
+        self.failure = failure
 
     @property
     def name(self) -> str:
@@ -227,6 +276,10 @@ class DesignReport:
         )
         src = f" ({self.source})" if self.source else ""
         lines.append(f"airframe {self.name}{src}: custom {slot} mixer, {form}")
+        fail = self.failure
+        if fail is not None:
+            n_rotors = sum(1 for a in self.actuators if a["kind"] == "rotor")
+            lines.append(fail.describe(n_rotors))
         lines.append("")
         lines.append("actuators:")
         width = max([10] + [len(a["label"]) for a in self.actuators])
@@ -243,6 +296,8 @@ class DesignReport:
                 fc = ", ".join(f"{x:g}" for x in a["force_per_unit"])
                 where += f"  torque ({tq}) N m, force ({fc}) N per unit"
             lines.append(where)
+        for label, out in () if fail is None else fail.failed:
+            lines.append(f"  {label:<{width}} out{out} FAILED: not driven (output type aux)")
         cols = [f"out{a['output']}" for a in self.actuators]
         lines.append("")
         lines.append(
@@ -300,6 +355,10 @@ class DesignReport:
                     f"  {auth.axis}  {auth.negative_nm:+.4g} .. {auth.positive_nm:+.4g} N m"
                     f"  (limited by {lo or '-'} / {hi or '-'})"
                 )
+        if fail is not None and fail.notes:
+            lines.append("")
+            lines.append("verdict of the redesign:")
+            lines.extend(f"  {n}" for n in fail.notes)
         lines.extend(gains_section(self.design))
         lines.append("")
         lines.append(f"{self.parameter_count} parameters")
@@ -316,8 +375,17 @@ class DesignReport:
             f"(normalised), {c.physical_condition_number:.4g} (physical units)"
         ]
         out.append(f"  controlled: {', '.join(c.controlled) or 'none'}")
-        if c.uncontrolled:
-            names = ", ".join(f"{a} ({AXIS_NAMES[AXES.index(a)]})" for a in c.uncontrolled)
+        given = () if self.failure is None else self.failure.give_up
+        if any(a in c.uncontrolled for a in given):
+            names = ", ".join(f"{a} ({AXIS_NAMES[AXES.index(a)]})" for a in given)
+            flags = " ".join(f"--give-up {a}" for a in given)
+            out.append(
+                f"  not controlled: {names}: given up ({flags}): the mixer ignores these "
+                "inputs; the vehicle will spin"
+            )
+        lost = [a for a in c.uncontrolled if a not in given]
+        if lost:
+            names = ", ".join(f"{a} ({AXIS_NAMES[AXES.index(a)]})" for a in lost)
             out.append(
                 f"  not controlled: {names}: no actuator acts on these axes; the mixer "
                 "ignores these inputs"
@@ -466,6 +534,14 @@ class DesignReport:
             "gains": gains_json(self.design),
             "parameter_count": self.parameter_count,
             "warnings": list(self.warnings),
+            "degraded": None
+            if self.failure is None
+            else {
+                "failed": [{"label": lab, "output": out} for lab, out in self.failure.failed],
+                "give_up": list(self.failure.give_up),
+                "inverse": self.failure.inverse,
+                "notes": list(self.failure.notes),
+            },
         }
 
 
