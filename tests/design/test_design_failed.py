@@ -195,3 +195,33 @@ def test_normalised_degraded_design_checks_clean(
     code, shown, _ = run(capsys, "check", str(out), "--airframe", airframe, "--failed", "3",
                          "--give-up", "Qz")  # fmt: skip
     assert code == 0 and "0 errors, 0 warnings" in shown, shown
+
+
+def test_y6_failed_motor_has_no_float_noise_and_its_yaw_balance_is_verified(
+    capsys: pytest.CaptureFixture[str], airframes_dir: Path, tmp_path: Path
+) -> None:
+    airframe = str(airframes_dir / "y6.yaml")
+    out = tmp_path / "y6.yaml"
+    code, _, err = run(capsys, "design", airframe, "--failed", "0", "-o", str(out))
+    assert code == 0, err
+    written = matrix_of(out)
+    for row in written[2:6]:  # the pseudo-inverse leaves 2e-16 of the row here: written as 0
+        assert not np.any((row != 0) & (np.abs(row) < 1e-6 * np.abs(row).max()))
+    assert "check: " not in err  # design's own check of its file, declared
+    code, shown, _ = run(capsys, "check", str(out), "--airframe", airframe, "--failed", "0")
+    # the yaw row's signs are not the spins of a degraded mixer; the airframe's spins balance
+    assert code == 0 and "0 errors, 0 warnings" in shown
+    assert "info  yaw-not-cancelled" in shown and "balance within" in shown
+
+
+def test_a_real_yaw_imbalance_stays_a_warning(
+    capsys: pytest.CaptureFixture[str], airframes_dir: Path, tmp_path: Path
+) -> None:
+    # normalised form: the rotors hover at different throttles, and drag goes with speed
+    # squared, so the degraded octo's drag torques do not balance (about 10 %): still warned
+    airframe = str(airframes_dir / "octo_x.yaml")
+    out = tmp_path / "n.yaml"
+    code, _, err = run(capsys, "design", airframe, "--failed", "3", "--normalised", "-o", str(out))
+    assert code == 0 and "check: warning yaw-not-cancelled" in err
+    code, shown, _ = run(capsys, "check", str(out), "--airframe", airframe, "--failed", "3")
+    assert "warning  yaw-not-cancelled" in shown
