@@ -171,7 +171,7 @@ class _AltitudeHold:
         err = self.target_m - h
         v_sp = min(max(1.2 * err, -1.0), 1.5)
         if airborne:
-            self.integral = min(max(self.integral + 0.4 * err * dt, -3.0), 3.0)
+            self.integral = min(max(self.integral + 2.0 * (v_sp - v_up) * dt, -3.0), 3.0)
         acc = 3.0 * (v_sp - v_up) + self.integral
         acc = min(max(acc, -0.6 * GRAVITY), 0.6 * GRAVITY)
         tilt_cos = max(1.0 - 2.0 * (float(x[7]) ** 2 + float(x[8]) ** 2), 0.5)

@@ -153,12 +153,13 @@ class Verdict:
 
 
 def format_number(x: float) -> str:
-    """Three significant digits (whole numbers from 10,000), never ``-0``.
+    """Three significant digits (whole numbers from 10,000); below 1e-4 in size, ``0`` (float
+    noise of a quantity that did not move); never ``-0``.
 
-    >>> format_number(0.012345), format_number(-1e-12), format_number(123456.7)
+    >>> format_number(0.012345), format_number(-7e-9), format_number(123456.7)
     ('0.0123', '0', '123457')
     """
-    if abs(x) < 5e-10:
+    if abs(x) < 1e-4:
         return "0"
     return f"{x:.3g}" if abs(x) < 1e4 else f"{x:.0f}"
 
