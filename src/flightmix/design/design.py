@@ -22,6 +22,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
+import math
 from typing import Any, Literal
 
 import numpy as np
@@ -67,6 +68,8 @@ __all__ = [
     "design_mixer",
 ]
 
+#: FAILSAFE_THR as a fraction of the hover stick throttle (:func:`_failsafe_throttle`).
+FAILSAFE_OF_HOVER = 0.9
 #: A normalised condition number above this gets a warning.
 CONDITION_WARNING = 1000.0
 #: PWM timer groups (outputs sharing one rate; the highest index written sets it), section 8.
@@ -286,6 +289,9 @@ def design_mixer(
     )
     hover, hover_note, auth_x0 = _hover(af, ctrl, mixer, units, primary_form, normalised)
     thrust = _thrust(af, props, motors) if n_rotors else None
+    failsafe = _failsafe_throttle(hover, thrust, normalised, params)
+    if failsafe is not None:
+        params = params.updated({"FAILSAFE_THR": failsafe})
     if hover is not None and not hover.feasible:
         why = (
             "motors saturate"
@@ -558,6 +564,27 @@ def _params(
     # throttle, so the vehicle sinks rather than climbs); ``--set FAILSAFE_THR=...`` changes it.
     values["FAILSAFE_THR"] = DEFAULT_FAILSAFE_THROTTLE
     return ParamSet.from_mapping(values)
+
+
+def _failsafe_throttle(
+    hover: HoverReport | None, thrust: Any, normalised: bool, params: ParamSet
+) -> float | None:
+    """FAILSAFE_THR a little below hover: :data:`FAILSAFE_OF_HOVER` of the RC throttle stick
+    that holds the weight (on RC loss the board commands FAILSAFE_THR x RC_MAX_THR, times
+    NUM_MOTORS x T_max newtons for a mixer in N), rounded down to 0.01, so the vehicle sinks
+    slowly instead of dropping (a fixed 0.3 lifted 16 % of the octo's weight, and 113 % of the
+    quad's in N); ``None`` (keep the default) without a feasible hover."""
+    if hover is None or not hover.feasible:
+        return None
+    scale = params.float_value("RC_MAX_THR")
+    if not normalised:
+        if thrust is None or not thrust.firmware_throttle_scale_n > 0.0:
+            return None
+        scale *= thrust.firmware_throttle_scale_n
+    stick = abs(hover.command[2]) / scale if scale > 0.0 else 0.0
+    if not 0.0 < stick <= 1.0:
+        return None
+    return math.floor(100.0 * FAILSAFE_OF_HOVER * stick) / 100.0
 
 
 def _design_warnings(
