@@ -56,7 +56,7 @@ def test_every_canned_mixer_draws_its_rotors_and_labels(
     for r in d.rotors:
         assert discs[f"rotor:M{r.number}"] is r.disc
         text = labels[f"label:M{r.number}"].get_text()
-        assert text.startswith(f"M{r.number} / out{r.number - 1}")
+        assert text.startswith(f"rotor{d.rotors.index(r)} (out {r.number - 1}")
         assert r.disc.get_center() == pytest.approx(r.glyph.centre)
     # the nose marker is on the centreline, above everything drawn
     nose = by_gid(d, "nose")["nose"]
@@ -104,7 +104,7 @@ def test_coaxial_discs_side_by_side(drawings: dict[str, Drawing]) -> None:
         assert upper.glyph.true_centre == pytest.approx(lower.glyph.true_centre)
         gap = np.subtract(upper.disc.get_center(), lower.disc.get_center())
         assert np.linalg.norm(gap) == pytest.approx(upper.glyph.diameter_m)
-        assert "(upper)" in upper.label_text and "(lower)" in lower.label_text
+        assert upper.label_text.endswith(", upper)") and lower.label_text.endswith(", lower)")
 
 
 def test_fixed_wing_surfaces_drawn(drawings: dict[str, Drawing]) -> None:
@@ -113,15 +113,15 @@ def test_fixed_wing_surfaces_drawn(drawings: dict[str, Drawing]) -> None:
     assert {p.get_gid() for p in patches} == {"surface:out0", "surface:out1", "surface:out2"}
     assert len(d.surfaces) == 3 and len(d.surfaces[0].patches) == 2  # both ailerons
     labels = {g: a.get_text() for g, a in by_gid(d, "surface-label:").items()}
-    assert labels["surface-label:out0"].startswith("S1 aileron / out0")
-    assert labels["surface-label:out1"].startswith("S2 elevator / out1")
-    assert labels["surface-label:out2"].startswith("S3 rudder / out2")
+    assert labels["surface-label:out0"].startswith("aileron (out 0)")
+    assert labels["surface-label:out1"].startswith("elevator (out 1)")
+    assert labels["surface-label:out2"].startswith("rudder (out 2)")
     (motor,) = d.rotors
-    assert motor.arc is None and motor.label_text == "M5 / out4 (throttle)"
+    assert motor.arc is None and motor.label_text == "rotor0 (out 4, throttle)"
     tilt = by_gid(d, "tilt:")["tilt:M5"]
     assert tilt.xy[1] > tilt.xyann[1] and tilt.xy[0] == pytest.approx(tilt.xyann[0])  # forward
     vt = {g: a.get_text() for g, a in by_gid(drawings["vtail"], "surface-label:").items()}
-    assert vt["surface-label:out1"] == "S2 ruddervator left / out1\nout1 = -0.5 Qy + 0.5 Qz"
+    assert vt["surface-label:out1"] == "ruddervator left (out 1)\nout1 = -0.5 Qy + 0.5 Qz"
 
 
 def test_tilted_axes_and_inverted_rotor() -> None:
@@ -199,9 +199,9 @@ def test_designed_params_spin_arrows_match_the_airframe(name: str) -> None:
     af = load_airframe(path)
     d = render(params_source(design_mixer(af).params, name=f"{name}.yaml"))
     assert len(d.rotors) == len(by_gid(d, "rotor:")) == len(af.rotors)
-    for drawn, rotor in zip(d.rotors, af.rotors, strict=True):
+    for k, (drawn, rotor) in enumerate(zip(d.rotors, af.rotors, strict=True)):
         assert drawn.number == rotor.output + 1
-        assert drawn.label_text.startswith(f"M{rotor.output + 1} / out{rotor.output}")
+        assert drawn.label_text.startswith(f"rotor{k} (out {rotor.output}")
         assert drawn.drawn_spin == rotor.spin  # every example rotor thrusts upwards
         assert display_sense(drawn, d.top) == rotor.spin
         assert f"spin:M{drawn.number}:{rotor.spin}" in by_gid(d, "spin:")

@@ -54,10 +54,11 @@ def test_canned_layout_follows_the_firmware_layouts(mixer_id: int) -> None:
     layout = canned_layout(mixer_id)
     ring = LAYOUTS[mixer_id]
     assert len(layout.rotors) == len(ring)
-    for glyph, spec in zip(layout.rotors, ring, strict=True):
+    for k, (glyph, spec) in enumerate(zip(layout.rotors, ring, strict=True)):
         assert glyph.output == spec.output
         assert glyph.number == spec.output + 1
-        assert glyph.label.startswith(f"M{spec.output + 1} / out{spec.output}")
+        # named as everywhere: rotor{index in the layout} and its board output
+        assert glyph.label.startswith(f"rotor{k} (out {spec.output}")
         assert glyph.spin == spec.spin
         # clockwise from the nose: page x = arm sin(angle), page y = arm cos(angle)
         a = math.radians(spec.angle_deg)
@@ -166,7 +167,7 @@ def test_infer_rotors_gives_lengths_for_a_physical_matrix() -> None:
 def test_rotor_without_thrust_is_noted() -> None:
     params = custom_params({0: [0, 0, -1, 0, 0, 1], 1: [0, 0, 0, 0, 0, 0]})
     layout = params_layout(params)
-    assert any("out1" in n and "position unknown" in n for n in layout.notes)
+    assert any("rotor1 (out 1)" in n and "position unknown" in n for n in layout.notes)
 
 
 def test_invalid_primary_cannot_be_drawn() -> None:
@@ -181,9 +182,9 @@ def test_fixed_wing_surfaces() -> None:
     assert roles == {0: ("aileron", "both"), 1: ("elevator", "centre"), 2: ("rudder", "centre")}
     assert len(fw.surfaces[0].outlines) == 2  # one aileron output, both wings
     (motor,) = fw.rotors
-    assert motor.output == 4 and motor.spin is None and motor.label == "M5 / out4 (throttle)"
+    assert motor.output == 4 and motor.spin is None and motor.label == "rotor0 (out 4, throttle)"
     assert motor.axis == (1.0, 0.0, 0.0) and motor.tilt_deg == pytest.approx(90.0)
-    assert any("out3" in n and "unused" in n for n in fw.notes)
+    assert any("out 3" in n and "unused" in n for n in fw.notes)
 
 
 def test_vtail_ruddervators_are_left_and_right() -> None:
@@ -218,7 +219,7 @@ def test_airframe_layout_to_scale_with_coaxial_and_surfaces() -> None:
     assert layout.to_scale and not layout.inferred
     upper, lower, single = layout.rotors
     assert upper.coaxial == "upper" and lower.coaxial == "lower" and single.coaxial is None
-    assert "(upper)" in upper.label and "(lower)" in lower.label
+    assert upper.label == "rotor0 (out 0, upper)" and lower.label == "rotor1 (out 1, lower)"
     assert upper.diameter_m == pytest.approx(af.propeller.diameter_m)
     assert single.centre == pytest.approx((0.2, -0.3))
     sides = {s.name: s.side for s in layout.surfaces}
@@ -261,7 +262,7 @@ def test_canned_layouts_against_reference_section_9(name: str) -> None:
     assert [r.number for r in layout.rotors] == list(range(1, len(expected) + 1))
     for r, (angle, spin, upper) in zip(layout.rotors, expected, strict=True):
         assert r.output == r.number - 1  # motor n on output n - 1
-        assert r.label.startswith(f"M{r.number} / out{r.number - 1}")
+        assert r.label.startswith(f"rotor{r.number - 1} (out {r.number - 1}")
         px, py = r.true_centre  # page: right, up
         assert math.degrees(math.atan2(px, py)) % 360 == pytest.approx(angle % 360, abs=1e-9)
         assert r.spin == r.apparent_spin == spin
@@ -269,7 +270,7 @@ def test_canned_layouts_against_reference_section_9(name: str) -> None:
             assert r.coaxial is None
         else:
             assert r.coaxial == ("upper" if upper else "lower")
-            assert ("(upper)" if upper else "(lower)") in r.label
+            assert r.label.endswith(", upper)" if upper else ", lower)")
 
 
 def test_fixed_wing_outputs_against_reference_section_9() -> None:
@@ -280,10 +281,10 @@ def test_fixed_wing_outputs_against_reference_section_9() -> None:
         (1, "elevator"),
         (2, "rudder"),
     ]
-    assert [s.label.split(" / ")[0] for s in fw.surfaces] == [
-        "S1 aileron",
-        "S2 elevator",
-        "S3 rudder",
+    assert [s.label for s in fw.surfaces] == [
+        "aileron (out 0)",
+        "elevator (out 1)",
+        "rudder (out 2)",
     ]
     assert [(r.number, r.output) for r in fw.rotors] == [(5, 4)]
 
@@ -304,8 +305,9 @@ def test_designed_params_are_drawn_like_their_airframe(name: str) -> None:
     assert inferred.inferred and inferred.to_scale
     assert "to scale" in inferred.subtitle
     assert [r.output for r in inferred.rotors] == [r.output for r in drawn_af.rotors]
-    for got, want in zip(inferred.rotors, drawn_af.rotors, strict=True):
-        assert got.label.startswith(f"M{want.output + 1} / out{want.output}")
+    for k, (got, want) in enumerate(zip(inferred.rotors, drawn_af.rotors, strict=True)):
+        assert got.label.startswith(f"rotor{k} (out {want.output}")
+        assert want.label.startswith(f"{af.rotors[k].name or f'rotor{k}'} (out {want.output}")
         assert got.true_centre == pytest.approx(want.true_centre, abs=1e-4)
         assert got.centre == pytest.approx(want.centre, abs=1e-4)
         assert got.diameter_m == pytest.approx(want.diameter_m, rel=1e-6)

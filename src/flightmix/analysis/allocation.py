@@ -273,18 +273,26 @@ class AuthorityResult:
         """The human report."""
         v = self.vehicle
         tu = "N m" if v.units == "N" else "normalised"
-        thrust = (f"{-self.fz:.4g} N" if v.units == "N"
-                  else f"{self.thrust_fraction():.3g} of full (Fz = {self.fz:.4g})")  # fmt: skip
+        fz = self.fz + 0.0  # never "-0"
+        if v.units == "N":
+            thrust = f"{-fz + 0.0:.4g} N (Fz = {fz:.4g} N)"
+        else:
+            thrust = f"{self.thrust_fraction():.3g} of full (Fz = {fz:.4g}, normalised)"
+        limit_unit = " N m" if v.units == "N" else ""
+        volume_unit = " (N m)^3" if v.units == "N" else ""
         lines = [
             f"{v.name}: authority at thrust {thrust}",
             f"  motors on outputs {', '.join(str(c) for c in v.columns)}"
             + (f"; failed: {', '.join(str(f) for f in self.failed)}" if self.failed else ""),
             f"  rank of (Fz, Qx, Qy, Qz) rows: {self.rank} of 4",
-            f"  attainable torque set at this thrust ({tu}): volume {self.volume:.4g}",
+            f"  attainable torque set at this thrust ({tu}): volume {self.volume:.4g}{volume_unit}",
         ]
         for k, name in enumerate(("roll Qx", "pitch Qy", "yaw Qz")):
             lo, hi = self.axis_limits[k]
-            lines.append(f"    {name:9s} -{lo:.4g} .. +{hi:.4g}")
+            shown = [
+                f"{sign}{abs(x):.4g}" if abs(x) > 0 else "0" for sign, x in (("-", lo), ("+", hi))
+            ]
+            lines.append(f"    {name:9s} {shown[0]} .. {shown[1]}{limit_unit}")
         lines.append("  fraction of it delivered exactly (thrust and torques as commanded):")
         for name, f in self.fractions.items():
             bar = "#" * round(20 * f)

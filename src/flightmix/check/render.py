@@ -8,6 +8,7 @@ and fix), then a summary line. Colours (severity only) are used only when asked 
 from __future__ import annotations
 
 import os
+import re
 from typing import TextIO
 
 from flightmix.check.api import CheckReport
@@ -20,6 +21,17 @@ _COLOURS = {
 }
 _RESET = "\033[0m"
 _DIM = "\033[2m"
+#: A number that is a negative zero as printed (``-0``, ``-0.0``, ``-0.000``, ``-0e+00``).
+_NEGATIVE_ZERO = re.compile(r"(?<![\w.])-(0(?:\.0*)?(?:e[+-]?0+)?)(?![\w.])")
+
+
+def no_negative_zero(text: str) -> str:
+    """``text`` with every number printed as a negative zero written without its sign.
+
+    >>> no_negative_zero("limits -0 .. +0.5, x = -0.000 m, -0.01 and v-0 kept")
+    'limits 0 .. +0.5, x = 0.000 m, -0.01 and v-0 kept'
+    """
+    return _NEGATIVE_ZERO.sub(r"\1", text)
 
 
 def use_colour(stream: TextIO) -> bool:
@@ -75,7 +87,7 @@ def render_text(report: CheckReport, *, colour: bool = False) -> str:
             if colour:
                 sev = f"{_COLOURS[f.severity]}{sev}{_RESET}"
                 where = f"{_DIM}{where}{_RESET}"
-            lines.append(f"{sev}  {rule}  {where}  {f.text()}")
+            lines.append(f"{sev}  {rule}  {where}  {no_negative_zero(f.text())}")
     else:
         lines.append("no findings")
     lines.append(summary_line(report))

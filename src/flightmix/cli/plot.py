@@ -28,8 +28,9 @@ def add_parser(subparsers: Any) -> None:
         "plot",
         help=HELP,
         description=(
-            "Draw a top view, nose up: rotors to scale with their motor number and output "
-            "channel, spin (seen from above), coaxial pairs side by side, tilted thrust axes, "
+            "Draw a top view, nose up: rotors to scale with their name and board output "
+            "(rotor0 (out 0)), spin (seen from above), coaxial pairs side by side, tilted "
+            "thrust axes, "
             "servos and surfaces. With --authority, add the roll/pitch/yaw torque the mixer "
             "delivers exactly at hover thrust, firmware saturation included."
         ),

@@ -91,7 +91,7 @@ class DrawnRotor:
 
     @property
     def label_text(self) -> str:
-        """The label drawn (``M1 / out0``)."""
+        """The label drawn (``rotor0 (out 0)``)."""
         return str(self.label.get_text())
 
     @property
@@ -282,7 +282,11 @@ def draw_top_view(
         )
     # Names come from file names: escape what matplotlib cannot draw (bytes that are not UTF-8,
     # control characters), as every message does.
-    ax.set_title(f"{one_line(layout.title, 200)}\n{one_line(layout.subtitle, 200)}", fontsize=11)
+    # The subtitle is wrapped to the figure's width (a parameter file's says where the rotors
+    # came from, in a long sentence), never cut.
+    width = max(40, int(11.0 * ax.get_window_extent().width / ax.figure.dpi))  # per inch
+    sub = "\n".join(textwrap.wrap(one_line(layout.subtitle, 400), width))
+    ax.set_title(f"{one_line(layout.title, 200)}\n{sub}", fontsize=10.5)
     legend = _draw_legend(ax, layout, legend_ax)
     return rotors, surfaces, nose, legend
 
@@ -400,19 +404,24 @@ def _draw_rotors(
                 zorder=7,
                 gid=f"tilt:M{r.number}",
             )
-            text = "thrust" if r.tilt_deg > 89.5 else f"{r.tilt_deg:.0f}°"
-            ax.text(
-                tip[0],
-                tip[1],
-                f" {text} ",
-                color=TILT_COLOUR,
-                fontsize=8,
-                ha="left" if unit_x >= 0 else "right",
-                va="center",
-                zorder=7,
-            )
+            if r.tilt_deg > 89.5:  # a pusher or puller: the arrow is its thrust
+                ax.text(
+                    tip[0],
+                    tip[1],
+                    " thrust ",
+                    color=TILT_COLOUR,
+                    fontsize=8,
+                    ha="left" if unit_x >= 0 else "right",
+                    va="center",
+                    zorder=7,
+                    gid=f"tilt-label:M{r.number}",
+                )
         anchor, ha, va, dy = groups[idx]
         text = r.label
+        if tip is not None and r.tilt_deg <= 89.5:
+            # in the rotor's label, which sits clear of the others: labels at the arrow tips
+            # of neighbouring rotors tilted towards each other overlapped
+            text += f", tilted {r.tilt_deg:.0f}°"
         if r.spin is not None and squash < 0.3:
             text += f" ({r.spin} {_seen_from(r.axis)})"
         label = ax.annotate(
@@ -683,10 +692,11 @@ def draw_authority(axes: Sequence[Axes], auth: Authority, *, legend_ax: Axes | N
         ax.axhline(0.0, color="#999999", lw=0.6)
         ax.axvline(0.0, color="#999999", lw=0.6)
         ax.tick_params(labelsize=8)
+        shown = [limit_text(auth.axis_limits[a, 0], auth.axis_limits[a, 1]) for a in (i, j)]
+        unit = "" if units == "normalised" else f" {units}"
         lines = [
-            f"{AXIS_NAMES[a].split()[0]}: "
-            f"{limit_text(auth.axis_limits[a, 0], auth.axis_limits[a, 1])}"
-            for a in (i, j)
+            f"{AXIS_NAMES[a].split()[0]}: {text}{unit if text != 'none' else ''}"
+            for a, text in zip((i, j), shown, strict=True)
         ]
         if not np.any(plane.limit > 0):
             ax.text(

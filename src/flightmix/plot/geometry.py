@@ -11,7 +11,10 @@ Conventions
   Seen from above, a rotation from x to y (about +z, down) is clockwise on the page, so a rotor
   spinning counter-clockwise seen from above turns counter-clockwise on the page.
 - Angles of the canned layouts are measured from the nose, clockwise positive (as in the user
-  guide); motor numbers are 1-based, motor ``n`` on output ``n - 1`` (``M1 / out0``).
+  guide). A rotor is labelled as everywhere in flightmix: its airframe name, else ``rotor{i}``
+  with ``i`` its index in the rotor list (airframe, canned layout or inferred), and its board
+  output (``rotor0 (out 0)``, ``front_right (out 2)``). Artist ids (``gid``) keep the motor
+  number ``M{output + 1}``.
 - A coaxial pair (two rotors at the same x, y) is drawn side by side: the two discs are moved
   apart across the arm, by half a diameter each, and joined by a short bar to the true position.
 """
@@ -86,7 +89,8 @@ class RotorGlyph:
         ``"upper"``/``"lower"`` for a coaxial pair whose order is known, ``"pair"`` when it is
         not (an inferred layout), else ``None``.
     label
-        ``"M1 / out0"`` (with ``upper``/``lower`` or a role such as ``throttle``).
+        ``"rotor0 (out 0)"`` or ``"front_right (out 2)"`` (with ``upper``/``lower`` or a role
+        such as ``throttle``).
     """
 
     number: int
@@ -166,7 +170,7 @@ class SurfaceGlyph:
     outlines
         The polygons drawn for it (page coordinates); two for an aileron on both wings.
     label
-        ``"S1 aileron / out0"``.
+        ``"aileron (out 0)"``.
     detail
         How the mixer drives it (``out1 = -0.5 Qy + 0.5 Qz``) or its torque per unit.
     """
@@ -278,7 +282,8 @@ def canned_layout(
         n = len(table.output_types)
         diameter = _fit_diameter(n, arm_m)
         rotors = tuple(
-            _rotor(i, _ring_position(arm_m, 360.0 * i / n), None, diameter) for i in range(n)
+            _rotor(i, _ring_position(arm_m, 360.0 * i / n), None, diameter, index=i)
+            for i in range(n)
         )
         return Layout(
             head,
@@ -292,14 +297,14 @@ def canned_layout(
     n_positions = len(ring) // 2 if coaxial else len(ring)
     diameter = _fit_diameter(n_positions, arm_m, coaxial=coaxial)
     rotors_list = []
-    for r in ring:
+    for k, r in enumerate(ring):
         pos = _ring_position(arm_m, r.angle_deg)
         coax: Coaxial | None = None
         if r.coaxial_upper is not None:
             coax = "upper" if r.coaxial_upper else "lower"
             pos = (pos[0], pos[1], -0.02 if r.coaxial_upper else 0.02)
         spin: Spin = "CCW" if r.spin == "CCW" else "CW"
-        rotors_list.append(_rotor(r.output, pos, spin, diameter, coaxial=coax))
+        rotors_list.append(_rotor(r.output, pos, spin, diameter, coaxial=coax, index=k))
     return Layout(
         head,
         f"nominal geometry: {arm_m:g} m arms; top view, nose up",
@@ -329,11 +334,12 @@ def _rotor(
     axis: Vector = (0.0, 0.0, -1.0),
     coaxial: Coaxial | None = None,
     role: str = "",
+    index: int = 0,
+    name: str | None = None,
 ) -> RotorGlyph:
-    label = f"M{output + 1} / out{output}"
+    shown = one_line(name, LABEL_CHARS) if name else f"rotor{index}"
     extra = [x for x in (coaxial if coaxial in ("upper", "lower") else None, role) if x]
-    if extra:
-        label += f" ({', '.join(extra)})"
+    label = f"{shown} ({', '.join([f'out {output}', *extra])})"
     return RotorGlyph(
         number=output + 1,
         output=output,
@@ -410,17 +416,25 @@ def _fixed_wing_layout(table: MixerTable, head: str) -> Layout:
             name = "ruddervator"
         specs.append(_SurfaceSpec(name, out, q, mixing_text(table, out)))
     surfaces, body, notes = place_surfaces(specs, span=span, inverted_v=table.id == 10)
-    rotors = []
+    rotors: list[RotorGlyph] = []
     for out in cols:
         if table.output_types[out] == OutputType.MOTOR:
             pos = (0.42 * span, 0.0, 0.0)
             rotors.append(
-                _rotor(out, pos, None, 0.25 * span, axis=(1.0, 0.0, 0.0), role="throttle")
+                _rotor(
+                    out,
+                    pos,
+                    None,
+                    0.25 * span,
+                    axis=(1.0, 0.0, 0.0),
+                    role="throttle",
+                    index=len(rotors),
+                )
             )
     unused = [i for i in range(5) if table.output_types[i] == OutputType.AUX]
     notes = (
         *notes,
-        *(f"out{i} (M{i + 1}) is unused (AUX)" for i in unused),
+        *(f"out {i} is unused (AUX)" for i in unused),
         "throttle: " + mixing_text(table, 4),
     )
     return Layout(
@@ -557,7 +571,7 @@ def place_surfaces(
             notes.append(f"out{sp.output} {shown}: no single clear torque, drawn beside")
         named = _side_from_name(sp.name) is not None
         place = "" if side in (None, "both", "centre") or named else f" {side}"
-        label = f"S{sp.output + 1} {shown}{place} / out{sp.output}"
+        label = f"{shown}{place} (out {sp.output})"
         glyphs.append(
             SurfaceGlyph(
                 sp.name, sp.output, role, side or "centre", sp.effect, outlines, label, sp.detail
@@ -669,19 +683,19 @@ def table_layout(
         diameter = diameter if to_scale else round(diameter, 3)
     rotors = _side_by_side(
         tuple(
-            _rotor(r.output, p, r.spin, diameter, axis=r.axis)
-            for r, p in zip(inferred, positions, strict=True)
+            _rotor(r.output, p, r.spin, diameter, axis=r.axis, index=k)
+            for k, (r, p) in enumerate(zip(inferred, positions, strict=True))
         ),
         tol_m=tol,
     )
     notes = [
-        f"out{r.output} (M{r.output + 1}): no thrust in the matrix, position unknown"
-        for r in inferred
+        f"rotor{k} (out {r.output}): no thrust in the matrix, position unknown"
+        for k, r in enumerate(inferred)
         if r.thrust == 0.0
     ]
     notes += [
-        f"out{r.output} (M{r.output + 1}): no drag torque in the matrix, spin unknown"
-        for r in inferred
+        f"rotor{k} (out {r.output}): no drag torque in the matrix, spin unknown"
+        for k, r in enumerate(inferred)
         if r.thrust > 0.0 and r.spin is None
     ]
     cols = actuator_columns(table)
@@ -808,7 +822,7 @@ def airframe_layout(airframe: object, *, title: str | None = None) -> Layout:
         axis = tuple(float(a) for a in r.axis)
         n = math.sqrt(sum(a * a for a in axis)) or 1.0
         unit: Vector = (axis[0] / n, axis[1] / n, axis[2] / n)
-        rotors.append(_rotor(r.output, pos, r.spin, d, axis=unit))
+        rotors.append(_rotor(r.output, pos, r.spin, d, axis=unit, index=i, name=r.name))
     coax = _coaxial_roles(rotors)
     glyphs = _side_by_side(tuple(coax))
     reach = max((math.hypot(*r.true_centre) + r.diameter_m / 2 for r in glyphs), default=0.0)
@@ -855,7 +869,7 @@ def _coaxial_roles(rotors: list[RotorGlyph], tol_m: float = 1e-3) -> list[RotorG
             role: Coaxial = "pair"
         else:
             role = "upper" if all(r.position_m[2] < o.position_m[2] for o in mates) else "lower"
-        label = f"M{r.number} / out{r.output}" + (f" ({role})" if role != "pair" else "")
+        label = r.label[:-1] + f", {role})" if role != "pair" else r.label
         out[i] = RotorGlyph(
             r.number, r.output, r.position_m, r.centre, r.axis, r.spin, r.diameter_m, role, label
         )

@@ -2,30 +2,55 @@
 
 Four panels sharing the time axis: attitude with its set-points, body rates, motor outputs with
 saturated stretches shaded, and altitude; the scenario's events (faults, steps, arming) are
-dotted vertical lines, a crash a red one.
+dotted vertical lines with a number, written out above the attitude panel; a crash is a red
+line.
 """
 
 from __future__ import annotations
 
 import io
 import os
+import textwrap
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 
 from flightmix.atomic import write_bytes_atomic
+from flightmix.errors import one_line
 from flightmix.plot import PlotError
 from flightmix.sim.loop import SimResult
 
 _FORMATS = {".png": "png", ".svg": "svg", ".pdf": "pdf"}
+#: Events not drawn (mode changes the controller makes every flight).
+_QUIET_EVENTS = ("rc", "offboard", "altitude")
+#: Events closer than this fraction of the time span share a row of number tags no more.
+_TAG_GAP = 0.025
+
+
+def event_tags(times: Sequence[float], span: float) -> list[int]:
+    """The row (0 at the top) of each event's number tag: an event within ``_TAG_GAP`` of the
+    span of one already in a row goes one row down, so no two tags overlap.
+
+    >>> event_tags([0.0, 0.01, 0.02, 5.0], 10.0)
+    [0, 1, 2, 0]
+    """
+    rows: list[int] = []
+    placed: list[tuple[float, int]] = []
+    for t_e in times:
+        taken = {row for t_o, row in placed if abs(t_o - t_e) < _TAG_GAP * max(span, 1e-9)}
+        row = next(r for r in range(len(placed) + 1) if r not in taken)
+        rows.append(row)
+        placed.append((t_e, row))
+    return rows
 
 
 def trace_figure(result: SimResult) -> Any:
     """A matplotlib Figure of ``result`` (see the module docstring)."""
-    from matplotlib.figure import Figure
+    from flightmix.plot.draw import new_figure
 
     t = result.t_s
-    fig = Figure(figsize=(10, 11), layout="constrained")
+    fig = new_figure(10.0, 11.0)  # on an Agg canvas: measurable, like every other picture
     axes = fig.subplots(4, 1, sharex=True)
     ax_att, ax_rate, ax_mot, ax_alt = axes
     eul = np.degrees(result.euler_rad)
@@ -56,28 +81,41 @@ def trace_figure(result: SimResult) -> Any:
     ax_alt.plot(t, -result.position_m[:, 2], color="k", label="altitude")
     ax_alt.set_ylabel("altitude (m)")
     ax_alt.set_xlabel("time (s)")
-    for t_e, label in result.events:
-        if label in ("rc", "offboard", "altitude"):
-            continue
+    shown = [(t_e, label) for t_e, label in result.events if label not in _QUIET_EVENTS]
+    span = float(t[-1] - t[0]) if len(t) > 1 else 1.0
+    tags = event_tags([t_e for t_e, _ in shown], span)
+    for n, ((t_e, _), row) in enumerate(zip(shown, tags, strict=True), start=1):
         for ax in axes:
             ax.axvline(t_e, color="0.4", ls=":", lw=1)
+        # a short number on the line (inside the panel, rows apart where events are close);
+        # what happened is written out in the panel's title, which the layout never cuts
         ax_att.annotate(
-            label, (t_e, 1.0), xycoords=("data", "axes fraction"), rotation=90,
-            va="top", ha="right", fontsize=8, color="0.3",
+            str(n), (t_e, 1.0), xycoords=("data", "axes fraction"),
+            xytext=(0.0, -3.0 - 12.0 * row), textcoords="offset points",
+            ha="center", va="top", fontsize=8, color="0.2",
+            bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": "0.6", "lw": 0.6},
+            gid=f"event:{n}",
         )  # fmt: skip
+    if shown:
+        listed = "; ".join(
+            f"{n} {one_line(label, 80)} (t = {t_e:.2f} s)"
+            for n, (t_e, label) in enumerate(shown, start=1)
+        )
+        ax_att.set_title(
+            textwrap.fill(f"events: {listed}", 130), fontsize=8, loc="left", color="0.25"
+        )
     if result.crash_t_s is not None:
         for ax in axes:
             ax.axvline(result.crash_t_s, color="red", lw=1.5)
     for ax in axes:
         ax.grid(True, alpha=0.3)
         ax.legend(loc="best", fontsize=8, ncol=3)
-    title = f"{result.scenario}: {result.verdict}"
+    title = f"{one_line(result.scenario, 80)}: {result.verdict}"
     if result.reason:
-        title += (
-            f" ({result.reason} at t = {result.crash_t_s:.2f} s)"
-            if result.crash_t_s
-            else f" ({result.reason})"
-        )
+        reason = one_line(result.reason, 200)
+        if result.crash_t_s is not None and "t = " not in reason:
+            reason += f" at t = {result.crash_t_s:.2f} s"
+        title += f" ({reason})"
     fig.suptitle(title)
     return fig
 
