@@ -22,7 +22,7 @@ QUAD = EXAMPLES / "quad_x.yaml"
 
 
 def _designed(airframe: Airframe, normalised: bool) -> ParamSet:
-    return design_mixer(airframe, normalised=normalised).params.updated({"FAILSAFE_THR": 0.3})
+    return design_mixer(airframe, normalised=normalised).params
 
 
 def _swap_columns(params: ParamSet, b: int, c: int) -> ParamSet:

@@ -232,8 +232,11 @@ def test_merge_writes_a_valid_failsafe_throttle(airframes_dir: Path) -> None:
     board = flightmix.ParamSet.from_mapping({"RC_ARM_THRESHOLD": 0.2})
     merged, warnings = d.merged_into(board)
     assert merged["RC_ARM_THRESHOLD"] == board["RC_ARM_THRESHOLD"]
-    assert merged["FAILSAFE_THR"] == pytest.approx(DEFAULT_FAILSAFE_THROTTLE)
+    # the design's own, 0.9 x the hover stick throttle (not the fallback default)
+    designed = d.params.float_value("FAILSAFE_THR")
+    assert 0.0 < designed < 1.0 and designed != pytest.approx(DEFAULT_FAILSAFE_THROTTLE)
+    assert merged["FAILSAFE_THR"] == pytest.approx(designed)
     assert not any("will not arm" in w for w in warnings)
     bad = flightmix.ParamSet.from_mapping({"FAILSAFE_THR": -1.0})
     merged, _ = d.merged_into(bad)
-    assert merged["FAILSAFE_THR"] == pytest.approx(DEFAULT_FAILSAFE_THROTTLE)
+    assert merged["FAILSAFE_THR"] == pytest.approx(designed)

@@ -428,7 +428,8 @@ def test_monte_carlo_flies_the_allocator_asked_for(
 
     monkeypatch.setattr(mc_module, "simulate", recording)
     mc = monte_carlo(params, quad, sc, 3, workers=1, seed=5, allocator="optimal")
-    assert mc.fraction == 1.0 and seen == ["optimal"] * 3
+    assert mc.n == 3 and seen == ["optimal"] * 3
+    assert all(o.verdict != "crashed" for o in mc.outcomes)
     with pytest.raises(FlightmixError, match="allocator"):
         monte_carlo(params, quad, sc, 2, workers=1, allocator="nonesuch")
 

@@ -853,7 +853,7 @@ def _unit_hint(typed: float, units: Mapping[str, float], low: float, high: float
 
     >>> _unit_hint(225.0, {"millimetres": 1e-3, "centimetres": 1e-2}, 0.02, 3.0)
     'did you give millimetres (0.225 m) or centimetres (2.25 m)?'
-    >>> _unit_hint(1.5, {"millimetres": 1e-3, "inches": 0.0254}, 0.025, 1.0)
+    >>> _unit_hint(1.5, {"millimetres": 1e-3}, 0.025, 1.0)
     'check the unit: lengths are in metres'
     """
     fits = [
