@@ -159,3 +159,30 @@ def test_no_suggestion_for_names_far_from_any_mixer_or_for_file_names(
     assert main(["show", name]) == 2
     err = capsys.readouterr().err
     assert "did you mean" not in err and name in err
+
+
+# -- rotor names: the same in authority's report and in the picture ---------------------------
+def test_authority_names_rotors_as_the_picture_does(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from flightmix.plot.draw import render
+    from flightmix.plot.source import load_source
+
+    text = (ROOT / "examples" / "airframes" / "quad_x.yaml").read_text(encoding="utf-8")
+    # rotors listed out of output order, one named: the index is the list's, not the output
+    text = text.replace(
+        "  - {output: 0, arm_m: 0.225, angle_deg: 45, spin: CCW}\n"
+        "  - {output: 1, arm_m: 0.225, angle_deg: 135, spin: CW}\n",
+        "  - {output: 1, arm_m: 0.225, angle_deg: 135, spin: CW}\n"
+        "  - {name: front_right, output: 0, arm_m: 0.225, angle_deg: 45, spin: CCW}\n",
+    )
+    assert "front_right" in text
+    airframe = tmp_path / "named.yaml"
+    airframe.write_text(text, encoding="utf-8")
+    assert main(["authority", str(airframe), "--failed", "0"]) in (0, 1)
+    out = capsys.readouterr().out
+    assert "motors: rotor0 (out 1), front_right (out 0), rotor2 (out 2), rotor3 (out 3)" in out
+    assert "failed: front_right (out 0)" in out
+    labels = sorted(r.label_text for r in render(load_source(str(airframe))).rotors)
+    assert labels == ["front_right (out 0)", "rotor0 (out 1)", "rotor2 (out 2)", "rotor3 (out 3)"]
+    assert "-0 " not in out and "-0\n" not in out

@@ -26,7 +26,7 @@ told (:func:`allocator_for`; ``flightmix sim --allocator`` follows the same conv
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -269,9 +269,17 @@ class AuthorityResult:
         out["warnings"] = list(self.warnings)
         return out
 
-    def text(self) -> str:
-        """The human report."""
+    def text(self, rotor_names: Mapping[int, str] | None = None) -> str:
+        """The human report; rotors named as everywhere, ``rotor0 (out 0)``, by
+        ``rotor_names`` (board output -> the airframe's name) where given, else ``rotor{i}``
+        with ``i`` the rotor's index in output order."""
         v = self.vehicle
+        given = rotor_names or {}
+        order = sorted({*v.columns, *self.failed})
+
+        def rotor(output: int) -> str:
+            return f"{given.get(output) or f'rotor{order.index(output)}'} (out {output})"
+
         tu = "N m" if v.units == "N" else "normalised"
         fz = self.fz + 0.0  # never "-0"
         if v.units == "N":
@@ -282,8 +290,8 @@ class AuthorityResult:
         volume_unit = " (N m)^3" if v.units == "N" else ""
         lines = [
             f"{v.name}: authority at thrust {thrust}",
-            f"  motors on outputs {', '.join(str(c) for c in v.columns)}"
-            + (f"; failed: {', '.join(str(f) for f in self.failed)}" if self.failed else ""),
+            f"  motors: {', '.join(rotor(c) for c in v.columns)}"
+            + (f"; failed: {', '.join(rotor(f) for f in self.failed)}" if self.failed else ""),
             f"  rank of (Fz, Qx, Qy, Qz) rows: {self.rank} of 4",
             f"  attainable torque set at this thrust ({tu}): volume {self.volume:.4g}{volume_unit}",
         ]

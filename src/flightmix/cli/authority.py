@@ -95,7 +95,10 @@ def run(args: argparse.Namespace) -> int:
         from flightmix.plot.authority_set import check_output
 
         check_output(args.plot, force=args.force)
-    vehicle = vehicle_of_source(load_source(args.target))
+    source = load_source(args.target)
+    vehicle = vehicle_of_source(source)
+    # the rotors' names as the picture and every command give them: "lift_fr", "rotor0"
+    rotor_names = {r.output: r.label.split(" (out ")[0] for r in source.layout.rotors}
     fz = collective_for(
         vehicle, thrust_fraction=args.thrust_fraction, thrust_n=args.thrust_n,
         mass_kg=args.mass_kg,
@@ -108,7 +111,7 @@ def run(args: argparse.Namespace) -> int:
 
         print(dumps_json(result.to_dict()))
     else:
-        print(result.text())
+        print(result.text(rotor_names))
     if args.plot is not None:
         import sys
 
