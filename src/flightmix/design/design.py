@@ -20,9 +20,9 @@ Two forms (see :mod:`flightmix.design.maths` for the mathematics):
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
-import math
 from typing import Any, Literal
 
 import numpy as np
