@@ -96,12 +96,7 @@ def test_design_of_every_example_airframe_passes_check(
     assert params["USE_MOTOR_PARAM"] == (0 if form == "normalised" else 1)
     assert 0.0 <= float(params["FAILSAFE_THR"]) <= 1.0
     assert _problems(out, None) == []
-    with_airframe = _problems(out, str(airframe))
-    if saved is not None and saved.name.startswith("vtail"):
-        # the saved V-tail board's FAILSAFE_THR = 0 is valid, so the merge keeps it, and on a
-        # multirotor that drops the vehicle on RC loss: a true warning
-        with_airframe = [p for p in with_airframe if not p.startswith("failsafe-throttle-low")]
-    assert with_airframe == []
+    assert _problems(out, str(airframe)) == []
 
 
 def test_design_writes_the_default_failsafe_throttle_and_takes_set(tmp_path: Path) -> None:
@@ -119,12 +114,19 @@ def test_design_writes_the_default_failsafe_throttle_and_takes_set(tmp_path: Pat
 
 def test_design_keeps_a_valid_saved_failsafe_throttle(tmp_path: Path) -> None:
     saved = tmp_path / "saved.yaml"
-    argv = ["params", "--mixer", "quad_x", "--set", "FAILSAFE_THR=0.25", "-o", str(saved)]
+    argv = ["params", "--mixer", "quad_x", "--set", "FAILSAFE_THR=0.4", "-o", str(saved)]
     assert main(argv) == 0
     out = tmp_path / "b.yaml"
     af = str(AIRFRAMES[0].parent / "quad_x.yaml")
     assert main(["design", af, "--normalised", "--merge", str(saved), "-o", str(out)]) == 0
-    assert load_params(out)["FAILSAFE_THR"] == pytest.approx(0.25)
+    assert load_params(out)["FAILSAFE_THR"] == pytest.approx(0.4)
+    # one that would drop this vehicle on RC loss (under half its hover throttle) is replaced
+    low = tmp_path / "low.yaml"
+    assert main(["params", "--mixer", "quad_x", "--set", "FAILSAFE_THR=0.1", "-o", str(low)]) == 0
+    out2 = tmp_path / "c.yaml"
+    assert main(["design", af, "--normalised", "--merge", str(low), "-o", str(out2)]) == 0
+    written = float(load_params(out2)["FAILSAFE_THR"])
+    assert written > 0.2 and _problems(out2, af) == []
 
 
 def test_design_prints_how_to_load_the_file(

@@ -103,7 +103,7 @@ def test_failsafe_far_below_hover_is_found() -> None:
              if f.rule == "failsafe-throttle-low"]
     assert [f.rule for f in found] == ["failsafe-throttle-low"]
     (f,) = found
-    assert f.severity == Severity.INFO
+    assert f.severity == Severity.WARNING
     assert "FAILSAFE_THR = 0.05 is far below the hover throttle 0.40" in f.message
     assert "lifts 13 % of its" in f.message  # 0.05 / 0.4 of the weight: the mixer is in N
     assert "e.g. 0.36" in (f.fix or "")

@@ -121,19 +121,32 @@ def test_merge_keeps_every_other_parameter(airframes_dir: Path) -> None:
     merged, warnings = d.merged_into(saved)
     assert set(merged) == set(saved)  # a whole board: the design adds no new names
     for name in saved:
-        if name in d.params and name not in ("SECONDARY_MIXER", "FAILSAFE_THR"):
+        if name in d.params and name != "SECONDARY_MIXER":
             assert merged[name] == d.params[name], name
-        else:  # a valid saved FAILSAFE_THR is the user's own: kept
+        else:
             assert merged[name] == saved[name], name
     assert merged["PRIMARY_MIXER"] == 11 and merged["FIXED_WING"] == 0
     assert merged["RC_F_AXIS"] == 2  # the saved fixed wing had 0
-    assert warnings == ()  # the saved SECONDARY_MIXER is 255
+    # the saved SECONDARY_MIXER is 255; the saved fixed wing's FAILSAFE_THR = 0 would drop this
+    # quad on RC loss, so the design's own is written, and said
+    assert saved.float_value("FAILSAFE_THR") == 0.0
+    (w,) = warnings
+    assert "FAILSAFE_THR = 0 is under half" in w and "on RC loss it would fall" in w
+
+
+def test_merge_keeps_a_valid_saved_failsafe_throttle(airframes_dir: Path) -> None:
+    d = flightmix.design_mixer(flightmix.load_airframe(airframes_dir / "quad_x.yaml"))
+    hover_stick = d.params.float_value("FAILSAFE_THR") / 0.9
+    for kept in (0.6 * hover_stick, 0.95):  # a user's own choice above half the hover: kept
+        merged, warnings = d.merged_into(load_params(SAVED).updated({"FAILSAFE_THR": kept}))
+        assert merged.float_value("FAILSAFE_THR") == pytest.approx(kept, abs=1e-6)
+        assert warnings == ()
 
 
 def test_merge_replaces_a_canned_secondary_under_a_physical_design(airframes_dir: Path) -> None:
     # USE_MOTOR_PARAM = 1 applies to both mixers: a canned secondary's throttle-sized rows would
     # be read as Omega^2 whenever offboard control is active, and the vehicle drops.
-    saved = load_params(SAVED).updated({"SECONDARY_MIXER": 2})
+    saved = load_params(SAVED).updated({"SECONDARY_MIXER": 2, "FAILSAFE_THR": 0.45})
     d = flightmix.design_mixer(flightmix.load_airframe(airframes_dir / "quad_x.yaml"))
     merged, warnings = d.merged_into(saved)
     assert merged["SECONDARY_MIXER"] == 255 and merged["USE_MOTOR_PARAM"] == 1
@@ -142,7 +155,7 @@ def test_merge_replaces_a_canned_secondary_under_a_physical_design(airframes_dir
 
 
 def test_merge_keeps_a_canned_secondary_under_a_normalised_design(airframes_dir: Path) -> None:
-    saved = load_params(SAVED).updated({"SECONDARY_MIXER": 2})
+    saved = load_params(SAVED).updated({"SECONDARY_MIXER": 2, "FAILSAFE_THR": 0.45})
     quad = flightmix.load_airframe(airframes_dir / "quad_x.yaml")
     merged, warnings = flightmix.design_mixer(quad, normalised=True).merged_into(saved)
     assert merged["SECONDARY_MIXER"] == 2

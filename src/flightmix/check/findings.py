@@ -561,7 +561,7 @@ RULES: Mapping[str, Rule] = _rules(
     ),
     Rule(
         "failsafe-throttle-low",
-        INFO,
+        W,
         "motor",
         "FAILSAFE_THR far below the airframe's hover throttle (the failsafe command under half "
         "the hover command): on RC loss the vehicle falls instead of sinking",

@@ -15,7 +15,7 @@ from typing import Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from flightmix.design.design import Design, DesignError
+from flightmix.design.design import FAILSAFE_OF_HOVER, Design, DesignError
 from flightmix.firmware.canned import CANNED_NAMES, CUSTOM_MIXER_ID, canned_mixer
 from flightmix.firmware.mixer import Mixer
 from flightmix.firmware.schema import (
@@ -172,7 +172,22 @@ def merged_into(design: Design, saved: ParamSet) -> tuple[ParamSet, tuple[str, .
                 "will not arm (the secondary is only used beside a valid primary)"
             )
     if "FAILSAFE_THR" in saved and 0.0 <= saved.float_value("FAILSAFE_THR") <= 1.0:
-        ours = _without(ours, {"FAILSAFE_THR"})  # the user's own valid failsafe throttle stays
+        kept, designed = saved.float_value("FAILSAFE_THR"), ours.float_value("FAILSAFE_THR")
+        # The user's own valid failsafe throttle stays, unless on this vehicle it commands under
+        # half the hover thrust on RC loss (flightmix check's failsafe-throttle-low): it was
+        # chosen for another vehicle, and it would drop this one.
+        hovers = design.hover is not None and design.hover.feasible
+        if hovers and ours.int_value("FIXED_WING") == 0 and (
+            kept < FAILSAFE_UNDER_HOVER * designed / FAILSAFE_OF_HOVER
+        ):
+            warnings.append(
+                f"{saved.where('FAILSAFE_THR')} = {kept:g} is under half this vehicle's hover "
+                f"throttle {designed / FAILSAFE_OF_HOVER:.2f}: on RC loss it would fall; wrote "
+                f"FAILSAFE_THR = {designed:g} (0.9 x hover) instead (--set FAILSAFE_THR=... to "
+                "choose)"
+            )
+        else:
+            ours = _without(ours, {"FAILSAFE_THR"})
     merged = ours.merged_over(saved)
     failsafe = merged.float_value("FAILSAFE_THR")
     if merged.int_value("FIXED_WING") == 0 and not 0.0 <= failsafe <= 1.0:
@@ -268,6 +283,10 @@ def _check_custom_primary(
 
 
 #: What a normalised or physical mixer's motor gains look like, for messages.
+#: A saved FAILSAFE_THR under this fraction of the vehicle's hover stick throttle is replaced
+#: by the design's own (the threshold of flightmix check's ``failsafe-throttle-low``).
+FAILSAFE_UNDER_HOVER = 0.5
+
 _FORM_SIZE = {
     "normalised": "throttle-sized (normalised, USE_MOTOR_PARAM = 0)",
     "physical": "Omega^2-sized (physical, USE_MOTOR_PARAM = 1)",
