@@ -6,7 +6,8 @@
                               [--board BOARD] [--set NAME=VALUE ...] [--force] [--json]
 
 The file holds FAILSAFE_THR = 0.9 x the hover stick throttle (0.3 without a hover; a valid
-value saved in ``--merge`` is kept unless under half the hover throttle); ``--set`` changes any parameter (applied last).
+value saved in ``--merge`` is kept unless under half the hover throttle); ``--set`` changes any
+parameter (applied last).
 A layout whose PWM timer groups would be harmful on ``--board`` is refused with the outputs to
 move; after writing, the commands that load the file onto the board are printed.
 
@@ -79,7 +80,8 @@ def add_parser(subparsers: Any) -> None:
         action="append",
         default=[],
         metavar="NAME=VALUE",
-        help="set a parameter (applied last; repeatable), e.g. FAILSAFE_THR=0.4 (default 0.9 x hover)",
+        help="set a parameter (applied last; repeatable), e.g. FAILSAFE_THR=0.4 "
+        "(default 0.9 x hover)",
     )
     p.add_argument("--force", action="store_true", help="overwrite FILE if it exists")
     p.add_argument("--json", action="store_true", help="print the report as JSON")
