@@ -124,9 +124,13 @@ def test_example_spot_values() -> None:
 
 
 def test_example_round_trip_keeps_every_value_and_the_saver_layout() -> None:
-    """Each line as rosflight_io saved it, the value in its shortest form; the same bits."""
+    """A saved board read and written again is the same file, byte for byte (each unchanged
+    value keeps its text); the same values without their texts are written in the shortest
+    form, with the same bits."""
     p = load_params(EXAMPLE)
-    text = dumps_params(p)
+    assert dumps_params(p) == EXAMPLE.read_text(encoding="utf-8")
+    fresh = ParamSet.from_mapping({n: p[n] for n in p})  # the values alone, no file texts
+    text = dumps_params(fresh)
     expected = "".join(
         f"- {{name: {n}, type: {c}, value: {t if c == 6 else _shortest(t)}}}\n"
         for _, n, c, t in _example_entries()
@@ -137,6 +141,16 @@ def test_example_round_trip_keeps_every_value_and_the_saver_layout() -> None:
     _assert_bit_identical(loads_params(text), p)
 
 
+def test_a_changed_value_is_written_shortest_the_others_keep_their_text() -> None:
+    p = load_params(EXAMPLE)
+    name = next(n for n in p if p.texts.get(n) == "0.1500000059604645")
+    changed = dumps_params(p.updated({name: 0.25})).splitlines()
+    original = EXAMPLE.read_text(encoding="utf-8").splitlines()
+    diff = [(a, b) for a, b in zip(original, changed, strict=True) if a != b]
+    assert diff == [(f"- {{name: {name}, type: 9, value: 0.1500000059604645}}",
+                     f"- {{name: {name}, type: 9, value: 0.25}}")]  # fmt: skip
+
+
 def test_example_is_in_plain_string_order() -> None:
     names = [name for _, name, _, _ in _example_entries()]
     assert names == sorted(names)
@@ -145,7 +159,7 @@ def test_example_is_in_plain_string_order() -> None:
 def test_save_params_writes_example_bytes(tmp_path: pathlib.Path) -> None:
     out = tmp_path / "saved.yaml"
     save_params(load_params(EXAMPLE), out)
-    assert out.read_text(encoding="utf-8") == dumps_params(load_params(EXAMPLE))
+    assert out.read_text(encoding="utf-8") == EXAMPLE.read_text(encoding="utf-8")
     _assert_bit_identical(load_params(out), load_params(EXAMPLE))
 
 

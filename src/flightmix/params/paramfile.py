@@ -142,6 +142,7 @@ stores it as 6 (INT32); rosflight_io would silently skip it
     data: dict[str, ParamValue] = {}
     codes: dict[str, int] = {}
     lines: dict[str, int] = {}
+    texts: dict[str, str] = {}
     for entry in read_entries(root):
         if entry.problem is not None:
             raise ParamFileError(located(source, entry.problem.line, entry.problem.message))
@@ -159,7 +160,9 @@ stores it as 6 (INT32); rosflight_io would silently skip it
         data[name] = value
         codes[name] = code
         lines[name] = entry.line
-    return ParamSet(data, codes, source, lines)
+        if code == 9 and entry.value_text is not None:
+            texts[name] = entry.value_text
+    return ParamSet(data, codes, source, lines, texts)
 
 
 # -- writing ------------------------------------------------------------------------------------
@@ -209,9 +212,23 @@ def dumps_params(params: ParamSet) -> str:
             value = coerce_value(kind, params.data[name])
         except ParamError as exc:
             raise ParamError(f"{name}: {exc}") from None
-        text = str(value) if kind == "int" else real32_text(float(value))
+        text = str(value) if kind == "int" else _real32_as_read(params, name, float(value))
         out.append(f"- {{name: {_yaml_name(name)}, type: {code}, value: {text}}}\n")
     return "".join(out)
+
+
+#: A value text kept as it was read: a plain decimal number (no sign of zero to lose, no
+#: hexadecimal, infinity or YAML tag).
+_PLAIN_NUMBER = re.compile(r"-?(0|[1-9][0-9]*)(\.[0-9]+)?([eE][-+]?[0-9]+)?")
+
+
+def _real32_as_read(params: ParamSet, name: str, x: float) -> str:
+    """The text the file gave for ``name`` when it still reads back to the same float32 (an
+    unchanged value keeps its bytes), else :func:`real32_text`."""
+    text = params.texts.get(name)
+    if text is None or _PLAIN_NUMBER.fullmatch(text) is None or float(text) == 0.0:
+        return real32_text(x)
+    return text if np.float32(float(text)) == np.float32(x) else real32_text(x)
 
 
 def real32_text(x: float) -> str:

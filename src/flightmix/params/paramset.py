@@ -33,6 +33,10 @@ class ParamSet(Mapping[str, ParamValue]):
         Where the set came from (a file name), for messages.
     lines
         name -> line in ``source`` where the parameter was defined, for messages.
+    texts
+        name -> the value's text as the file wrote it (REAL32 values read from a file): a value
+        saved unchanged is written with the same text, so a file read and saved again is the
+        same file byte for byte (:func:`flightmix.params.dumps_params`). Not compared.
 
     Examples
     --------
@@ -47,11 +51,13 @@ class ParamSet(Mapping[str, ParamValue]):
     type_codes: Mapping[str, int]
     source: str | None = None
     lines: Mapping[str, int] = field(default_factory=dict)
+    texts: Mapping[str, str] = field(default_factory=dict, compare=False, repr=False)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "data", MappingProxyType(dict(self.data)))
         object.__setattr__(self, "type_codes", MappingProxyType(dict(self.type_codes)))
         object.__setattr__(self, "lines", MappingProxyType(dict(self.lines)))
+        object.__setattr__(self, "texts", MappingProxyType(dict(self.texts)))
 
     # -- construction -------------------------------------------------------------------------
     @classmethod
@@ -97,7 +103,8 @@ class ParamSet(Mapping[str, ParamValue]):
                 raise ParamError(f"{name}: {exc}") from None
             codes[name] = spec.type_code
         lines = {k: v for k, v in self.lines.items() if k not in changes}
-        return ParamSet(data, codes, self.source, lines)
+        texts = {k: v for k, v in self.texts.items() if k not in changes}
+        return ParamSet(data, codes, self.source, lines, texts)
 
     def merged_over(self, base: ParamSet) -> ParamSet:
         """``base`` with every parameter of this set written over it (this set wins)."""
@@ -107,6 +114,7 @@ class ParamSet(Mapping[str, ParamValue]):
             {**base.type_codes, **self.type_codes},
             base.source,
             {**base.lines, **self.lines},
+            {**{k: v for k, v in base.texts.items() if k not in self.data}, **self.texts},
         )
 
     # -- lookup ---------------------------------------------------------------------------------
