@@ -25,8 +25,13 @@ from flightmix.design.gains import (
     DEFAULT_MOTOR_TIME_CONSTANT_S,
     INTEGRAL_RATIO,
     LOOP_DELAY_S,
+    MAX_LOOP_GAIN_BOOST,
+    MIN_GAIN_MARGIN_DB,
+    MIN_PHASE_MARGIN_DEG,
     REFERENCE_YAW_RATE_RAD_S,
     design_gains,
+    loop_gain_boost,
+    loop_margins,
     parse_bandwidth,
     report_lines,
 )
@@ -67,8 +72,11 @@ def test_angle_loop_poles_are_where_stated() -> None:
     lag = 0.03 + LOOP_DELAY_S
     j = 0.015
     loop = g.loop("PID_ROLL_ANG")
-    # T J s^4 + J s^3 + D s^2 + P s + I, from J s^2 (T s + 1) theta = P e + I e / s - D s theta
-    poles = _poles([lag * j, j, loop.d, loop.p, loop.i])
+    # T J s^4 + J s^3 + D s^2 + P s + I, from J s^2 (T s + 1) theta = P e + I e / s - D s theta;
+    # the placed gains are the written ones over the loop-gain boost
+    b = loop.boost
+    assert b > 1.0
+    poles = _poles([lag * j, j, loop.d / b, loop.p / b, loop.i / b])
     w = 2 * math.pi * loop.bandwidth_hz
     pair = [p for p in poles if p.imag > 1e-6]
     assert len(pair) == 1
@@ -96,9 +104,28 @@ def test_rate_loop_poles_are_where_stated() -> None:
 def test_margins_are_stated_and_sane() -> None:
     g = design_gains(*QUAD)
     for loop in g.loops:
-        assert 35.0 < loop.phase_margin_deg < 60.0
-        assert loop.gain_margin_db > 10.0
-        assert 0.5 * loop.bandwidth_hz < loop.crossover_hz < 3.0 * loop.bandwidth_hz
+        assert MIN_PHASE_MARGIN_DEG <= loop.phase_margin_deg < 60.0
+        assert loop.gain_margin_db >= MIN_GAIN_MARGIN_DB
+        b = loop.boost
+        assert 0.5 * loop.bandwidth_hz < loop.crossover_hz < 3.0 * b * loop.bandwidth_hz
+
+
+def test_the_boost_is_the_largest_within_the_margins_and_the_authority() -> None:
+    lag, j = 0.03, 0.015
+    g = design_gains(*QUAD)
+    roll = g.loop("PID_ROLL_ANG")
+    p, i, d = roll.p / roll.boost, roll.i / roll.boost, roll.d / roll.boost
+    assert roll.boost == loop_gain_boost(j, lag, p, i, d, math.inf)
+    if roll.boost < MAX_LOOP_GAIN_BOOST:  # one step more breaks a margin
+        k = roll.boost + 0.05
+        _, pm, gm = loop_margins(j, lag, LOOP_DELAY_S, k * p, k * i, k * d, True)
+        assert pm < MIN_PHASE_MARGIN_DEG or gm < MIN_GAIN_MARGIN_DB
+    # a small authority caps it: P for the reference step stays within it
+    capped = loop_gain_boost(j, lag, p, i, d, 1.5 * p)
+    assert 1.0 <= capped <= 1.5 and capped * p <= 1.5 * p
+    # a target asked for is placed as asked: no boost
+    asked = design_gains(*QUAD, bandwidth_hz=(1.0, None))
+    assert asked.loop("PID_ROLL_ANG").boost == 1.0
 
 
 def test_slower_motors_give_a_lower_bandwidth_and_an_assumed_lag_is_said() -> None:

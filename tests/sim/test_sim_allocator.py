@@ -119,17 +119,19 @@ def test_only_px4_and_optimal_are_told_of_a_failure(quad: Airframe, quad_params:
             assert after >= 0.1  # not told: still commanded (at least idle)
 
 
-def test_hex_motor_failure_optimal_lasts_longer_but_does_not_fly() -> None:
+def test_hex_motor_failure_no_strategy_flies() -> None:
     # An alternating (PNPNPN) hex X is not controllable after a rotor failure (Du, Quan, Cai
-    # 2015): no strategy saves it, but the told ones keep it upright longer than the firmware.
+    # 2015): no strategy saves it, told of the failure or not. (With the soft gains designs had
+    # before the loop-gain boost, the told optimal allocator lasted longer than the firmware's
+    # mix; with the stiffer designed gains the firmware's lasts longer: which one does depends
+    # on the gains, that none flies does not.)
     af = load_airframe(AIRFRAMES / "hex_x.yaml")
     p = design_mixer(af).params.updated(ARMABLE)
     sc = motor_failure(0).with_duration(4.5)
     fw = simulate(p, af, sc)
     opt = simulate(p, af, sc, allocator="optimal")
     print(f"hex X motor 0 failure: firmware crashed at {fw.crash_t_s}, optimal at {opt.crash_t_s}")
-    assert not fw.flew and not opt.flew
-    assert (opt.crash_t_s or 0.0) > (fw.crash_t_s or 0.0) + 0.3
+    assert fw.verdict == "crashed" and opt.verdict == "crashed"
 
 
 def test_allocator_on_a_fixed_wing_is_refused() -> None:

@@ -34,7 +34,12 @@ sum of the closed-loop poles. The gains place the poles at
 The default target is the highest ``omega`` that keeps the fast pole at least
 :data:`FAST_POLE_RATIO` times ``omega`` (so the pair dominates the response), lowered where the
 torque the P term asks for a reference step (:data:`REFERENCE_ANGLE_RAD`,
-:data:`REFERENCE_YAW_RATE_RAD_S`) would exceed the torque authority at hover. A target above
+:data:`REFERENCE_YAW_RATE_RAD_S`) would exceed the torque authority at hover. With the default
+rule the angle loops' gain (P, I and D together) is then raised by the largest factor up to
+:data:`MAX_LOOP_GAIN_BOOST` that keeps the phase margin at least :data:`MIN_PHASE_MARGIN_DEG`,
+the gain margin at least :data:`MIN_GAIN_MARGIN_DB` and the P torque for the reference step
+within the authority (:func:`loop_gain_boost`): the placed poles leave the loop soft against a
+CG offset at lift-off. A target above
 what the motor lag allows (``a <= 0``, or the fast pole slower than the pair) is refused with a
 :class:`~flightmix.errors.DesignError`. Phase and gain margins are computed for the loop broken
 at the torque command with the motor lag and the delay kept apart
@@ -62,12 +67,16 @@ __all__ = [
     "INERTIA_FACTOR",
     "INTEGRAL_RATIO",
     "LOOP_DELAY_S",
+    "MAX_LOOP_GAIN_BOOST",
+    "MIN_GAIN_MARGIN_DB",
+    "MIN_PHASE_MARGIN_DEG",
     "REFERENCE_ANGLE_RAD",
     "REFERENCE_YAW_RATE_RAD_S",
     "Gains",
     "LoopGains",
     "design_gains",
     "estimated_inertia",
+    "loop_gain_boost",
     "loop_margins",
     "parse_bandwidth",
     "report_lines",
@@ -75,6 +84,12 @@ __all__ = [
 
 #: Damping ratio of the dominant closed-loop pole pair of every loop.
 DAMPING = 0.7
+#: The default rule's angle-loop gain boost (:func:`loop_gain_boost`): at most this factor ...
+MAX_LOOP_GAIN_BOOST = 3.0
+#: ... keeping at least this phase margin (deg) ...
+MIN_PHASE_MARGIN_DEG = 35.0
+#: ... and this gain margin (dB).
+MIN_GAIN_MARGIN_DB = 12.0
 #: The angle loops' integral pole, as a fraction of the target bandwidth.
 INTEGRAL_RATIO = 0.25
 #: The fast real pole is kept at least this many times the target bandwidth (default target).
@@ -121,6 +136,9 @@ class LoopGains:
     crossover_hz, phase_margin_deg, gain_margin_db
         Gain crossover and margins of the loop (motor lag and delay, :func:`loop_margins`);
         ``gain_margin_db`` is how much the gain can rise before instability (inf: never).
+    boost
+        The factor P, I and D were multiplied by after the pole placement
+        (:func:`loop_gain_boost`; 1: the placed poles as they are).
     """
 
     param: str
@@ -135,6 +153,7 @@ class LoopGains:
     crossover_hz: float
     phase_margin_deg: float
     gain_margin_db: float
+    boost: float = 1.0
 
 
 @dataclass(frozen=True)
@@ -254,6 +273,33 @@ def loop_margins(
     return crossover, pm, gm
 
 
+def loop_gain_boost(
+    j: float, motor_lag_s: float, p: float, i: float, d: float, p_limit: float
+) -> float:
+    """The largest factor ``k`` in 1 .. :data:`MAX_LOOP_GAIN_BOOST` (steps of 0.05) by which an
+    angle loop's P, I and D may all be multiplied while the phase margin stays at least
+    :data:`MIN_PHASE_MARGIN_DEG`, the gain margin at least :data:`MIN_GAIN_MARGIN_DB` and
+    ``k P`` at most ``p_limit`` (N m per rad: the authority over the reference step).
+
+    The pole placement keeps the fast pole at twice the bandwidth, which leaves the loop far
+    from its margins (the example quad: 43 deg, 28 dB) and too soft against a CG offset at
+    lift-off: a 3 cm offset tilted it 62 deg. Multiplying the loop gain moves the crossover up
+    at little cost in phase.
+
+    >>> round(loop_gain_boost(0.015, 0.03, 0.836, 1.176, 0.1587, 100.0), 2)
+    3.0
+    >>> loop_gain_boost(0.015, 0.03, 0.836, 1.176, 0.1587, 0.8)
+    1.0
+    """
+    best = 1.0
+    for k in np.arange(1.0, MAX_LOOP_GAIN_BOOST + 1e-9, 0.05):
+        _, pm, gm = loop_margins(j, motor_lag_s, LOOP_DELAY_S, k * p, k * i, k * d, True)
+        if pm < MIN_PHASE_MARGIN_DEG or gm < MIN_GAIN_MARGIN_DB or k * p > p_limit:
+            break
+        best = float(k)
+    return best
+
+
 def estimated_inertia(
     mass_kg: float, rotor_positions_m: Sequence[Sequence[float]]
 ) -> tuple[float, float, float]:
@@ -348,7 +394,7 @@ def design_gains(
     >>> g = design_gains([0.015, 0.015, 0.028], [2.29, 2.29, 0.24], 0.03)
     >>> roll = g.loop("PID_ROLL_ANG")
     >>> round(roll.bandwidth_hz, 2), round(roll.p, 2), round(roll.d, 3)
-    (1.32, 0.84, 0.159)
+    (1.32, 2.51, 0.476)
     """
     assumed_lag = not motor_time_constant_s
     motor_lag = DEFAULT_MOTOR_TIME_CONSTANT_S if assumed_lag else float(motor_time_constant_s)  # type: ignore[arg-type]
@@ -393,9 +439,15 @@ def design_gains(
             omega_yaw = omega_k
 
     loops: list[LoopGains] = []
+    boosts: list[float] = []
     for k, axis in enumerate(_AXES[:2]):
         prefix = axis.upper()
         p, i, d, a = _angle_gains(inertia[k], lag, omega_rp, zeta)
+        boost = 1.0
+        if bandwidth_hz[0] is None:
+            boost = loop_gain_boost(inertia[k], motor_lag, p, i, d, auth[k] / REFERENCE_ANGLE_RAD)
+            p, i, d = boost * p, boost * i, boost * d
+            boosts.append(boost)
         loops.append(
             _loop(
                 f"PID_{prefix}_ANG",
@@ -410,6 +462,7 @@ def design_gains(
                 inertia[k],
                 motor_lag,
                 unit[k],
+                boost,
             )
         )
         p, i, a = _rate_gains(inertia[k], lag, omega_rp, zeta)
@@ -455,6 +508,7 @@ def design_gains(
         estimated,
         capped,
         unit,
+        boosts,
     )
     return Gains(
         loops=tuple(loops),
@@ -523,6 +577,7 @@ def _loop(
     j: float,
     motor_lag: float,
     unit: float,
+    boost: float = 1.0,
 ) -> LoopGains:
     fc, pm, gm = loop_margins(j, motor_lag, LOOP_DELAY_S, p, i, d, kind == "angle")
     return LoopGains(
@@ -538,6 +593,7 @@ def _loop(
         crossover_hz=fc,
         phase_margin_deg=pm,
         gain_margin_db=gm,
+        boost=boost,
     )
 
 
@@ -550,6 +606,7 @@ def _how(
     estimated: bool,
     capped: Sequence[str],
     unit: Sequence[float],
+    boosts: Sequence[float] = (),
 ) -> tuple[str, ...]:
     lag = f"motor time constant {motor_lag:g} s" + (
         " (assumed: the airframe gives no motor_time_constant_s)" if assumed_lag else ""
@@ -574,6 +631,15 @@ def _how(
                 f"{label} target {used_hz[k]:.3g} Hz: the default rule, fast pole at least "
                 f"{FAST_POLE_RATIO:g} x the bandwidth"
             )
+    if boosts:
+        lines.append(
+            "angle loops' gain (P, I, D together) then raised x"
+            + " / x".join(f"{b:.3g}" for b in boosts)
+            + f" (roll / pitch): the largest factor up to {MAX_LOOP_GAIN_BOOST:g} that keeps the "
+            f"phase margin >= {MIN_PHASE_MARGIN_DEG:g} deg, the gain margin >= "
+            f"{MIN_GAIN_MARGIN_DB:g} dB and the P torque for a {REFERENCE_ANGLE_RAD:g} rad step "
+            "within the authority, for stiffness against a CG offset at lift-off"
+        )
     if capped:
         lines.append(
             "lowered so that the P term's torque for a "
@@ -597,8 +663,10 @@ def report_lines(gains: Gains) -> list[str]:
         gm = "inf" if math.isinf(loop.gain_margin_db) else f"{loop.gain_margin_db:.3g} dB"
         lines.append(
             f"  {loop.param:<15} P {loop.p:<9.4g} I {loop.i:<9.4g} D {loop.d:<9.4g}"
-            f" bandwidth {loop.bandwidth_hz:.3g} Hz, phase margin {loop.phase_margin_deg:.0f} deg,"
-            f" gain margin {gm}"
+            f" bandwidth {loop.bandwidth_hz:.3g} Hz"
+            + (f" x{loop.boost:.3g} gain" if loop.boost != 1.0 else "")
+            + f", crossover {loop.crossover_hz:.3g} Hz, phase margin {loop.phase_margin_deg:.0f}"
+            f" deg, gain margin {gm}"
         )
     lines.extend(f"  {line}" for line in gains.how)
     lines.append(
