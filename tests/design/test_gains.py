@@ -8,11 +8,8 @@ with a first-order motor lag, not taken from flightmix.design.gains.
 
 from __future__ import annotations
 
-import importlib.util
 import math
-import sys
 from pathlib import Path
-from types import ModuleType
 from typing import Any
 
 import numpy as np
@@ -48,18 +45,7 @@ EXAMPLES = ("quad_x", "quad_plus", "hex_x", "hex_tilted", "octo_x", "x8", "y6", 
 QUAD = ([0.015, 0.015, 0.028], [2.29, 2.29, 0.24], 0.03)
 
 
-def _bench() -> ModuleType:
-    """benchmarks/bench_designed_gains.py: its criteria_failures measures the verdict criteria."""
-    path = ROOT / "benchmarks" / "bench_designed_gains.py"
-    spec = importlib.util.spec_from_file_location("bench_designed_gains", path)
-    assert spec is not None and spec.loader is not None
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = mod
-    spec.loader.exec_module(mod)
-    return mod
-
-
-BENCH = _bench()
+SCENARIOS = ("hover", "roll-step", "pitch-step", "yaw-step")
 
 
 def _poles(coeffs: list[float]) -> np.ndarray[Any, Any]:
@@ -244,9 +230,9 @@ def test_cli_writes_gains_set_overrides_and_target_changes(
 def test_every_example_flies_the_four_scenarios_on_its_own_file(name: str) -> None:
     af = load_airframe(AIRFRAMES / f"{name}.yaml")
     d = design_mixer(af)
-    for sc in BENCH.SCENARIOS:
+    for sc in SCENARIOS:
         r = simulate(d.params, af, builtin_scenario(sc))
-        assert BENCH.criteria_failures(r, sc) == [], (name, sc)
+        assert r.verdict == "flew", (name, sc, r.reason)
 
 
 def test_designed_gains_hold_a_cg_offset_the_defaults_and_a_wrong_lag_do_not() -> None:
@@ -255,25 +241,25 @@ def test_designed_gains_hold_a_cg_offset_the_defaults_and_a_wrong_lag_do_not() -
     offset = vehicle_from_airframe(af).varied(cg_offset_m=(0.01, 0.0, 0.0))
     step = builtin_scenario("roll-step")
     r = simulate(d.params, af, step, vehicle=offset)
-    assert BENCH.criteria_failures(r, "roll-step") == []
+    assert r.verdict == "flew", r.reason
     soft = d.params.updated(load_params_defaults())  # the firmware's 0.15 N m/rad
     r = simulate(soft, af, step, vehicle=offset)
     assert r.verdict == "crashed"
-    assert BENCH.criteria_failures(r, "roll-step")[0].startswith("crashed")
     # gains placed for motors six times faster than the vehicle's: the criteria say no
     fast = design_gains([0.015, 0.015, 0.028], [20.0, 20.0, 20.0], 0.005)
     r = simulate(d.params.updated(fast.params()), af, step)
-    assert any("overshoot" in f for f in BENCH.criteria_failures(r, "roll-step"))
+    assert r.verdict != "flew"
+    assert any("overshoot" in c.name and not c.passed for c in r.criteria)
 
 
 def test_monte_carlo_short_no_crash_where_defaults_crash() -> None:
     af = load_airframe(AIRFRAMES / "quad_x.yaml")
     d = design_mixer(af)
     mc = monte_carlo(d.params, af, builtin_scenario("hover"), 10, seed=1, workers=1)
-    assert all(BENCH._verdict(o) != "crashed" for o in mc.outcomes)
+    assert mc.flown == 10  # every criterion, not only "no crash"
     soft = d.params.updated(load_params_defaults())
     mc = monte_carlo(soft, af, builtin_scenario("hover"), 10, seed=1, workers=1)
-    assert any(BENCH._verdict(o) == "crashed" for o in mc.outcomes)
+    assert any(o.verdict == "crashed" for o in mc.outcomes)
 
 
 def load_params_defaults() -> dict[str, float]:

@@ -292,6 +292,17 @@ def design_mixer(
     failsafe = _failsafe_throttle(hover, thrust, normalised, params)
     if failsafe is not None:
         params = params.updated({"FAILSAFE_THR": failsafe})
+    pushers = _idle_pushers(af, hover)
+    if pushers:
+        params = params.updated({"ARM_SPIN_MOTORS": 0})
+        warnings.append(
+            f"{', '.join(pushers)}: not used in the hover, and with ARM_SPIN_MOTORS = 1 it would "
+            f"turn at MOTOR_IDLE_THR = {params.float_value('MOTOR_IDLE_THR'):g} whenever armed "
+            "and push the hovering vehicle along its axis (the example quadplane: 6 m in 10 s): "
+            "the design writes ARM_SPIN_MOTORS = 0, so armed motors stand still at zero "
+            "throttle (they do not spin as a sign of arming); --set ARM_SPIN_MOTORS=1 to keep "
+            "them spinning"
+        )
     if hover is not None and not hover.feasible:
         why = (
             "motors saturate"
@@ -564,6 +575,19 @@ def _params(
     # throttle, so the vehicle sinks rather than climbs); ``--set FAILSAFE_THR=...`` changes it.
     values["FAILSAFE_THR"] = DEFAULT_FAILSAFE_THROTTLE
     return ParamSet.from_mapping(values)
+
+
+def _idle_pushers(af: Airframe, hover: HoverReport | None) -> list[str]:
+    """The labels of rotors the hover leaves unused whose thrust is not upward (a quadplane's
+    pusher): with ARM_SPIN_MOTORS they idle and push the hovering vehicle."""
+    if hover is None or not hover.idling:
+        return []
+    labels = af.actuator_labels()
+    return [
+        labels[i]
+        for i, r in enumerate(af.rotors)
+        if labels[i] in hover.idling and -r.axis[2] <= 0.5
+    ]
 
 
 def _failsafe_throttle(
