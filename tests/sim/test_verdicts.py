@@ -247,6 +247,31 @@ def test_failed_motor_on_the_intact_mixer_crashes() -> None:
     assert r.verdict == "crashed" and r.crash_t_s is not None and r.crash_t_s > 3.0
 
 
+def test_failed_motor_with_the_degraded_mixer_holds_attitude_but_spins(tmp_path: Path) -> None:
+    """hex X, rotor 0 dead from the start: the design for the rotors left (yaw given up) holds
+    the altitude and the attitude but spins, and the verdict says so; the intact design with
+    the same dead rotor tips over at lift-off (53 deg, never 0.5 m up)."""
+    from flightmix.params import load_params
+
+    deg = tmp_path / "degraded.yaml"
+    af_path = str(AIRFRAMES / "hex_x.yaml")
+    assert main(["design", af_path, "--failed", "0", "--give-up", "Qz", "-o", str(deg)]) == 0
+    af = load_airframe(AIRFRAMES / "hex_x.yaml")
+    base = builtin_scenario("hover")
+    dead = Scenario(
+        "hover-rotor0-dead", base.duration_s, base.initial,
+        (*base.events, Event(0.0, "motor", {"output": 0, "thrust": 0.0})), vehicle="multirotor",
+    )  # fmt: skip
+    r = simulate(load_params(deg), af, dead)
+    crit = {c.name: c for c in r.criteria}
+    assert r.verdict == "lost-control" and "body rate" in (r.reason or "")
+    assert crit["largest tilt while airborne"].passed and crit["highest point"].passed
+    assert crit["altitude off 2 m from 1 s after reaching it"].passed
+    assert not crit["yaw-rate error held for 1 s"].passed
+    intact = simulate(design_mixer(af).params, af, dead)
+    assert intact.verdict in ("did-not-take-off", "crashed"), intact.reason
+
+
 # -- not-applicable, unknown names -------------------------------------------------------------
 def test_a_scenario_that_never_arms_is_not_applicable() -> None:
     af = load_airframe(AIRFRAMES / "quad_x.yaml")
