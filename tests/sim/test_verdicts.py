@@ -322,36 +322,13 @@ def test_monte_carlo_command_line_counts_and_names_failures(
     assert {w["name"] for w in out["worst"]} >= {"highest point", "body rate held for 0.5 s"}
     soft = tmp_path / "soft.yaml"
     save_params(design_mixer(af).params.updated(SOFT), soft)
-    code, out, err = _sim(
-        capsys,
-        str(soft),
-        "--airframe",
-        quad,
-        "--monte-carlo",
-        "4",
-        "--seed",
-        "2",
-        "--duration",
-        "4",
-    )
+    run = [str(soft), "--airframe", quad, "--monte-carlo", "4", "--seed", "2", "--duration", "4"]
+    code, out, err = _sim(capsys, *run)
     assert code == 1 and out["flown"] < 4 and len(out["failures"]) == 4 - out["flown"]
     assert "--variant" in err and err.count("\n") == 1
     # a failure flown again alone gives the same verdict
     first = out["failures"][0]
-    code, one, _ = _sim(
-        capsys,
-        str(soft),
-        "--airframe",
-        quad,
-        "--monte-carlo",
-        "4",
-        "--seed",
-        "2",
-        "--duration",
-        "4",
-        "--variant",
-        str(first["variant"]),
-    )
+    code, one, _ = _sim(capsys, *run, "--variant", str(first["variant"]))
     assert code == 1 and one["verdict"] == first["verdict"] and one["reason"] == first["reason"]
     assert one["variant"] == first["variant"] and one["seed"] == 2
 

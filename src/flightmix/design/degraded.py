@@ -23,7 +23,7 @@ from flightmix.analysis.redesign import (
     redesign,
     rotor_text,
 )
-from flightmix.design.design import Design
+from flightmix.design.design import Design, cannot_hover_warning
 from flightmix.design.report import DesignReport, Failure
 from flightmix.errors import AirframeError, AuthorityError
 from flightmix.model.airframe import Airframe
@@ -256,13 +256,9 @@ def _with_mixer(base: Design, params: ParamSet) -> Design:
         af, ctrl.controlled, mixer, x0, base.normalised
     )
     warnings = [w for w in base.warnings if ": cannot hover at " not in w]
-    if hover is not None and not hover.feasible:
-        why = (
-            "motors saturate"
-            if hover.saturated
-            else f"{', '.join(hover.at_idle)} would need less than the idle throttle"
-        )
-        warnings.append(f"{af.where('mass_kg')}: cannot hover at {af.mass_kg:g} kg ({why})")
+    cannot = cannot_hover_warning(af, hover)
+    if cannot is not None:
+        warnings.append(cannot)
     return replace(
         base,
         mixer=mixer,

@@ -303,13 +303,9 @@ def design_mixer(
             "throttle (they do not spin as a sign of arming); --set ARM_SPIN_MOTORS=1 to keep "
             "them spinning"
         )
-    if hover is not None and not hover.feasible:
-        why = (
-            "motors saturate"
-            if hover.saturated
-            else f"{', '.join(hover.at_idle)} would need less than the idle throttle"
-        )
-        warnings.append(f"{af.where('mass_kg')}: cannot hover at {af.mass_kg:g} kg ({why})")
+    cannot = cannot_hover_warning(af, hover)
+    if cannot is not None:
+        warnings.append(cannot)
     if thrust is not None and not normalised and "Fz" in ctrl.controlled and thrust.upward_n > 0:
         scale = thrust.firmware_throttle_scale_n
         if abs(scale - thrust.upward_n) > 0.05 * thrust.upward_n:
@@ -575,6 +571,18 @@ def _params(
     # throttle, so the vehicle sinks rather than climbs); ``--set FAILSAFE_THR=...`` changes it.
     values["FAILSAFE_THR"] = DEFAULT_FAILSAFE_THROTTLE
     return ParamSet.from_mapping(values)
+
+
+def cannot_hover_warning(af: Airframe, hover: HoverReport | None) -> str | None:
+    """``mass_kg: cannot hover at M kg (why)`` when the hover is not feasible, else None."""
+    if hover is None or hover.feasible:
+        return None
+    why = (
+        "motors saturate"
+        if hover.saturated
+        else f"{', '.join(hover.at_idle)} would need less than the idle throttle"
+    )
+    return f"{af.where('mass_kg')}: cannot hover at {af.mass_kg:g} kg ({why})"
 
 
 def _idle_pushers(af: Airframe, hover: HoverReport | None) -> list[str]:
