@@ -173,3 +173,35 @@ def test_batch_mode_reports_the_battery_in_its_summary(
     summary = json.loads(out)
     assert any("10 x BATT_VOLT_MAX" in w for w in summary["warnings"])
     assert sum("10 x BATT_VOLT_MAX" in w for w in warnings_of(err)) == 1
+
+
+# -- a whole log (--input) ----------------------------------------------------------------------
+def test_a_log_with_downward_and_throttle_sized_rows_is_named(
+    capsys: pytest.CaptureFixture[str], newtons: str, tmp_path: Path
+) -> None:
+    log = tmp_path / "cmds.csv"
+    log.write_text("Fx,Fy,Fz,Qx,Qy,Qz\n0,0,-0.5,0,0,0\n0,0,0.3,0,0,0\n0,0,-15,0,0,0\n")
+    out = tmp_path / "out.csv"
+    code, _, err = run(capsys, "mix", "--params", newtons, "--input", str(log), "--output",
+                     str(out))
+    said = warnings_of(err)
+    assert code == 0 and len(said) == 2
+    assert "1 of 3 rows have Fz > 0" in said[0] and "NED" in said[0]
+    assert "in N" in said[1] and "2 of 3 rows have 0 < |Fz| <= 1 N" in said[1]
+    # --json carries them too
+    out.unlink()
+    code, stdout, _ = run(capsys, "mix", "--params", newtons, "--input", str(log), "--output",
+                          str(out), "--json")  # fmt: skip
+    summary = json.loads(stdout)
+    assert any("rows have Fz > 0" in w for w in summary["warnings"])
+
+
+def test_a_good_log_gets_no_slip_warning(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    # the canned quad in throttle units, Fz in -1..0: nothing to say
+    log = tmp_path / "cmds.csv"
+    log.write_text("Fx,Fy,Fz,Qx,Qy,Qz\n0,0,-0.5,0,0,0\n0,0,-0.7,0.1,0,0\n")
+    code, _, err = run(capsys, "mix", "--mixer", "quad_x", "--input", str(log), "--output",
+                       str(tmp_path / "o.csv"))  # fmt: skip
+    assert code == 0 and warnings_of(err) == []

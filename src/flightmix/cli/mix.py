@@ -273,6 +273,28 @@ def full_thrust(mixer: Mixer) -> float | None:
     return thrust if math.isfinite(thrust) and thrust > 0 else None
 
 
+def log_slips(mixer: Mixer, override: int | str, result: Any) -> list[str]:
+    """:func:`command_slips` for a whole log (a :class:`~flightmix.logs.replay.ReplayResult`):
+    how many rows have Fz > 0, or a throttle-sized |Fz| on a mixer in newtons."""
+    if not result.rows or not _motor_thrust_up(mixer, override):
+        return []
+    out = []
+    if result.downward_rows:
+        out.append(
+            f"{result.downward_rows} of {result.rows} rows have Fz > 0, which pushes down: the "
+            "body frame is NED (z down), so thrust up is a negative Fz"
+        )
+    thrust = full_thrust(mixer) if _in_newtons(mixer) else None
+    if thrust is not None and result.small_fz_rows and THROTTLE_FRACTION_OF_MAX * thrust > 1.0:
+        out.append(
+            f"this mixer is in N (PRIMARY_MIXER = 11, USE_MOTOR_PARAM = 1): {result.small_fz_rows}"
+            f" of {result.rows} rows have 0 < |Fz| <= 1 N, under "
+            f"{100 / thrust:.2g} % of the {thrust:.4g} N its motors give at full throttle; "
+            "throttle fractions? give Fz in N (hover: -m g, 9.81 N per kg)"
+        )
+    return out
+
+
 def command_slips(mixer: Mixer, u: Sequence[float], override: int | str) -> list[str]:
     """Warnings about a command that is likely not the one meant: Fz > 0 (downwards, NED) on a
     multirotor, or a throttle fraction given to a mixer in newtons."""
@@ -400,6 +422,7 @@ def _mix_file(
     finally:
         if progress is not None:
             progress.finish()
+    slips = [*slips, *log_slips(mixer, args.override, result)]
     summary = {
         "rows": result.rows,
         "output": args.output,

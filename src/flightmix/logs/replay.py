@@ -36,11 +36,14 @@ ReplayProgress = Callable[[int, "float | None"], None]
 @dataclass(frozen=True)
 class ReplayResult:
     """What a replay did: ``rows`` mixed, and the warnings and errors of the whole log (as
-    :meth:`Mixer.mix_batch` reports them for one batch)."""
+    :meth:`Mixer.mix_batch` reports them for one batch); ``downward_rows``: rows with Fz > 0,
+    ``small_fz_rows``: rows with 0 < |Fz| <= 1 (for the command line's slip warnings)."""
 
     rows: int
     warnings: tuple[str, ...]
     errors: tuple[str, ...]
+    downward_rows: int = 0
+    small_fz_rows: int = 0
 
 
 def replay(
@@ -99,7 +102,7 @@ def replay(
     OutputExistsError
         ``dest`` exists and ``force`` is false.
     """
-    rows = over = low = yaw_cut = 0
+    rows = over = low = yaw_cut = downward = small = 0
     largest = 1.0
     with (
         open_commands(source, engine=engine, chunk_rows=chunk_rows, block_bytes=block_bytes) as r,
@@ -137,11 +140,14 @@ def replay(
                     largest = max(largest, float(peak.max()))
                 low += _low_battery(mixer, log, battery_voltage, n)
                 yaw_cut += mixer.yaw_cut_rows(log.commands)
+                fz = np.abs(log.commands[:, 2]) if n else np.zeros(0)
+                downward += int(np.count_nonzero(log.commands[:, 2] > 0)) if n else 0
+                small += int(np.count_nonzero((fz > 0) & (fz <= 1))) if n else 0
                 if progress is not None:
                     progress(rows, r.fraction_done())
             writes.wait()
     warnings, errors = mixer.batch_report(rows, over, largest, low, yaw_cut=yaw_cut)
-    return ReplayResult(rows, warnings, errors)
+    return ReplayResult(rows, warnings, errors, downward, small)
 
 
 class _OutputBuffers:
