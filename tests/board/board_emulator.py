@@ -1,4 +1,4 @@
-"""A ROSflight board on loopback UDP, behaving as ../shared/reference/board-link.md describes.
+"""A ROSflight board on loopback UDP, behaving as the firmware's MAVLink parameter protocol does.
 
 Written from the contract, independently of ``flightmix.board``: its own MAVLink 1 framing and
 CRC (from the contract's CRC_EXTRA table), its own side effects of PARAM_SET. Only the parameter

@@ -1,7 +1,7 @@
 """rosflight_sim's multirotor dynamics parameters (a ROS 2 parameter file), read and written.
 
-The simulator's multirotor model (``../shared/reference/rosflight-sim-model.md`` sections 2 and
-4, read from ``rosflight/rosflight_ros_pkgs`` ``rosflight_sim/``): rotor i, driven by PWM output
+The simulator's multirotor model (its forces-and-moments and dynamics nodes, read from
+``rosflight/rosflight_ros_pkgs`` ``rosflight_sim/`` at 68729f2; docs/formats.md): rotor i, driven by PWM output
 i, sits at ``(d_i cos(theta_i), d_i sin(theta_i), 0)`` (``rotor_dists`` m,
 ``rotor_radial_angles`` degrees clockwise from the nose seen from above) and thrusts along
 ``-z``; its yaw torque is ``-dir_i Q_i``, so ``rotor_rotation_directions`` -1 is CCW seen from
