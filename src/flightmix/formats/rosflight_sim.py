@@ -1,8 +1,8 @@
 """rosflight_sim's multirotor dynamics parameters (a ROS 2 parameter file), read and written.
 
 The simulator's multirotor model (its forces-and-moments and dynamics nodes, read from
-``rosflight/rosflight_ros_pkgs`` ``rosflight_sim/`` at 68729f2; docs/formats.md): rotor i, driven by PWM output
-i, sits at ``(d_i cos(theta_i), d_i sin(theta_i), 0)`` (``rotor_dists`` m,
+``rosflight/rosflight_ros_pkgs`` ``rosflight_sim/`` at 68729f2; docs/formats.md): rotor i,
+driven by PWM output i, sits at ``(d_i cos(theta_i), d_i sin(theta_i), 0)`` (``rotor_dists`` m,
 ``rotor_radial_angles`` degrees clockwise from the nose seen from above) and thrusts along
 ``-z``; its yaw torque is ``-dir_i Q_i``, so ``rotor_rotation_directions`` -1 is CCW seen from
 above (+Qz) and +1 CW; ``C_T(J) = CT_0 + CT_1 J + CT_2 J^2`` (likewise C_Q) with the advance
