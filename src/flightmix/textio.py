@@ -1,20 +1,35 @@
 """Small text helpers shared by the file readers: reading a text file, clipping long text.
 
-Every reader of a user file (parameter files, ``flightmix check``, airframe files) reports a file
-it cannot read in one line, ``path: cannot read: reason``, raising its own
-:class:`~flightmix.errors.FlightmixError` subclass; :func:`read_text` does that once for all.
+Every reader of a user file (parameter files, ``flightmix check``, airframe files, controller
+cases) reports a file it cannot read in one line, ``path: cannot read: reason``, raising its own
+:class:`~flightmix.errors.FlightmixError` subclass; :func:`read_text` and :class:`LineStream` do
+that once for all.
+
+Two kinds of file, two ways of reading:
+
+- A file read whole by design (a parameter file, an airframe, a thrust or format conversion
+  source: YAML or JSON whose meaning needs all of it) goes through :func:`read_text`, limited
+  to :data:`MAX_FILE_BYTES` (4 MB; such files are a few kB, so the limit only stops a hostile
+  or mistaken file before it fills memory).
+- A log-like file, as long as the flight it records (controller cases, one JSON object per
+  line), streams through :class:`LineStream`: no limit on the file, one line in memory at a time
+  (at most :data:`MAX_LINE_BYTES`), a malformed line named by its number. Command logs stream
+  through :mod:`flightmix.logs.readers` the same way.
 """
 
 from __future__ import annotations
 
 import os
 import stat
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator
+from types import TracebackType
 
 from flightmix.errors import FlightmixError, expect_type, located
 
 __all__ = [
     "MAX_FILE_BYTES",
+    "MAX_LINE_BYTES",
+    "LineStream",
     "clip",
     "close_matches",
     "open_regular",
@@ -22,9 +37,16 @@ __all__ = [
     "stat_refusal",
 ]
 
-#: The largest file :func:`read_text` reads (parameter files, airframes, scenarios and case files
-#: are a few kB; logs stream and are not read this way).
+#: The largest file :func:`read_text` reads: parameter and airframe files (and the other files
+#: read whole, e.g. scenarios) are a few kB; logs stream (:class:`LineStream`) without a limit.
 MAX_FILE_BYTES = 4 * 1024 * 1024
+#: The longest line :class:`LineStream` takes (a controller case with expected records is about
+#: 5 kB): a file with no line break, such as /dev/zero's output, is refused, not read whole.
+MAX_LINE_BYTES = 16 * 1024 * 1024
+#: Bytes read from the file at a time by :class:`LineStream`.
+STREAM_BLOCK_BYTES = 1 << 20
+#: What a whole-file reader's limit message says about the files read whole (``kind``).
+WHOLE_FILES = "parameter and airframe files"
 
 
 def read_text(
@@ -32,11 +54,14 @@ def read_text(
     error_type: type[FlightmixError],
     *,
     allow_empty: bool = False,
+    kind: str = WHOLE_FILES,
 ) -> tuple[str, str]:
-    """Read the UTF-8 text file at ``path``, with one-line errors naming it.
+    """Read the UTF-8 text file at ``path`` whole, with one-line errors naming it.
 
-    Only a regular file of at most :data:`MAX_FILE_BYTES` is read: a directory, a FIFO or a
-    device (``/dev/zero``) is refused before anything is read, so nothing hangs or fills memory.
+    Only a regular file of at most :data:`MAX_FILE_BYTES` (4 MB) is read: a directory, a FIFO or
+    a device (``/dev/zero``) is refused before anything is read, so nothing hangs or fills
+    memory. This is for files read whole by design (parameter and airframe files); a log-like
+    file streams through :class:`LineStream` instead.
 
     Parameters
     ----------
@@ -44,6 +69,11 @@ def read_text(
         The file to read. Messages name it as given.
     error_type
         The exception to raise when the file cannot be read.
+    allow_empty
+        Accept a file with nothing but white space.
+    kind
+        The kind of file, plural, for the size-limit message (default
+        ``"parameter and airframe files"``).
 
     Returns
     -------
@@ -57,8 +87,9 @@ def read_text(
         the file is not UTF-8, or ``"path: cannot read: reason"`` when it cannot be opened or read
         (``reason`` is the system's, e.g. ``No such file or directory``);
         ``"path: cannot read: is a directory"``, ``"... not a regular file (a FIFO)"``,
-        ``"... larger than 4 MB (N bytes)"``; and, unless ``allow_empty``, ``"path: the file is
-        empty"`` for a file with nothing but white space.
+        ``"... larger than 4 MB (N bytes); parameter and airframe files are read whole and
+        limited to 4 MB; logs stream without a limit"``; and, unless ``allow_empty``,
+        ``"path: the file is empty"`` for a file with nothing but white space.
     """
     expect_type(path, (str, os.PathLike), "path", "a file name (str or os.PathLike)")
     source = os.fspath(path)
@@ -66,7 +97,7 @@ def read_text(
     try:
         info = os.fstat(fd)
         if info.st_size > MAX_FILE_BYTES:
-            raise error_type(located(source, None, _too_large(info.st_size)))
+            raise error_type(located(source, None, _too_large(info.st_size, kind)))
         chunks = []
         size = 0
         while size <= MAX_FILE_BYTES:
@@ -76,7 +107,7 @@ def read_text(
             chunks.append(chunk)
             size += len(chunk)
         if size > MAX_FILE_BYTES:
-            raise error_type(located(source, None, _too_large(size)))
+            raise error_type(located(source, None, _too_large(size, kind)))
     except OSError as exc:
         raise error_type(located(source, None, f"cannot read: {_reason(exc)}")) from None
     finally:
@@ -91,6 +122,151 @@ def read_text(
     if not allow_empty and not text.strip():
         raise error_type(located(source, None, "the file is empty"))
     return source, text
+
+
+class LineStream:
+    """The lines of a UTF-8 text file, read a block at a time: for log-like files of any size.
+
+    Iterating yields ``(number, line)`` for every line, blank ones included (``number`` counts
+    from 1; ``line`` keeps no line break; a byte order mark at the start is dropped). Lines end
+    at ``\\n`` (a ``\\r`` before it is dropped), so a JSON string holding U+2028 stays one line.
+
+    Memory is bounded whatever the file's size: one block of :data:`STREAM_BLOCK_BYTES` (1 MB)
+    plus the line being read, itself at most ``max_line_bytes`` (default :data:`MAX_LINE_BYTES`,
+    16 MB); a longer line is refused. Use it in a ``with`` block (or call :meth:`close`).
+
+    Parameters
+    ----------
+    path
+        The file to read; only a regular file (a FIFO or a device is refused at once, as by
+        :func:`open_regular`). Messages name it as given.
+    error_type
+        The exception to raise when the file cannot be read.
+    what
+        What one line holds, for the message refusing a long line (e.g. ``"one case per line"``).
+    max_line_bytes
+        The longest line taken, in bytes.
+    block_bytes
+        Bytes read at a time.
+
+    Raises
+    ------
+    FlightmixError
+        An ``error_type``: ``"path: cannot read: reason"`` when the file cannot be opened or
+        read; ``"path:N: cannot read: not UTF-8 text (byte K of the line)"``; ``"path:N: a line
+        longer than 16 MB (what)"``.
+
+    Examples
+    --------
+    >>> import tempfile, os
+    >>> from flightmix.errors import ControllerInputError
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     name = os.path.join(d, "c.jsonl")
+    ...     with open(name, "wb") as f:
+    ...         _ = f.write(b'{"a": 1}\\r\\n\\n{"b": 2}')
+    ...     with LineStream(name, ControllerInputError) as lines:
+    ...         list(lines)
+    [(1, '{"a": 1}'), (2, ''), (3, '{"b": 2}')]
+    """
+
+    def __init__(
+        self,
+        path: str | os.PathLike[str],
+        error_type: type[FlightmixError],
+        *,
+        what: str = "one record per line",
+        max_line_bytes: int = MAX_LINE_BYTES,
+        block_bytes: int = STREAM_BLOCK_BYTES,
+    ) -> None:
+        expect_type(path, (str, os.PathLike), "path", "a file name (str or os.PathLike)")
+        self.source = os.fspath(path)
+        self._error_type = error_type
+        self._what = what
+        self._max_line = max(1, max_line_bytes)
+        self._block = max(1, block_bytes)
+        self._fd: int | None = open_regular(self.source, error_type)
+        #: Bytes read from the file so far.
+        self.bytes_read = 0
+
+    def __enter__(self) -> LineStream:
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        self.close()
+
+    def close(self) -> None:
+        """Release the file (again: nothing)."""
+        if self._fd is not None:
+            os.close(self._fd)
+            self._fd = None
+
+    def _read(self) -> bytes:
+        if self._fd is None:
+            return b""
+        try:
+            chunk = os.read(self._fd, self._block)
+        except OSError as exc:
+            raise self._error_type(
+                located(self.source, None, f"cannot read: {_reason(exc)}")
+            ) from None
+        self.bytes_read += len(chunk)
+        return chunk
+
+    def _line(self, data: bytes | bytearray, number: int) -> str:
+        if data.endswith(b"\r"):
+            data = data[:-1]
+        try:
+            return data.decode("utf-8")
+        except UnicodeDecodeError as exc:
+            raise self._error_type(
+                located(
+                    self.source,
+                    number,
+                    f"cannot read: not UTF-8 text (byte {exc.start} of the line)",
+                )
+            ) from None
+
+    def _too_long(self, number: int) -> FlightmixError:
+        limit = self._max_line / (1024 * 1024)
+        shown = f"{limit:g} MB" if limit >= 1 else f"{self._max_line} bytes"
+        return self._error_type(
+            located(self.source, number, f"a line longer than {shown} ({self._what})")
+        )
+
+    def __iter__(self) -> Iterator[tuple[int, str]]:
+        pending = bytearray()
+        number = 0
+        first = True
+        while True:
+            chunk = self._read()
+            if not chunk:
+                break
+            if first:
+                first = False
+                if chunk.startswith(b"\xef\xbb\xbf"):
+                    chunk = chunk[3:]
+            start = 0
+            search = len(pending)  # pending has no line break
+            pending += chunk
+            while True:
+                cut = pending.find(b"\n", max(start, search))
+                if cut < 0:
+                    break
+                number += 1
+                if cut - start > self._max_line:
+                    raise self._too_long(number)
+                yield number, self._line(pending[start:cut], number)
+                start = cut + 1
+            del pending[:start]
+            if len(pending) > self._max_line:
+                raise self._too_long(number + 1)
+        if pending:
+            yield number + 1, self._line(pending, number + 1)
 
 
 def open_regular(source: str, error_type: type[FlightmixError], *, hint: str = "") -> int:
@@ -161,11 +337,11 @@ def _kind(mode: int) -> str:
     return "not a regular file"
 
 
-def _too_large(size: int) -> str:
+def _too_large(size: int, kind: str) -> str:
     limit = MAX_FILE_BYTES // (1024 * 1024)
     return (
-        f"cannot read: larger than {limit} MB ({size} bytes; "
-        f"flightmix reads files up to {limit} MB)"
+        f"cannot read: larger than {limit} MB ({size} bytes); {kind} are read whole and "
+        f"limited to {limit} MB; logs stream without a limit"
     )
 
 

@@ -11,6 +11,15 @@ per step with every output key of §13]}``. With ``--compare``, cases that carry
 records are compared (floats within 1e-5 relative or 1e-6 absolute) and the first difference of
 each failing case is printed. Exit codes: 0 ok; 1 ``--compare`` found a difference; 2 bad input
 (one line naming the file, line number and key).
+
+The case file streams (:class:`~flightmix.textio.LineStream`): there is no limit on its size,
+and memory does not grow with it. One case is read, replayed, written and compared at a time,
+so the memory used beyond the interpreter is bounded by the largest single case (a line of at
+most 16 MB; the 5 kB cases of the reference corpus use well under 1 MB each) plus the listed
+mismatches (at most :data:`MAX_LISTED` lines of text). A 20 MB case file (4,500 cases) replays
+with a peak resident set under 200 MB (``benchmarks/bench_streaming.py``). A malformed line is
+found when it is reached: the run stops with exit 2 naming ``file:line: key`` and writes no
+output (the output is written atomically).
 """
 
 from __future__ import annotations
@@ -23,6 +32,8 @@ from typing import Any
 from flightmix.errors import EXIT_FOUND_ERROR, EXIT_OK, one_line
 
 EXIT_MISMATCH = EXIT_FOUND_ERROR
+#: The most mismatching cases printed one by one by ``--compare`` (the count covers them all).
+MAX_LISTED = 1000
 
 
 def add_parser(subparsers: Any) -> None:
@@ -55,45 +66,54 @@ def run(args: argparse.Namespace) -> int:
     from flightmix.atomic import atomic_output
     from flightmix.errors import ControllerInputError, OutputExistsError
     from flightmix.firmware.corpus import differences, jsonable, read_cases, result_line, run_case
-    from flightmix.textio import read_text
+    from flightmix.textio import LineStream
 
-    source, text = read_text(args.input, ControllerInputError)
-    cases = list(read_cases(text.splitlines(), source))
-    if not args.force and os.path.lexists(args.output):
-        raise OutputExistsError(f"{args.output}: exists; use --force to overwrite")
-    mismatched: list[str] = []
-    compared = 0
-    steps = 0
-    with atomic_output(args.output, force=args.force) as f:
-        for case in cases:
-            try:
-                outputs = run_case(case)
-            except ControllerInputError as exc:
-                raise ControllerInputError(f"{source}:{case.line}: {exc}") from None
-            steps += len(outputs)
-            f.write(result_line(case.name, outputs) + "\n")
-            if args.compare and case.expected is not None:
-                compared += 1
-                actual = json.loads(json.dumps(jsonable(outputs)))
-                diffs = differences(list(case.expected), actual)
-                if diffs:
-                    path, want, got, _ = diffs[0]
-                    mismatched.append(
-                        f"{source}:{case.line}: {case.name}: outputs{_index(path)}: "
-                        f"expected {want!r}, got {got!r} ({len(diffs)} differences)"
-                    )
+    with LineStream(args.input, ControllerInputError, what="one case per line") as lines:
+        source = lines.source
+        if not args.force and os.path.lexists(args.output):
+            raise OutputExistsError(f"{args.output}: exists; use --force to overwrite")
+        mismatched: list[str] = []
+        n_mismatched = 0
+        n_cases = 0
+        compared = 0
+        steps = 0
+        with atomic_output(args.output, force=args.force) as f:
+            for case in read_cases((text for _, text in lines), source):
+                n_cases += 1
+                try:
+                    outputs = run_case(case)
+                except ControllerInputError as exc:
+                    raise ControllerInputError(f"{source}:{case.line}: {exc}") from None
+                steps += len(outputs)
+                f.write(result_line(case.name, outputs) + "\n")
+                if args.compare and case.expected is not None:
+                    compared += 1
+                    actual = json.loads(json.dumps(jsonable(outputs)))
+                    diffs = differences(list(case.expected), actual)
+                    if diffs:
+                        n_mismatched += 1
+                        if len(mismatched) < MAX_LISTED:
+                            path, want, got, _ = diffs[0]
+                            mismatched.append(
+                                f"{source}:{case.line}: {case.name}: outputs{_index(path)}: "
+                                f"expected {want!r}, got {got!r} ({len(diffs)} differences)"
+                            )
+            if n_cases == 0:
+                raise ControllerInputError(f"{source}: the file is empty")
     print(
-        f"replayed {len(cases)} cases ({steps} steps) -> {one_line(str(args.output))}",
+        f"replayed {n_cases} cases ({steps} steps) -> {one_line(str(args.output))}",
         file=sys.stderr,
     )
     if args.compare:
         for line in mismatched:
             print(line)
+        if n_mismatched > len(mismatched):
+            print(f"... and {n_mismatched - len(mismatched)} more cases that differ (not listed)")
         print(
-            f"{compared - len(mismatched)} of {compared} cases with expected outputs match"
-            + ("" if compared == len(cases) else f" ({len(cases) - compared} without expected)")
+            f"{compared - n_mismatched} of {compared} cases with expected outputs match"
+            + ("" if compared == n_cases else f" ({n_cases - compared} without expected)")
         )
-        return EXIT_MISMATCH if mismatched else EXIT_OK
+        return EXIT_MISMATCH if n_mismatched else EXIT_OK
     return EXIT_OK
 
 
