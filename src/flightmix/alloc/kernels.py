@@ -14,14 +14,13 @@ from numpy.typing import NDArray
 from flightmix.jit import njit as _njit
 
 Array = NDArray[np.float64]
-_EPS = float(np.finfo(np.float32).eps)
 
 
-def _gain(v: Array, u: Array, lo: Array, hi: Array) -> float:
+def _gain(v: Array, u: Array, lo: Array, hi: Array, min_entry: float) -> float:
     k_min = 0.0
     k_max = 0.0
     for i in range(u.shape[0]):
-        if abs(v[i]) < _EPS:
+        if abs(v[i]) < min_entry:
             continue
         if u[i] < lo[i]:
             k = (lo[i] - u[i]) / v[i]
@@ -34,43 +33,48 @@ def _gain(v: Array, u: Array, lo: Array, hi: Array) -> float:
     return k_min + k_max
 
 
-def _desat(u: Array, v: Array, lo: Array, hi: Array, increase_only: bool) -> None:
-    for factor in (1.0, 0.5):
-        g = factor * _gain(v, u, lo, hi)
-        if increase_only and g < 0.0:
-            g = 0.0
-        for i in range(u.shape[0]):
-            u[i] += g * v[i]
+def _desat(u: Array, v: Array, lo: Array, hi: Array, increase_only: bool, min_entry: float) -> None:
+    g = _gain(v, u, lo, hi, min_entry)
+    if increase_only and g < 0.0:
+        return  # PX4 tests only the first gain; the half step below may be negative
+    for i in range(u.shape[0]):
+        u[i] += g * v[i]
+    g = 0.5 * _gain(v, u, lo, hi, min_entry)
+    for i in range(u.shape[0]):
+        u[i] += g * v[i]
 
 
-def px4_one(w: Array, p: Array, lo: Array, hi: Array, airmode: int, margin: float) -> Array:
-    """PX4 sequential desaturation of one ``Fz, Qx, Qy, Qz`` command ``w`` (4,) with the mix
-    ``p`` (n, 4); see :mod:`flightmix.alloc.px4`. Returns the clipped actuator values (n,)."""
-    n = p.shape[0]
+def px4_one(
+    c: Array, m: Array, lo: Array, hi: Array, airmode: int, margin: float, min_entry: float
+) -> Array:
+    """PX4 sequential desaturation of one normalised ``Fz, Qx, Qy, Qz`` control ``c`` (4,) with
+    PX4's normalised mix ``m`` (n, 4); see :mod:`flightmix.alloc.px4`. Returns the clipped
+    actuator values (n,)."""
+    n = m.shape[0]
     u = np.zeros(n)
-    thrust = p[:, 0].copy()
-    yaw = p[:, 3].copy()
+    thrust = m[:, 0].copy()
+    yaw = m[:, 3].copy()
     last = 4 if airmode == 2 else 3
     for i in range(n):
         acc = 0.0
         for a in range(last):
-            acc += p[i, a] * w[a]
+            acc += m[i, a] * c[a]
         u[i] = acc
     if airmode == 2:
-        _desat(u, thrust, lo, hi, False)
-        _desat(u, yaw, lo, hi, False)
+        _desat(u, thrust, lo, hi, False, min_entry)
+        _desat(u, yaw, lo, hi, False, min_entry)
     else:
         if airmode == 0:
-            _desat(u, thrust, lo, hi, True)
-            _desat(u, p[:, 1].copy(), lo, hi, False)
-            _desat(u, p[:, 2].copy(), lo, hi, False)
+            _desat(u, thrust, lo, hi, True, min_entry)
+            _desat(u, m[:, 1].copy(), lo, hi, False, min_entry)
+            _desat(u, m[:, 2].copy(), lo, hi, False, min_entry)
         else:
-            _desat(u, thrust, lo, hi, False)
+            _desat(u, thrust, lo, hi, False, min_entry)
         for i in range(n):
-            u[i] += w[3] * yaw[i]
+            u[i] += c[3] * yaw[i]
         hi2 = hi + margin * (hi - lo)
-        _desat(u, yaw, lo, hi2, False)
-        _desat(u, thrust, lo, hi, True)
+        _desat(u, yaw, lo, hi2, False, min_entry)
+        _desat(u, thrust, lo, hi, True, min_entry)
     for i in range(n):
         u[i] = min(max(u[i], lo[i]), hi[i])
     return u
