@@ -358,11 +358,16 @@ def test_px4_keeps_control_surfaces(example: str) -> None:
     frame = 2 if any(r.axis[2] < -0.7 for r in af.rotors) else 1
     assert f"CA_AIRFRAME\t{frame}\t6" in there.text
     assert f"CA_SV_CS_COUNT\t{len(af.surfaces)}\t6" in there.text
-    back = convert_text(there.text, "x.params", to="flightmix", from_="px4").airframe
-    assert [s.output for s in back.surfaces] == sorted(s.output for s in af.surfaces)
     scale = max(abs(c) for s in af.surfaces for c in s.torque_per_unit)
-    for s, b in zip(sorted(af.surfaces, key=lambda s: s.output), back.surfaces, strict=True):
-        assert np.allclose(np.array(b.torque_per_unit) * scale, s.torque_per_unit, rtol=1e-6)
+    # flightmix's comment line carries the scale; a file without it (QGroundControl's save)
+    # comes back in PX4's unitless scalings, the ratios kept
+    bare = "".join(ln + "\n" for ln in there.text.splitlines() if not ln.startswith("#"))
+    for text, unit in ((there.text, scale), (bare, 1.0)):
+        back = convert_text(text, "x.params", to="flightmix", from_="px4").airframe
+        assert [s.output for s in back.surfaces] == sorted(s.output for s in af.surfaces)
+        for s, b in zip(sorted(af.surfaces, key=lambda s: s.output), back.surfaces, strict=True):
+            want = np.array(s.torque_per_unit) / scale * unit
+            assert np.allclose(b.torque_per_unit, want, rtol=1e-6)
     assert any("unitless scalings" in x for x in there.lost)
 
 

@@ -3,7 +3,8 @@ airframe model; and thrust-curve models from one autopilot's to another's.
 
 ::
 
-    flightmix convert SRC -o DST [--from FORMAT] [--to FORMAT] [--force] [--json]
+    flightmix convert SRC -o DST [--from FORMAT] [--to FORMAT] [--mass-kg KG] [--battery-v V]
+                      [--force] [--json]
     flightmix convert --thrust-curve MODEL --to px4|ardupilot|betaflight [--json]
 
 What a conversion loses goes to stderr as warnings and into ``lost`` of ``--json``. Exit codes:
@@ -52,6 +53,20 @@ def add_parser(subparsers: Any) -> None:
     )
     p.add_argument("--to", choices=FORMAT_NAMES, metavar="FORMAT", help="output format")
     p.add_argument("--force", action="store_true", help="overwrite DST if it exists")
+    p.add_argument(
+        "--mass-kg",
+        type=float,
+        default=None,
+        metavar="KG",
+        help="the vehicle's mass in kg (formats such as PX4 do not hold it; else invented)",
+    )
+    p.add_argument(
+        "--battery-v",
+        type=float,
+        default=None,
+        metavar="V",
+        help="the full battery voltage in V (formats such as PX4 do not hold it; else invented)",
+    )
     p.add_argument("--json", action="store_true", help="print the report as JSON")
     p.add_argument(
         "--thrust-curve",
@@ -96,7 +111,13 @@ def run(args: argparse.Namespace) -> int:
     from flightmix.formats.convert import convert_file
 
     conversion = convert_file(
-        args.source, args.output, to=args.to, from_=args.from_, force=args.force
+        args.source,
+        args.output,
+        to=args.to,
+        from_=args.from_,
+        force=args.force,
+        mass_kg=args.mass_kg,
+        battery_v=args.battery_v,
     )
     if args.json:
         data = conversion.to_dict()

@@ -8,6 +8,8 @@ lost; :func:`convert_file` does it from file to file, writing atomically.
 
 from __future__ import annotations
 
+import dataclasses
+import math
 import os
 import re
 from collections.abc import Callable, Mapping
@@ -169,16 +171,50 @@ def _format(name: str, what: str) -> str:
     return name
 
 
-def read_as(text: str, source: str, fmt: str | None = None) -> tuple[str, Read]:
+def read_as(
+    text: str,
+    source: str,
+    fmt: str | None = None,
+    *,
+    mass_kg: float | None = None,
+    battery_v: float | None = None,
+) -> tuple[str, Read]:
     """Read ``text`` with the reader of ``fmt`` (detected when ``None``); the airframe is
-    named after the file where the format has no name. Returns ``(format, Read)``."""
+    named after the file where the format has no name. Returns ``(format, Read)``.
+
+    ``mass_kg`` (kg) and ``battery_v`` (V), when given, replace the airframe's mass and battery
+    voltage (``convert --mass-kg/--battery-v``); the PX4 reader chooses its invented propeller
+    for that battery, so that every rotor keeps its thrust at full command.
+    """
     fmt = detect(text, source) if fmt is None else _format(fmt, "--from")
     name = os.path.splitext(os.path.basename(source))[0] or "airframe"
-    return fmt, FORMATS[fmt][0](text, source, name)
+    for value, option in ((mass_kg, "--mass-kg"), (battery_v, "--battery-v")):
+        if value is not None and not (math.isfinite(value) and value > 0):
+            raise FormatError(f"{option}: expected a number above 0, got {value:g}")
+    if fmt == "px4":
+        return fmt, px4.read(text, source, name, mass_kg=mass_kg, battery_v=battery_v)
+    read = FORMATS[fmt][0](text, source, name)
+    af = read.airframe
+    if mass_kg is not None:
+        af = dataclasses.replace(af, mass_kg=mass_kg)
+    if battery_v is not None:
+        af = dataclasses.replace(af, battery_max_v=battery_v)
+    if af is not read.airframe:
+        read = dataclasses.replace(read, airframe=af)
+    return fmt, read
 
 
-def convert_text(text: str, source: str, *, to: str, from_: str | None = None) -> Conversion:
-    """Convert ``text`` (from ``source``, for messages) to format ``to``.
+def convert_text(
+    text: str,
+    source: str,
+    *,
+    to: str,
+    from_: str | None = None,
+    mass_kg: float | None = None,
+    battery_v: float | None = None,
+) -> Conversion:
+    """Convert ``text`` (from ``source``, for messages) to format ``to``; ``mass_kg`` (kg)
+    and ``battery_v`` (V) replace what the source holds or what its reader invents.
 
     Raises
     ------
@@ -187,7 +223,7 @@ def convert_text(text: str, source: str, *, to: str, from_: str | None = None) -
         at all (e.g. no lift rotor for Betaflight); one line.
     """
     target = _format(to, "--to")
-    fmt, read = read_as(text, source, from_)
+    fmt, read = read_as(text, source, from_, mass_kg=mass_kg, battery_v=battery_v)
     airframe = read.airframe.checked()
     written = FORMATS[target][1](airframe, read.extras if fmt == target else {})
     lost = tuple(dict.fromkeys(read.lost + written.lost)) if fmt != target else written.lost
@@ -213,6 +249,8 @@ def convert_file(
     to: str | None = None,
     from_: str | None = None,
     force: bool = False,
+    mass_kg: float | None = None,
+    battery_v: float | None = None,
 ) -> Conversion:
     """Convert the file ``src`` into ``dst`` (written atomically; an existing ``dst`` only
     with ``force``)."""
@@ -221,7 +259,9 @@ def convert_file(
 
     source, text = read_text(src, FormatError)
     target = target_format(os.fspath(dst), to)
-    conversion = convert_text(text, source, to=target, from_=from_)
+    conversion = convert_text(
+        text, source, to=target, from_=from_, mass_kg=mass_kg, battery_v=battery_v
+    )
     try:
         write_text_atomic(dst, conversion.text, force=force)
     except FlightmixError:

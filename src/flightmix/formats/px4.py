@@ -25,18 +25,21 @@ reads the scalings back as N m per unit (the units are lost, the directions and 
 
 from __future__ import annotations
 
+import math
 import re
 from collections.abc import Mapping
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
 
 from flightmix.design.maths import omega_for_voltage
 from flightmix.errors import FormatError, located
-from flightmix.formats.base import Read, Written, fmt_float32
+from flightmix.formats.base import Read, Written, clean, fmt_float32
 from flightmix.model.airframe import Airframe, Motor, Propeller, Rotor, Surface
+from flightmix.model.constants import DEFAULT_AIR_DENSITY, GRAVITY
 
-__all__ = ["read", "write"]
+__all__ = ["INVENTED_BATTERY_V", "full_thrust", "read", "write"]
 
 _INT, _REAL = 6, 9
 _ROTOR_RE = re.compile(r"CA_ROTOR(\d+)_(PX|PY|PZ|AX|AY|AZ|CT|KM)")
@@ -97,8 +100,22 @@ def _lines(text: str, source: str) -> dict[str, tuple[float, int, int]]:
     return out
 
 
-def read(text: str, source: str, default_name: str) -> Read:
+def read(
+    text: str,
+    source: str,
+    default_name: str,
+    *,
+    mass_kg: float | None = None,
+    battery_v: float | None = None,
+) -> Read:
     """Read a PX4 multirotor's rotors from a QGroundControl parameter file.
+
+    Every rotor keeps its thrust at full command (``CA_ROTORn_CT``, N) and torque/thrust
+    (``CA_ROTORn_KM``, m): the motor, propeller and battery are flightmix's own (from the comment
+    line :func:`write` adds) when they give the file's CT and KM, else invented so that they do
+    (firmware-default motor and diameter, C_T and C_Q solved for). Mass and battery, which PX4
+    does not hold, are ``mass_kg`` (kg) and ``battery_v`` (V) when given; what was invented is
+    listed in :attr:`Read.lost`.
 
     Raises
     ------
@@ -170,7 +187,7 @@ def read(text: str, source: str, default_name: str) -> Read:
             )
         )
     rotors = []
-    ratios = []
+    kms = []
     cts = []
     for i in range(n):
         pos = (get(f"CA_ROTOR{i}_PX"), get(f"CA_ROTOR{i}_PY"), get(f"CA_ROTOR{i}_PZ", 0.0))
@@ -196,8 +213,17 @@ def read(text: str, source: str, default_name: str) -> Read:
                     "spin (CCW or CW) cannot be told",
                 )
             )
-        ratios.append(abs(km))
-        cts.append(get(f"CA_ROTOR{i}_CT", 6.5))
+        ct = get(f"CA_ROTOR{i}_CT", 6.5)
+        if ct <= 0.0:
+            raise FormatError(
+                located(
+                    source,
+                    p.get(f"CA_ROTOR{i}_CT", (0, None))[1],
+                    f"CA_ROTOR{i}_CT: expected a thrust at full command above 0 N, got {ct:g}",
+                )
+            )
+        kms.append(km)
+        cts.append(ct)
         axis = axis / norm
         rotors.append(
             Rotor(
@@ -207,37 +233,198 @@ def read(text: str, source: str, default_name: str) -> Read:
                 outputs[i],
             )
         )
-    base = Propeller.firmware_default()
-    km_mean = float(np.mean(ratios))
-    prop = Propeller(base.diameter_m, base.ct, km_mean * base.ct / base.diameter_m)
-    lost = [
-        "motor and propeller constants, battery, mass: PX4 has thrust and torque "
-        "coefficients only (firmware-default propeller with C_Q set to keep KM = "
-        f"{km_mean:.6g} m, firmware-default motor)",
-        "CA_ROTORn_CT (thrust at full command, N): flightmix derives thrust from the "
-        "motor and propeller model",
-    ]
-    if max(ratios) - min(ratios) > 1e-6 * km_mean:
+    lost: list[str] = []
+    model = _rotor_model(text, cts, kms, battery_v, lost)
+    if model.per_rotor:
+        rotors = [
+            replace(r, propeller=prop, motor=model.motor)
+            for r, prop in zip(rotors, model.per_rotor, strict=True)
+        ]
+    surfaces = (
+        _read_surfaces(p, source, set(outputs), lost, model.surface_scale) if airframe_type else ()
+    )
+    if mass_kg is not None:
+        mass = mass_kg
+    elif model.mass_kg is not None:
+        mass = model.mass_kg
+    else:
+        lift = sum(ct * max(-r.axis[2], 0.0) for ct, r in zip(cts, rotors, strict=True))
+        mass = clean(0.5 * lift / GRAVITY, 4) if lift > 0 else 1.0
+        why = " (hover at half the rotors' upward thrust at full command)" if lift > 0 else ""
         lost.append(
-            f"rotors' different |KM| ({min(ratios):.6g}..{max(ratios):.6g} m): one "
-            "shared propeller with their mean"
+            f"mass: PX4 does not hold it; invented {mass:g} kg{why}; give the real one with "
+            "--mass-kg"
         )
-    if max(cts) - min(cts) > 1e-6 * max(cts):
-        lost.append("rotors' different CT: one shared propeller")
-    surfaces = _read_surfaces(p, source, set(outputs), lost) if airframe_type else ()
     af = Airframe(
         name=default_name,
         rotors=tuple(rotors),
         surfaces=surfaces,
-        propeller=prop,
-        motor=Motor.firmware_default(),
+        propeller=model.propeller,
+        motor=model.motor,
+        battery_max_v=model.battery_v,
+        air_density=model.air_density,
+        mass_kg=mass,
         source=source,
     )
     return Read(af, lost=tuple(lost))
 
 
+#: The comment line flightmix writes with the rotor model the CT values were computed from.
+_MODEL_TAG = "# flightmix rotor model:"
+_MODEL_KEYS = (
+    "PROP_DIAMETER", "PROP_CT", "PROP_CQ", "MOTOR_RESISTANCE", "MOTOR_KV", "NO_LOAD_CURRENT",
+    "BATT_VOLT_MAX", "air_density", "mass_kg", "surface_torque_scale",
+)  # fmt: skip
+#: Relative agreement of the commented rotor model with the file's CT and KM (float32 values).
+_MODEL_AGREEMENT = 1e-6
+#: Battery voltage (V) invented when neither the file's comment nor ``--battery-v`` gives one.
+INVENTED_BATTERY_V = 25.0
+
+
+@dataclass(frozen=True)
+class _Model:
+    """The motor, propeller(s), battery and air the read-back airframe gets."""
+
+    propeller: Propeller
+    motor: Motor
+    battery_v: float
+    air_density: float
+    per_rotor: tuple[Propeller, ...] = ()
+    mass_kg: float | None = None
+    surface_scale: float | None = None
+
+
+def _comment_model(text: str) -> dict[str, float] | None:
+    """The values of flightmix's rotor-model comment line, or ``None`` (absent or garbled)."""
+    for raw in text.splitlines():
+        line = raw.strip()
+        if not line.startswith(_MODEL_TAG):
+            continue
+        values: dict[str, float] = {}
+        for item in line[len(_MODEL_TAG) :].split():
+            key, _, value = item.partition("=")
+            try:
+                values[key] = float(value)
+            except ValueError:
+                return None
+        need = _MODEL_KEYS[:8]
+        if all(k in values and math.isfinite(values[k]) for k in need):
+            return values
+        return None
+    return None
+
+
+def full_thrust(prop: Propeller, motor: Motor, rho: float, volts: float) -> float:
+    """Thrust (N) of one rotor at full command: ``kT Omega_max^2`` at ``volts``
+    (flightmix's rotor model, :mod:`flightmix.model.motor`): PX4's ``CA_ROTORn_CT``."""
+    omega = omega_for_voltage(prop, motor, rho, volts)
+    return prop.thrust_gain(rho) * omega * omega
+
+
+def _close(a: float, b: float) -> bool:
+    return abs(a - b) <= _MODEL_AGREEMENT * max(abs(a), abs(b))
+
+
+def _rotor_model(
+    text: str, cts: list[float], kms: list[float], battery_v: float | None, lost: list[str]
+) -> _Model:
+    """Motor, propeller and battery keeping every rotor's CT (thrust at full command, N) and
+    |KM| (torque/thrust, m): flightmix's own figures from its comment line when they give the
+    file's CT and KM, else invented ones (the firmware-default motor and propeller diameter,
+    C_T and C_Q solved for)."""
+    values = _comment_model(text)
+    if values is not None:
+        prop = Propeller(values["PROP_DIAMETER"], values["PROP_CT"], values["PROP_CQ"])
+        motor = Motor(values["MOTOR_RESISTANCE"], values["MOTOR_KV"], values["NO_LOAD_CURRENT"])
+        volts = values["BATT_VOLT_MAX"] if battery_v is None else battery_v
+        rho = values["air_density"]
+        try:
+            ct = full_thrust(prop, motor, rho, volts)
+            km = prop.cq * prop.diameter_m / prop.ct
+        except (ValueError, ZeroDivisionError, OverflowError):
+            ct = km = math.nan
+        if all(_close(ct, c) for c in cts) and all(_close(km, abs(k)) for k in kms):
+            if battery_v is None:
+                lost.append(
+                    "motor, propeller, battery and air density: PX4 holds only CT and KM; "
+                    f"taken from flightmix's comment line in the file (they give CT = {ct:.6g} N "
+                    f"and |KM| = {km:.6g} m); battery {volts:g} V"
+                )
+            mass = values.get("mass_kg")
+            scale = values.get("surface_torque_scale")
+            return _Model(prop, motor, volts, rho, mass_kg=mass, surface_scale=scale)
+        lost.append(
+            "flightmix's rotor-model comment does not give the file's CA_ROTORn_CT/KM (the "
+            "parameters were edited, or --battery-v differs): ignored"
+        )
+    volts = INVENTED_BATTERY_V if battery_v is None else battery_v
+    if battery_v is None:
+        lost.append(
+            f"battery: PX4 does not hold it; invented {volts:g} V; give the real one with "
+            "--battery-v"
+        )
+    rho = DEFAULT_AIR_DENSITY
+    base_prop, motor = Propeller.firmware_default(), Motor.firmware_default()
+    motor = _motor_for(motor, volts, max(cts), max(abs(k) for k in kms))
+    props = [_propeller_for(ct, abs(km), base_prop.diameter_m, motor, rho, volts)
+             for ct, km in zip(cts, kms, strict=True)]  # fmt: skip
+    same = all(p == props[0] for p in props)
+    lost.append(
+        "motor and propeller: PX4 holds only thrust at full command (CT) and torque/thrust (KM); "
+        f"invented: motor R = {motor.resistance_ohm:.6g} ohm, K_V = {motor.kv_v_s_per_rad:.6g} "
+        f"V s/rad, i0 = {motor.no_load_current_a:.6g} A and propeller diameter "
+        f"{base_prop.diameter_m:.6g} m (the firmware defaults), air {rho:g} kg/m^3; C_T and "
+        "C_Q chosen so that every rotor keeps its CT and KM (the throttle-fraction mixer is "
+        "kept; the physical mixer's Omega^2 scale follows from the invented figures)"
+    )
+    if same:
+        return _Model(props[0], motor, volts, rho)
+    lost.append("rotors' different CT or |KM|: one propeller per rotor (the board holds one)")
+    return _Model(props[0], motor, volts, rho, per_rotor=tuple(props))
+
+
+def _motor_for(motor: Motor, volts: float, ct: float, km: float) -> Motor:
+    """``motor``, its resistance lowered (halved until) so that it can give thrust ``ct`` (N)
+    at ``volts`` with |KM| = ``km``: the thrust at full command is below ``V K_V / (KM R)``."""
+    while motor.resistance_ohm > 0.0 and (
+        volts * motor.kv_v_s_per_rad / (km * motor.resistance_ohm) < 4.0 * ct
+        or motor.resistance_ohm * motor.no_load_current_a > 0.5 * volts
+    ):
+        motor = replace(motor, resistance_ohm=motor.resistance_ohm / 2.0)
+    return motor
+
+
+def _propeller_for(
+    ct: float, km: float, diameter_m: float, motor: Motor, rho: float, volts: float
+) -> Propeller:
+    """The propeller of ``diameter_m`` whose C_T and C_Q = km C_T / D give thrust ``ct`` (N) at
+    full command with ``motor`` at ``volts``; the thrust at full command grows with C_T, so
+    bisection (on log C_T, to float64 precision)."""
+
+    def thrust(c: float) -> float:
+        return full_thrust(Propeller(diameter_m, c, km * c / diameter_m), motor, rho, volts)
+
+    lo, hi = 1e-9, 1e3
+    while thrust(hi) < ct:  # pragma: no cover - _motor_for leaves headroom
+        hi *= 10.0
+    for _ in range(200):
+        mid = math.sqrt(lo * hi)
+        if thrust(mid) < ct:
+            lo = mid
+        else:
+            hi = mid
+        if hi - lo <= 1e-15 * hi:
+            break
+    c = hi if abs(thrust(hi) - ct) <= abs(thrust(lo) - ct) else lo
+    return Propeller(diameter_m, c, km * c / diameter_m)
+
+
 def _read_surfaces(
-    p: dict[str, tuple[float, int, int]], source: str, motor_outputs: set[int], lost: list[str]
+    p: dict[str, tuple[float, int, int]],
+    source: str,
+    motor_outputs: set[int],
+    lost: list[str],
+    scale: float | None = None,
 ) -> tuple[Surface, ...]:
     """The control surfaces of a fixed wing or standard VTOL (see the module docstring)."""
     count_entry = p.get("CA_SV_CS_COUNT")
@@ -283,8 +470,16 @@ def _read_surfaces(
         torque = tuple(p.get(f"CA_SV_CS{i}_TRQ_{c}", (0.0, 0, 0))[0] for c in "RPY")
         if p.get(f"CA_SV_CS{i}_TRIM", (0.0, 0, 0))[0] != 0.0:
             trims.append(f"CA_SV_CS{i}_TRIM")
-        surfaces.append(Surface(name, servo_outputs[i], (torque[0], torque[1], torque[2])))
-    if surfaces:
+        unit = 1.0 if scale is None else scale
+        surfaces.append(
+            Surface(name, servo_outputs[i], (unit * torque[0], unit * torque[1], unit * torque[2]))
+        )
+    if surfaces and scale is not None:
+        lost.append(
+            f"control surface torques: PX4's unitless CA_SV_CSn_TRQ_R/P/Y scaled by {scale:.6g} "
+            "N m (the largest, from flightmix's comment line)"
+        )
+    elif surfaces:
         lost.append(
             "control surface torques: PX4's CA_SV_CSn_TRQ_R/P/Y are unitless scalings, read "
             "as N m per unit (directions and ratios kept)"
@@ -304,7 +499,10 @@ def write(airframe: Airframe, extras: Mapping[str, Any]) -> Written:
     ``CA_ROTORn_CT`` is the rotor's thrust at full command from flightmix's motor model
     (``kT Omega_max^2`` at ``battery_max_v``), ``CA_ROTORn_KM = s C_Q D / C_T``; rotor n is put
     on ``PWM_MAIN_FUNC<output+1>``; control surface n on ``PWM_MAIN_FUNC<output+1> = 201 + n``,
-    custom type, with its torque per unit divided by the largest one of any surface.
+    custom type, with its torque per unit divided by the largest one of any surface. When the
+    rotors share one propeller and motor, a ``# flightmix rotor model:`` comment line holds
+    them, the battery voltage (V), air density (kg/m^3), mass (kg) and that surface scale (N m),
+    which :func:`read` uses again when they give the file's CT and KM.
     """
     if not airframe.rotors:
         raise FormatError(
@@ -326,9 +524,15 @@ def write(airframe: Airframe, extras: Mapping[str, Any]) -> Written:
             f"PX4's unitless scalings (divided by {scale:.6g} N m, the largest); their forces "
             "and names are not kept"
         )
+    shared = all(r.propeller is None and r.motor is None for r in rotors)
     lost.append(
         "motor and propeller constants, battery, mass: PX4 keeps thrust (CT) and "
         "torque/thrust (KM) coefficients only"
+        + (
+            " (flightmix notes its own in a comment line, which QGroundControl does not keep)"
+            if shared
+            else ""
+        )
     )
     lost.append("output PWM rates and rotor names")
     lifts = any(r.axis[2] < -0.7 for r in rotors)
@@ -377,5 +581,18 @@ def write(airframe: Airframe, extras: Mapping[str, Any]) -> Written:
         "#",
         "# Vehicle-Id Component-Id Name Value Type",
     ]
+    if shared:
+        prop, motor = airframe.propeller, airframe.motor
+        figures = (
+            prop.diameter_m, prop.ct, prop.cq, motor.resistance_ohm, motor.kv_v_s_per_rad,
+            motor.no_load_current_a, airframe.battery_max_v, rho, airframe.mass_kg, scale,
+        )  # fmt: skip
+        shown = " ".join(
+            f"{key}={x!r}"
+            for key, x in zip(_MODEL_KEYS, figures, strict=True)
+            if key != "surface_torque_scale" or surfaces
+        )
+        lines.insert(-1, f"{_MODEL_TAG} {shown}")
+        lines.insert(-1, "#")
     lines += [f"1\t1\t{name}\t{_value(v, kind)}\t{kind}" for name, v, kind in params]
     return Written("\n".join(lines) + "\n", lost=tuple(lost))
