@@ -132,16 +132,18 @@ def betaflight_one(
 
 def ardupilot_one(
     w: Array, s0: Array, v: Array, torque: Array, thr_mix: float, hover_t: float, half_t: float,
-    yaw_min: float,
+    yaw_min: float, yaw_max: float, t_min: float, t_max: float,
 ) -> Array:  # fmt: skip
     """Normalised values (n_live,) of ArduPilot's mix for one ``Fz, Qx, Qy, Qz`` command (see
-    :mod:`flightmix.alloc.ardupilot`)."""
+    :mod:`flightmix.alloc.ardupilot`); ``yaw_max``: the yaw of ArduPilot's whole yaw input;
+    ``t_min``, ``t_max``: the collectives of ArduPilot's throttle 0 and 1, to which the wanted
+    collective is clamped."""
     n = s0.shape[0]
-    t_want = -w[0]
-    avg_max = max(t_want, (1.0 - thr_mix) * t_want + thr_mix * hover_t)
+    t_want = min(max(-w[0], t_min), t_max)
+    avg_max = min(max(t_want, (1.0 - thr_mix) * t_want + thr_mix * hover_t), t_max)
     best = min(half_t, avg_max)
     rp = np.zeros(n)
-    allowed = np.inf
+    allowed = yaw_max
     for i in range(n):
         rp[i] = torque[i, 0] * w[1] + torque[i, 1] * w[2]
         yf = torque[i, 2]
