@@ -174,11 +174,16 @@ def test_hover_equilibrium_thrust_equals_weight(name: str) -> None:
     print(f"{name} hover: thrust/weight - 1 = {rel:.2e}, altitude {alt:.3f} m, vz {vz:.1e}")
     assert rel < 5e-3
     assert abs(alt - 2.0) < 0.15 and abs(r.velocity_m_s[-1, 2]) < 0.05
-    # the rotor speeds are the motor model's at the raw outputs and the battery voltage
+    # the rotor speeds are the motor model's at the pulse widths the board emits for the raw
+    # outputs (whole microseconds, as the ESC reads them) and the battery voltage
     raw = r.raw[-1, list(r.motor_outputs)]
     want = [
-        omega_for_voltage(af.propeller, af.motor, af.air_density, c * af.battery_max_v) for c in raw
-    ]
+        omega_for_voltage(
+            af.propeller, af.motor, af.air_density,
+            ph.motor_command_from_pwm(ph.pulse_width_us(c)) * af.battery_max_v,
+        )
+        for c in raw
+    ]  # fmt: skip
     assert np.allclose(r.omega_rad_s[-1], want, rtol=2e-3)
 
 

@@ -84,8 +84,14 @@ _SIM_KEYS = (
     "battery_resistance_ohm",
     "servo_time_constant_s",
     "servo_rate_per_s",
+    "gravity_m_s2",
+    "induced_drag_s_per_m",
+    "propeller_coefficient_floor",
+    "ground_effect_n",
     "aero",
 )
+#: The simulation fields that are one number each (the ranges: Airframe.checked).
+_SIM_NUMBERS = _SIM_KEYS[1:-2]
 _TOP_KEYS = (
     "flightmix_airframe",
     "name",
@@ -457,8 +463,20 @@ def _flightmix(reader: _Reader, top: _Map, default_name: str) -> Airframe:
 def _sim_fields(reader: _Reader, top: _Map) -> dict[str, Any]:
     """The optional simulation fields given in the file (range checks: Airframe.checked)."""
     out: dict[str, Any] = {
-        key: top.number(key, "simulation field") for key in _SIM_KEYS[1:-1] if top.has(key)
+        key: top.number(key, "simulation field") for key in _SIM_NUMBERS if top.has(key)
     }
+    if top.has("ground_effect_n"):
+        raw_ge = top.values["ground_effect_n"]
+        if raw_ge is not None:
+            if not isinstance(raw_ge, list) or len(raw_ge) != 5:
+                raise reader.error(
+                    "ground_effect_n",
+                    "expected 5 numbers [g0, g1, g2, g3, g4]: the ground effect "
+                    f"max(0, g0 h^4 + g1 h^3 + g2 h^2 + g3 h + g4) N at altitude h m, got "
+                    f"{_show(raw_ge)}",
+                )
+            ge = [_number(v, f"ground_effect_n[{k}]", reader) for k, v in enumerate(raw_ge)]
+            out["ground_effect_n"] = (ge[0], ge[1], ge[2], ge[3], ge[4])
     if top.has("aero"):
         out["aero"] = _aero(top.sub("aero", "fixed-wing aerodynamics"), reader)
     if top.has("inertia_kg_m2"):

@@ -122,8 +122,13 @@ def dumps_airframe(airframe: Airframe, *, comment: str | None = None) -> str:
         "battery_resistance_ohm",
         "servo_time_constant_s",
         "servo_rate_per_s",
+        "gravity_m_s2",
+        "induced_drag_s_per_m",
+        "propeller_coefficient_floor",
     ):
         lines.append(f"{name}: {fmt_float(getattr(airframe, name))}")
+    if airframe.ground_effect_n is not None:
+        lines.append(f"ground_effect_n: [{', '.join(map(fmt_float, airframe.ground_effect_n))}]")
     if airframe.aero is not None:
         # JSON is YAML flow style; floats in their shortest exact form
         lines.append(f"aero: {json.dumps(airframe.to_dict()['aero'])}")

@@ -15,9 +15,12 @@ point (the ROS 2 parameter parser is strict about types).
 What the simulator cannot represent: rotor height and any thrust direction other than -z,
 rotors on outputs other than 0..n-1, control surfaces, per-rotor propellers and motors. The
 airframe's ``inertia_kg_m2`` is ``Jxx..Jzz``, its propeller's ``ct_poly``/``cq_poly`` are
-``CT_0..2``/``CQ_0..2`` and its ``body_drag_area_m2`` is ``CD * A_c``; the simulator's induced
-drag and ground effect have no airframe field (kept from a file read, else 0, and said so), and
-an airframe without inertia gets the placeholder documented in ``docs/formats.md``.
+``CT_0..2``/``CQ_0..2``, its ``body_drag_area_m2`` is ``CD * A_c``, its
+``induced_drag_s_per_m`` is ``CD_induced``, its ``ground_effect_n`` is ``ground_effect``, its
+``gravity_m_s2`` is the dynamics node's ``gravity`` (9.81 when the file does not set it, the
+node's default; written in ``/**``), and rosflight_sim's clamp of ``C_T``, ``C_Q`` <= 0 to 1e-4
+is the airframe's ``propeller_coefficient_floor`` (1e-4 when read). An airframe without inertia
+gets the placeholder documented in ``docs/formats.md``.
 """
 
 from __future__ import annotations
@@ -37,6 +40,10 @@ __all__ = ["INERTIA_KEYS", "read", "write"]
 INERTIA_KEYS = ("Jxx", "Jxy", "Jxz", "Jyy", "Jyz", "Jzz")
 #: Terms of the simulator that an airframe file does not hold (kept in ``Read.extras``).
 EXTRA_KEYS = ("CT_1", "CT_2", "CQ_1", "CQ_2", "CD", "A_c", "CD_induced", "ground_effect")
+#: rosflight_sim's gravity when ``gravity`` is not set (its dynamics node's default), m/s^2.
+SIM_GRAVITY = 9.81
+#: rosflight_sim replaces a C_T(J) or C_Q(J) at or below 0 by this.
+SIM_COEFFICIENT_FLOOR = 1e-4
 _REQUIRED = (
     "num_rotors",
     "rotor_dists",
@@ -215,12 +222,18 @@ def read(text: str, source: str, default_name: str) -> Read:
         drag_area = float(extras["CD"]) * float(extras["A_c"])
     elif "CD" in extras or "A_c" in extras:
         lost.append("body drag: CD and A_c are needed together; the airframe gets no body drag")
-    other = [k for k in ("CD_induced", "ground_effect") if k in extras]
-    if other:
-        lost.append(
-            f"{' and '.join(other)}: the airframe has no field for the simulator's induced drag "
-            "and ground effect (kept for a rosflight_sim file written from this conversion)"
+    induced = float(extras.get("CD_induced", 0.0))
+    if induced < 0.0:
+        raise FormatError(
+            located(
+                source,
+                params["CD_induced"].line,
+                f"CD_induced: expected a number >= 0 (s/m), got {induced:g}",
+            )
         )
+    ground = extras.get("ground_effect")
+    ground_effect = None if ground is None or not any(ground) else tuple(ground)
+    gravity = num("gravity", positive=True) if "gravity" in params else SIM_GRAVITY
     if "rotor_positions" in params:
         warnings.append(
             f"{located(source, params['rotor_positions'].line, 'rotor_positions')}: ignored, as "
@@ -238,6 +251,10 @@ def read(text: str, source: str, default_name: str) -> Read:
         mass_kg=mass,
         inertia_kg_m2=inertia_tensor,
         body_drag_area_m2=drag_area,
+        gravity_m_s2=gravity,
+        induced_drag_s_per_m=induced,
+        ground_effect_n=ground_effect,
+        propeller_coefficient_floor=SIM_COEFFICIENT_FLOOR,
         source=source,
     )
     return Read(af, lost=tuple(lost), warnings=tuple(warnings), extras=extras)
@@ -246,10 +263,11 @@ def read(text: str, source: str, default_name: str) -> Read:
 def write(airframe: Airframe, extras: Mapping[str, Any]) -> Written:
     """Write ``airframe`` as a rosflight_sim multirotor dynamics file.
 
-    ``extras`` (from reading a rosflight_sim file) supplies the advance-ratio terms, inertia,
-    drag and ground effect; without them the advance-ratio terms are 0, drag and ground effect 0
-    (the airframe describes none), and the inertia a placeholder scaled from the simulator's
-    shipped vehicle, each said in ``lost``/``warnings``.
+    The airframe's simulation fields give the advance-ratio terms, inertia, body and induced
+    drag, ground effect and gravity (``extras`` from reading a rosflight_sim file supplies the
+    split of ``C_D A`` into ``CD`` and ``A_c``); an airframe without inertia gets a placeholder
+    scaled from the simulator's shipped vehicle, said in ``warnings``, and one whose
+    coefficients the simulator would clamp differently is said in ``lost``.
 
     Raises
     ------
@@ -308,12 +326,15 @@ def write(airframe: Airframe, extras: Mapping[str, Any]) -> Written:
             f"multirotor inertia scaled by m r^2 (Jxx = Jyy = {ex['Jxx']:.4g}, Jzz = "
             f"{ex['Jzz']:.4g} kg m^2): measure yours"
         )
-    if not all(k in ex for k in ("CD_induced", "ground_effect")):
-        ex.setdefault("CD_induced", 0.0)
-        ex.setdefault("ground_effect", [0.0] * 5)
-        warnings.append(
-            "induced drag and ground effect: the airframe has no fields for them: written as 0 "
-            "(the simulated vehicle has none)"
+    ex["CD_induced"] = float(airframe.induced_drag_s_per_m)
+    ex["ground_effect"] = [float(g) for g in (airframe.ground_effect_n or (0.0,) * 5)]
+    has_poly = p.ct_poly is not None or p.cq_poly is not None
+    if has_poly and airframe.propeller_coefficient_floor != SIM_COEFFICIENT_FLOOR:
+        floor = airframe.propeller_coefficient_floor
+        lost.append(
+            "propeller_coefficient_floor: rosflight_sim replaces a C_T(J) or C_Q(J) <= 0 by "
+            f"{SIM_COEFFICIENT_FLOOR:g}, the airframe "
+            + (f"by {floor:g}" if floor > 0.0 else "extrapolates the polynomials")
         )
 
     def flist(values: list[float]) -> str:
@@ -332,6 +353,7 @@ def write(airframe: Airframe, extras: Mapping[str, Any]) -> Written:
         "/**:",
         "  ros__parameters:",
         f"    mass: {fmt_float(airframe.mass_kg)}",
+        f"    gravity: {fmt_float(airframe.gravity_m_s2)}",
         "/multirotor_forces_and_moments:",
         "  ros__parameters:",
         f"    rho: {fmt_float(airframe.air_density)}",

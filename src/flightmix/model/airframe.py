@@ -27,7 +27,7 @@ from flightmix.errors import AirframeError as AirframeError  # re-exported (old 
 from flightmix.errors import located
 from flightmix.firmware.schema import N_MIXER_OUTPUTS, SCHEMA
 from flightmix.model import motor as rotor_model
-from flightmix.model.constants import DEFAULT_AIR_DENSITY, WRENCH_AXES
+from flightmix.model.constants import DEFAULT_AIR_DENSITY, GRAVITY, WRENCH_AXES
 
 Spin = Literal["CCW", "CW"]
 Vector = tuple[float, float, float]
@@ -321,6 +321,17 @@ class Airframe:
     aero
         Fixed-wing aerodynamics for the simulator (:class:`Aero`), or ``None``: then a fixed
         wing is simulated in hover physics only.
+    gravity_m_s2, induced_drag_s_per_m, ground_effect_n, propeller_coefficient_floor
+        Simulation only, the terms of rosflight_sim's multirotor model (``docs/airframe-format.md``;
+        the defaults leave them out): the gravity the simulator pulls with (m/s^2, default
+        standard gravity 9.80665; rosflight_sim uses 9.81); the rotor induced drag ``k``
+        (s/m, rosflight_sim ``CD_induced``): body force ``(-k T u_r, -k T v_r, 0)`` with ``T``
+        the total rotor thrust (N) and ``u_r, v_r`` the body-axis airspeed (m/s); the ground
+        effect polynomial ``(g0, g1, g2, g3, g4)`` (rosflight_sim ``ground_effect``): a force
+        ``max(0, g0 h^4 + g1 h^3 + g2 h^2 + g3 h + g4)`` N along body ``-z`` at altitude ``h``
+        (m), whatever the thrust (``None``: none); and the floor of the advance-ratio
+        coefficients (rosflight_sim: 1e-4): a ``C_T(J)`` or ``C_Q(J)`` at or below 0 is replaced
+        by it (0: no floor, the polynomials are extrapolated).
     """
 
     name: str
@@ -342,6 +353,10 @@ class Airframe:
     servo_time_constant_s: float = 0.02
     servo_rate_per_s: float = 10.0
     aero: Aero | None = None
+    gravity_m_s2: float = GRAVITY
+    induced_drag_s_per_m: float = 0.0
+    ground_effect_n: tuple[float, float, float, float, float] | None = None
+    propeller_coefficient_floor: float = 0.0
 
     # -- construction ---------------------------------------------------------------------------
     # (Files are read by flightmix.design.load_airframe: the model reads no files.)
@@ -643,6 +658,15 @@ class Airframe:
             )
         }
         out["servo_rate_per_s"] = self._positive(self.servo_rate_per_s, "servo_rate_per_s", "1/s")
+        out["gravity_m_s2"] = self._positive(self.gravity_m_s2, "gravity_m_s2", "m/s^2")
+        out["induced_drag_s_per_m"] = self._non_negative(
+            self.induced_drag_s_per_m, "induced_drag_s_per_m", "s/m"
+        )
+        out["propeller_coefficient_floor"] = self._non_negative(
+            self.propeller_coefficient_floor, "propeller_coefficient_floor", "dimensionless"
+        )
+        if self.ground_effect_n is not None:
+            out["ground_effect_n"] = self._ground_effect(self.ground_effect_n, "ground_effect_n")
         if self.inertia_kg_m2 is not None:
             out["inertia_kg_m2"] = self._inertia(self.inertia_kg_m2, "inertia_kg_m2")
         if self.aero is not None:
@@ -682,6 +706,20 @@ class Airframe:
             controls.append(AeroControl(name, self._vector(c.rad_per_unit, f"{path}.rad_per_unit")))
         values["controls"] = tuple(controls)
         return Aero(**values)
+
+    def _ground_effect(
+        self, value: object, path: str
+    ) -> tuple[float, float, float, float, float]:
+        if isinstance(value, str) or not isinstance(value, Sequence | np.ndarray):
+            raise self.error(path, f"expected 5 numbers [g0, g1, g2, g3, g4], got {value!r}")
+        g = [self._number(v, f"{path}[{k}]") for k, v in enumerate(value)]
+        if len(g) != 5:
+            raise self.error(
+                path,
+                f"expected 5 numbers [g0, g1, g2, g3, g4] (N at altitude h: g0 h^4 + ... + g4), "
+                f"got {len(g)}",
+            )
+        return (g[0], g[1], g[2], g[3], g[4])
 
     def _inertia(self, value: object, path: str) -> tuple[Vector, Vector, Vector]:
         if isinstance(value, str) or not isinstance(value, Sequence | np.ndarray):

@@ -161,6 +161,7 @@ class _AltitudeHold:
     throttle: NDArray[np.float64]
     mass_kg: float
     target_m: float | None = None
+    gravity_m_s2: float = GRAVITY
     integral: float = 0.0
 
     def throttle_for(self, x: NDArray[np.float64], dt: float, airborne: bool) -> float:
@@ -173,9 +174,10 @@ class _AltitudeHold:
         if airborne:
             self.integral = min(max(self.integral + 2.0 * (v_sp - v_up) * dt, -3.0), 3.0)
         acc = 3.0 * (v_sp - v_up) + self.integral
-        acc = min(max(acc, -0.6 * GRAVITY), 0.6 * GRAVITY)
+        g = self.gravity_m_s2
+        acc = min(max(acc, -0.6 * g), 0.6 * g)
         tilt_cos = max(1.0 - 2.0 * (float(x[7]) ** 2 + float(x[8]) ** 2), 0.5)
-        want = self.mass_kg * (GRAVITY + acc) / tilt_cos
+        want = self.mass_kg * (g + acc) / tilt_cos
         thrust = self.thrust_list
         i = bisect.bisect_left(thrust, want)
         if i <= 0:
@@ -209,16 +211,27 @@ def _param_values(params: ParamSet | Mapping[str, object] | None) -> ParamSet:
 
 
 def _thrust_table(
-    mixer: Mixer, board: BoardController, values: Mapping[str, float], vehicle: Vehicle
+    mixer: Mixer,
+    board: BoardController,
+    values: Mapping[str, float],
+    vehicle: Vehicle,
+    battery_v: float | None = None,
+    rho: float | None = None,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Vertical thrust (N) at level attitude for offboard throttle 0..1 (steady rotors)."""
+    """Vertical thrust (N) at level attitude for offboard throttle 0..1 (steady rotors), the
+    mixer told ``battery_v`` (default the vehicle's) and ``rho`` (default the mixer's)."""
+    sensed_v = vehicle.battery_v if battery_v is None else battery_v
     scale = values.get("RC_MAX_THR", 0.7)
     if values.get("USE_MOTOR_PARAM", 0):
         scale *= board.max_thrust
     throttle = np.linspace(0.0, 1.0, 101)
     thrust = np.zeros_like(throttle)
     for i, thr in enumerate(throttle):
-        out = mixer.mix([0.0, 0.0, -thr * scale, 0.0, 0.0, 0.0], battery_voltage=vehicle.battery_v)
+        wrench = [0.0, 0.0, -thr * scale, 0.0, 0.0, 0.0]
+        if rho is None:
+            out = mixer.mix(wrench, battery_voltage=sensed_v)
+        else:
+            out = mixer.mix(wrench, battery_voltage=sensed_v, rho=rho)
         total = 0.0
         for j in range(vehicle.n_rotors):
             c = float(min(max(out.raw[int(vehicle.rotors[j, ph.R_OUT])], 0.0), 1.0))
@@ -277,6 +290,7 @@ def simulate(
     rc_rate_hz: float = 50.0,
     offboard_rate_hz: float = 100.0,
     allocator: str = FIRMWARE,
+    pulse_widths: bool = True,
 ) -> SimResult:
     """Fly ``scenario`` with the firmware's controller and mixer on ``params`` and the physics
     of ``airframe``.
@@ -309,6 +323,16 @@ def simulate(
         board's own mix, default), ``px4``, ``ardupilot``, ``betaflight`` or ``optimal``, built
         from the intact vehicle of the mixer; after a motor failure only ``px4`` and
         ``optimal`` are told (:mod:`flightmix.sim.allocation`).
+    pulse_widths
+        True (default): each motor and servo is driven by the pulse width the board emits, in
+        whole microseconds (the firmware truncates ``1000 + 1000 raw``), read back as the ESC
+        reads it (``(pwm - 1000) / 1000``; a servo ``(pwm - 1500) / 500``), as in
+        rosflight_sim; False: by the raw output before the truncation. The trace's ``raw`` is
+        the mixer's output either way.
+
+    The firmware's mixer and controller use the scenario's ``firmware_air_density`` (or the
+    density at its ``field_altitude_m``) and ``firmware_battery_v`` when given, else the
+    airframe's ``air_density`` and the simulated battery's terminal voltage.
 
     Returns
     -------
@@ -334,9 +358,14 @@ def simulate(
     pset = _param_values(params)
     values = _as_float_map_full(pset)
     mixer = Mixer(pset)
-    board = board_controller(values, airframe.air_density)
     veh = vehicle if vehicle is not None else vehicle_from_airframe(airframe)
-    motors = None if allocator == FIRMWARE else MotorAllocator(allocator, pset, veh.rho)
+    sensed_batt = scenario.firmware_battery_v
+    sensed_rho: float | None = None
+    if scenario.firmware_air_density is not None or scenario.field_altitude_m is not None:
+        sensed_rho = scenario.sensed_air_density(airframe.air_density)
+    board = board_controller(values, airframe.air_density if sensed_rho is None else sensed_rho)
+    rho_mixer = veh.rho if sensed_rho is None else sensed_rho
+    motors = None if allocator == FIRMWARE else MotorAllocator(allocator, pset, rho_mixer)
     warnings = list(mixer.init_warnings) + _rotor_warnings(mixer, airframe.checked())
     lifts = any(r.axis[2] < -0.5 for r in airframe.rotors)
     if scenario.start == "trimmed-glide" and airframe.aero is None:
@@ -385,8 +414,8 @@ def simulate(
             "allocated on the primary mixer's vehicle)"
         )
     u_in = np.zeros((1, 10))
-    thrust_n, throttle = _thrust_table(mixer, board, values, veh)
-    hold = _AltitudeHold(thrust_n, throttle, airframe.mass_kg)
+    thrust_n, throttle = _thrust_table(mixer, board, values, veh, sensed_batt, sensed_rho)
+    hold = _AltitudeHold(thrust_n, throttle, airframe.mass_kg, gravity_m_s2=veh.gravity_m_s2)
     rng = np.random.default_rng(sensors.seed)
     bias = np.asarray(sensors.gyro_bias_rad_s, dtype=np.float64)
     history: list[tuple[float, float, float, float, float]] = []
@@ -464,7 +493,7 @@ def simulate(
                     mixer = Mixer(pset)
                     mats, live, kinds, aux_values, icfg, fcfg = mixer.kernel_inputs()
                     if motors is not None:  # the new mixer's vehicle, told of stopped motors
-                        motors = MotorAllocator(allocator, pset, veh.rho)
+                        motors = MotorAllocator(allocator, pset, rho_mixer)
                         for i in range(n):
                             if health[i] == 0.0:
                                 motors.set_thrust(int(rotors[i, ph.R_OUT]), 0.0)
@@ -523,18 +552,19 @@ def simulate(
         armed = board.armed
         armed_log[k] = armed
         which = which_of[override] if override in which_of else fk.matrix_index(override)
+        batt = float(st[ph.ST_BATT_V]) if sensed_batt is None else sensed_batt
         if motors is None:
             code = control(
                 t, u_in, which, armed, mats, live, kinds, aux_values, icfg,
-                fcfg, veh.rho, st[ph.ST_BATT_V], x, st, rotors, surfaces, par, jmat, jinv,
-                health, substeps, dt_sub, trace, k,
+                fcfg, rho_mixer, batt, x, st, rotors, surfaces, par, jmat, jinv,
+                health, substeps, dt_sub, trace, k, pulse_widths,
             )  # fmt: skip
         else:
-            driven = motors.outputs(u_in[0], armed, float(st[ph.ST_BATT_V]), icfg, fcfg)
+            driven = motors.outputs(u_in[0], armed, batt, icfg, fcfg)
             code = ph.control_cycle_outputs_compiled(
                 t, u_in, which, armed, mats, live, kinds, aux_values, icfg,
-                fcfg, veh.rho, st[ph.ST_BATT_V], motors.channels, driven, x, st, rotors,
-                surfaces, par, jmat, jinv, health, substeps, dt_sub, trace, k,
+                fcfg, rho_mixer, batt, motors.channels, driven, x, st, rotors,
+                surfaces, par, jmat, jinv, health, substeps, dt_sub, trace, k, pulse_widths,
             )  # fmt: skip
         if code:
             verdict, crash_t = "crashed", t + dt
@@ -646,7 +676,7 @@ def trimmed_glide(airframe: Airframe, altitude_m: float = 200.0) -> InitialState
         )
     rho = airframe.air_density
     lift_and_drag = rho * w.wing_area_m2 * math.hypot(cl, cd)
-    speed = math.sqrt(2.0 * airframe.mass_kg * GRAVITY / lift_and_drag)
+    speed = math.sqrt(2.0 * airframe.mass_kg * airframe.gravity_m_s2 / lift_and_drag)
     gamma = math.atan2(cd, cl)
     return InitialState(
         position_m=(0.0, 0.0, -altitude_m),

@@ -61,7 +61,11 @@ R_KQ1 = 17  # rho D^4 CQ_1 / (2 pi)
 R_KQ2 = 18  # rho D^3 CQ_2
 R_B1 = 19  # (R / K_V) kQ1
 R_C2 = 20  # (R / K_V) kQ2
-N_ROTOR_COLS = 21
+# The floor of the advance-ratio coefficients (rosflight_sim: C_T or C_Q <= 0 becomes 1e-4):
+# thrust and torque per Omega^2 at the floor, 0 when there is none.
+R_KT_FLOOR = 21  # floor rho D^4 / (4 pi^2)
+R_KQ_FLOOR = 22  # floor rho D^5 / (4 pi^2)
+N_ROTOR_COLS = 23
 
 # Columns of the surface table (m, N_SURF_COLS).
 S_OUT = 0
@@ -92,7 +96,10 @@ P_AERO_C = 21  # mean chord, m
 P_AERO_PI_E_AR = 22  # pi e AR (induced drag)
 P_AERO_COEF = 23  # 23.. the coefficients, in the order of model.airframe.AERO_COEFFICIENTS
 N_AERO_COEF = 29
-N_PARAMS = P_AERO_COEF + N_AERO_COEF
+# rosflight_sim's multirotor terms (its section 2.4), 0 when the airframe has none:
+P_CD_INDUCED = P_AERO_COEF + N_AERO_COEF  # induced drag, N per N of thrust per m/s
+P_GE = P_CD_INDUCED + 1  # ..P_GE + 4: ground effect g0..g4, F = max(0, g0 h^4 + ... + g4) N
+N_PARAMS = P_GE + 5
 #: Aerodynamics only above this airspeed (m/s), as rosflight_sim.
 AERO_MIN_AIRSPEED = 2.0
 # Offsets of the coefficients from P_AERO_COEF (model.airframe.AERO_COEFFICIENTS order).
@@ -140,6 +147,40 @@ def _omega_ss_v(rot: np.ndarray, i: int, volts: float, v_in: float) -> float:
         disc = b * b + 4.0 * a * (volts - c)
         w = (-b + math.sqrt(disc)) / (2.0 * a) if disc > 0.0 else 0.0
     return float(w) if w > 0.0 else 0.0
+
+
+def _rotor_load(
+    rot: np.ndarray, i: int, w: float, v_in: float, health: float, poly: bool
+) -> tuple[float, float]:
+    """Thrust (N, along the rotor's axis) and drag torque (N m, along it) of rotor ``i`` at
+    speed ``w`` (rad/s) and axial inflow ``v_in`` (m/s), scaled by its ``health``.
+
+    With the advance-ratio polynomials, ``C_T(J) rho D^4 w^2 / (4 pi^2)`` written out in ``w``
+    and ``v_in``; with a coefficient floor (``R_KT_FLOOR`` > 0), a thrust (torque) whose
+    coefficient is at or below 0 is the floor's (rosflight_sim's 1e-4 clamp): at ``w > 0`` the
+    coefficient has the sign of the thrust it gives."""
+    w2 = w * w
+    t = rot[i, R_KT] * w2
+    q = rot[i, R_KQ] * w2
+    if poly and v_in > 0.0:
+        t += rot[i, R_KT1] * v_in * w + rot[i, R_KT2] * v_in * v_in
+        q += rot[i, R_KQ1] * v_in * w + rot[i, R_KQ2] * v_in * v_in
+    if rot[i, R_KT_FLOOR] > 0.0 and t <= 0.0:
+        t = rot[i, R_KT_FLOOR] * w2
+    if rot[i, R_KQ_FLOOR] > 0.0 and q <= 0.0:
+        q = rot[i, R_KQ_FLOOR] * w2
+    return health * t, -rot[i, R_SPIN] * health * q
+
+
+def ground_effect_force(par: np.ndarray, h: float) -> float:
+    """rosflight_sim's ground effect at altitude ``h`` (m): ``max(0, g0 h^4 + g1 h^3 + g2 h^2
+    + g3 h + g4)`` N (coefficients ``par[P_GE:P_GE + 5]``), pushing along body ``-z``; it does
+    not depend on the thrust."""
+    g = par[P_GE] * h + par[P_GE + 1]
+    g = g * h + par[P_GE + 2]
+    g = g * h + par[P_GE + 3]
+    g = g * h + par[P_GE + 4]
+    return float(g) if g > 0.0 else 0.0
 
 
 def _inflow(x: np.ndarray, rot: np.ndarray, par: np.ndarray, i: int) -> float:
@@ -245,6 +286,7 @@ def _derivative(
     p, q, r = x[10], x[11], x[12]
     fx = fy = fz = 0.0
     tx = ty = tz = 0.0
+    t_total = 0.0
     poly = par[P_POLY] != 0.0
     for i in range(n):
         if poly:
@@ -261,13 +303,8 @@ def _derivative(
             w = w_ss
             dx[X_OMEGA + i] = 0.0
         omega_now[i] = w
-        w2 = w * w * health[i]
-        t = rot[i, R_KT] * w2
-        qd = -rot[i, R_SPIN] * rot[i, R_KQ] * w2
-        if poly and v_in > 0.0:
-            h = health[i]
-            t += h * (rot[i, R_KT1] * v_in * w + rot[i, R_KT2] * v_in * v_in)
-            qd -= rot[i, R_SPIN] * h * (rot[i, R_KQ1] * v_in * w + rot[i, R_KQ2] * v_in * v_in)
+        t, qd = _rotor_load(rot, i, w, v_in, health[i], poly)
+        t_total += t
         ex, ey, ez = rot[i, R_AXIS], rot[i, R_AXIS + 1], rot[i, R_AXIS + 2]
         rx, ry, rz = rot[i, R_POS], rot[i, R_POS + 1], rot[i, R_POS + 2]
         fxi, fyi, fzi = t * ex, t * ey, t * ez
@@ -308,6 +345,15 @@ def _derivative(
     r20 = 2.0 * (qx * qz - qw * qy)
     r21 = 2.0 * (qy * qz + qw * qx)
     r22 = 1.0 - 2.0 * (qx * qx + qy * qy)
+    k_ind = par[P_CD_INDUCED]
+    if k_ind != 0.0 and t_total != 0.0:
+        # rotor induced drag (rosflight_sim): -k T (u_r, v_r, 0), body-axis airspeed
+        vx = x[3] - par[P_WIND]
+        vy = x[4] - par[P_WIND + 1]
+        vz = x[5] - par[P_WIND + 2]
+        fx -= k_ind * t_total * (r00 * vx + r10 * vy + r20 * vz)
+        fy -= k_ind * t_total * (r01 * vx + r11 * vy + r21 * vz)
+    fz -= ground_effect_force(par, -x[2])
     if par[P_AERO] != 0.0:
         vx = x[3] - par[P_WIND]
         vy = x[4] - par[P_WIND + 1]
@@ -470,19 +516,48 @@ def control_cycle(
     dt_sub: float,
     trace: np.ndarray,
     row: int,
+    pulses: bool = True,
 ) -> int:
     """Mix ``u_in`` (float64 (1, 10)) with the firmware's loop, integrate one control period,
     and write trace row ``row``: ``t``, the state at the start of the period (what the
     controller saw), Euler angles, ``u``, the 14 raw outputs, the rotor speeds. Returns
-    :data:`OK` or the ``CRASH_*`` code of the state after the period."""
+    :data:`OK` or the ``CRASH_*`` code of the state after the period.
+
+    With ``pulses`` (default) the motors and servos are driven by what the board emits: the
+    pulse width in whole microseconds (``1000 + 1000 raw``, truncated, as the firmware writes
+    it), read back as the ESC and the servo read it (:func:`pulse_drive`); without, by the
+    raw float before the truncation. The trace keeps the raw outputs."""
     raw = np.empty((1, 14), dtype=np.float32)
     pwm = np.empty((1, 14), dtype=np.int32)
     fk.mix_row(
         u_in, 0, mats, live_rows, which, kinds, aux_values, icfg, fcfg, armed,
         np.float32(batt_sensed), np.float32(rho_mixer), raw, pwm,
     )  # fmt: skip
-    return _advance(t, u_in, raw, x, st, rot, surf, par, jmat, jinv, health, n_sub, dt_sub,
-                    trace, row)  # fmt: skip
+    drive = pulse_drive(pwm) if pulses else raw
+    return _advance(t, u_in, raw, drive, x, st, rot, surf, par, jmat, jinv, health, n_sub,
+                    dt_sub, trace, row)  # fmt: skip
+
+
+def pulse_width_us(value: float) -> int:
+    """The pulse width (whole microseconds) the board writes for an output ``value`` (0..1,
+    clipped; NaN gives 1000): ``1000 + 1000 value`` in float32, truncated, as the firmware's
+    output stage (:mod:`flightmix.firmware.kernel`)."""
+    one = np.float32(1.0)
+    c = np.float32(value)
+    c = one if c > one else c
+    c = c if c >= np.float32(0.0) else np.float32(0.0)
+    return int(np.int32(c * np.float32(1000.0) + np.float32(1000.0)))
+
+
+def pulse_drive(pwm: np.ndarray) -> np.ndarray:
+    """The outputs (float32 (1, 14), 0..1) as the ESCs and servos read the pulse widths ``pwm``
+    (int (1, 14), us): ``(pwm - 1000) / 1000``, so a motor gets ``(pwm - 1000) / 1000`` and a
+    servo (``2 v - 1``) ``(pwm - 1500) / 500``: rosflight_sim's decoding, in steps of 0.001
+    (motors) and 0.002 (servos)."""
+    drive = np.empty((1, 14), dtype=np.float32)
+    for j in range(14):
+        drive[0, j] = np.float32((float(pwm[0, j]) - 1000.0) / 1000.0)
+    return drive
 
 
 def control_cycle_outputs(
@@ -512,26 +587,35 @@ def control_cycle_outputs(
     dt_sub: float,
     trace: np.ndarray,
     row: int,
+    pulses: bool = True,
 ) -> int:
     """:func:`control_cycle` with the raw outputs on ``channels`` (int (k,)) replaced by
     ``values`` (float32 (k,)) after the firmware's mix: another allocator drives those motors,
-    and the firmware's loop the rest (servos, aux outputs)."""
+    and the firmware's loop the rest (servos, aux outputs). Their pulse widths are the
+    firmware's (``1000 + 1000 value``, truncated)."""
     raw = np.empty((1, 14), dtype=np.float32)
     pwm = np.empty((1, 14), dtype=np.int32)
     fk.mix_row(
         u_in, 0, mats, live_rows, which, kinds, aux_values, icfg, fcfg, armed,
         np.float32(batt_sensed), np.float32(rho_mixer), raw, pwm,
     )  # fmt: skip
+    one = np.float32(1.0)
     for j in range(channels.shape[0]):
-        raw[0, channels[j]] = values[j]
-    return _advance(t, u_in, raw, x, st, rot, surf, par, jmat, jinv, health, n_sub, dt_sub,
-                    trace, row)  # fmt: skip
+        v = np.float32(values[j])
+        raw[0, channels[j]] = v
+        c = one if v > one else v
+        c = c if c >= np.float32(0.0) else np.float32(0.0)
+        pwm[0, channels[j]] = np.int32(c * np.float32(1000.0) + np.float32(1000.0))
+    drive = pulse_drive(pwm) if pulses else raw
+    return _advance(t, u_in, raw, drive, x, st, rot, surf, par, jmat, jinv, health, n_sub,
+                    dt_sub, trace, row)  # fmt: skip
 
 
 def _advance(
     t: float,
     u_in: np.ndarray,
     raw: np.ndarray,
+    drive: np.ndarray,
     x: np.ndarray,
     st: np.ndarray,
     rot: np.ndarray,
@@ -545,17 +629,18 @@ def _advance(
     trace: np.ndarray,
     row: int,
 ) -> int:
-    """The raw outputs ``raw`` (float32 (1, 14)) held over one control period: trace row
-    ``row`` written, the body integrated, the crash rules checked (see :func:`control_cycle`)."""
+    """The outputs ``drive`` (float32 (1, 14), as the ESCs and servos read them) held over one
+    control period: trace row ``row`` written (with the raw outputs ``raw``), the body
+    integrated, the crash rules checked (see :func:`control_cycle`)."""
     n = rot.shape[0]
     m = surf.shape[0]
     cmd = np.empty(max(n, 1))
     scmd = np.empty(max(m, 1))
     for i in range(n):
-        v = float(raw[0, int(rot[i, R_OUT])])
+        v = float(drive[0, int(rot[i, R_OUT])])
         cmd[i] = 0.0 if v < 0.0 else (1.0 if v > 1.0 else v)
     for j in range(m):
-        scmd[j] = 2.0 * float(raw[0, int(surf[j, S_OUT])]) - 1.0
+        scmd[j] = 2.0 * float(drive[0, int(surf[j, S_OUT])]) - 1.0
     trace[row, 0] = t
     for j in range(13):
         trace[row, 1 + j] = x[j]
@@ -587,6 +672,8 @@ if _njit is not None:
     _omega_ss = _njit(inline="always", **_fast)(_omega_ss)
     _omega_ss_v = _njit(**_fast)(_omega_ss_v)
     _inflow = _njit(**_fast)(_inflow)
+    _rotor_load = _njit(inline="always", **_fast)(_rotor_load)
+    ground_effect_force = _njit(**_fast)(ground_effect_force)
     _aero = _njit(**_fast)(_aero)
     _battery = _njit(inline="always", **_fast)(_battery)
     _derivative = _njit(**_fast)(_derivative)
@@ -594,12 +681,35 @@ if _njit is not None:
     _integrate = integrate
     _euler = _njit(**_fast)(_euler)
     _advance = _njit(**_fast)(_advance)
+    pulse_drive = _njit(**_fast)(pulse_drive)
     control_cycle_compiled: Callable[..., int] = _njit(**_fast)(control_cycle)
     control_cycle_outputs_compiled: Callable[..., int] = _njit(**_fast)(control_cycle_outputs)
 else:  # pragma: no cover
     integrate = _integrate
     control_cycle_compiled = control_cycle
     control_cycle_outputs_compiled = control_cycle_outputs
+
+
+def rotor_load(
+    rot: np.ndarray, i: int, w: float, v_in: float = 0.0, health: float = 1.0
+) -> tuple[float, float]:
+    """Thrust (N) and drag torque (N m, along the axis) of rotor ``i`` of table ``rot`` at
+    speed ``w`` (rad/s) and axial inflow ``v_in`` (m/s): the kernel's own formula."""
+    poly = bool(np.any(rot[i, R_KT1 : R_C2 + 1] != 0.0))
+    t, q = _rotor_load(rot, i, float(w), float(v_in), float(health), poly)
+    return float(t), float(q)
+
+
+def motor_command_from_pwm(pwm_us: float) -> float:
+    """The motor command (0..1) an ESC reads from a pulse of ``pwm_us`` microseconds, as
+    rosflight_sim decodes it: ``(pwm - 1000) / 1000``, clipped."""
+    return min(max((float(pwm_us) - 1000.0) / 1000.0, 0.0), 1.0)
+
+
+def servo_command_from_pwm(pwm_us: float) -> float:
+    """The servo command (-1..1) of a pulse of ``pwm_us`` microseconds, as rosflight_sim decodes
+    it: ``(pwm - 1500) / 500``, clipped."""
+    return min(max((float(pwm_us) - 1500.0) / 500.0, -1.0), 1.0)
 
 
 def steady_omega(rot: np.ndarray, i: int, volts: float) -> float:

@@ -32,6 +32,7 @@ event kinds (``Event.kind``) and their ``data``:
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from types import MappingProxyType
@@ -122,6 +123,14 @@ class Scenario:
         the airframe's trimmed glide (wings level, 200 m up, the speed and angle of attack at
         which lift and drag balance the weight and the pitching moment is zero) with every
         propeller stopped (:func:`flightmix.sim.loop.trimmed_glide`).
+    field_altitude_m, firmware_air_density, firmware_battery_v
+        What the firmware measures (not the physics): the ground's altitude above sea level
+        (m), from which its barometer gives the air density of the standard atmosphere
+        (:func:`air_density_at`; rosflight_sim's origin is 1387 m up: 1.070 kg/m^3), or that
+        air density directly (kg/m^3; give one of the two); and the battery voltage it reads
+        (V, constant). ``None``: the mixer and controller use the airframe's ``air_density``
+        and the simulated battery's terminal voltage (the default). The physics keeps the
+        airframe's air density and battery either way.
     """
 
     name: str
@@ -131,6 +140,9 @@ class Scenario:
     allow_tilt: bool = False
     vehicle: str = "any"
     start: str = "given"
+    field_altitude_m: float | None = None
+    firmware_air_density: float | None = None
+    firmware_battery_v: float | None = None
 
     def __post_init__(self) -> None:
         if self.start not in STARTS:
@@ -153,10 +165,53 @@ class Scenario:
                 raise ScenarioError(f"events[{i}].t_s: expected a time >= 0, got {e.t_s!r}")
         ordered = tuple(sorted(self.events, key=lambda e: e.t_s))
         object.__setattr__(self, "events", ordered)
+        if self.field_altitude_m is not None and self.firmware_air_density is not None:
+            raise ScenarioError(
+                "field_altitude_m, firmware_air_density: give one (the firmware's air density "
+                "comes from the field altitude, or is given), not both"
+            )
+        if self.field_altitude_m is not None and not (
+            -500.0 <= self.field_altitude_m <= MAX_FIELD_ALTITUDE_M
+        ):
+            raise ScenarioError(
+                f"field_altitude_m: expected -500..{MAX_FIELD_ALTITUDE_M:g} m above sea level, "
+                f"got {self.field_altitude_m!r}"
+            )
+        for label, value, unit in (
+            ("firmware_air_density", self.firmware_air_density, "kg/m^3"),
+            ("firmware_battery_v", self.firmware_battery_v, "V"),
+        ):
+            if value is not None and not (math.isfinite(value) and value > 0.0):
+                raise ScenarioError(f"{label}: expected a positive number ({unit}), got {value!r}")
+
+    def sensed_air_density(self, default: float) -> float:
+        """The air density (kg/m^3) the firmware uses: ``firmware_air_density``, else the one
+        at ``field_altitude_m``, else ``default`` (the airframe's)."""
+        if self.firmware_air_density is not None:
+            return float(self.firmware_air_density)
+        if self.field_altitude_m is not None:
+            return air_density_at(self.field_altitude_m)
+        return float(default)
 
     def with_duration(self, duration_s: float) -> Scenario:
         """The same scenario flown for ``duration_s``."""
         return replace(self, duration_s=duration_s)
+
+
+#: The highest field altitude a scenario takes (m above sea level).
+MAX_FIELD_ALTITUDE_M = 11000.0
+
+
+def air_density_at(altitude_m: float) -> float:
+    """The air density (kg/m^3) the firmware's barometer gives at ``altitude_m`` (m above sea
+    level): the standard-atmosphere pressure ``P = 101325 (1 - 2.25577e-5 h)^5.25588`` Pa, and
+    the firmware's ``rho = 1.225 (P / 101325)^0.8097``.
+
+    >>> round(air_density_at(0.0), 4), round(air_density_at(1387.0), 3)
+    (1.225, 1.07)
+    """
+    ratio = (1.0 - 2.25577e-5 * float(altitude_m)) ** 5.25588
+    return float(1.225 * ratio**0.8097)
 
 
 def offboard_angle(t_s: float, roll: float, pitch: float, yaw_rate: float) -> Event:

@@ -50,6 +50,9 @@ _TOP = (
     "allow_tilt",
     "vehicle",
     "events",
+    "field_altitude_m",
+    "firmware_air_density",
+    "firmware_battery_v",
 )
 _INITIAL = ("position_m", "velocity_m_s", "euler_rad", "rates_rad_s")
 _KINDS = (
@@ -207,7 +210,20 @@ class _Reader:
                 raise self.error(node, "events", "expected a list of events")
             for i, item in enumerate(node.value):
                 events.append(self.event(item, f"events[{i}]", duration))
-        return Scenario(name, duration, initial, tuple(events), allow_tilt, vehicle)
+        sensed = {
+            key: self.number(top[key], key)
+            for key in ("field_altitude_m", "firmware_air_density", "firmware_battery_v")
+            if key in top
+        }
+        try:
+            return Scenario(
+                name, duration, initial, tuple(events), allow_tilt, vehicle, **sensed
+            )
+        except ScenarioError as exc:  # the firmware's environment: name the line
+            key = str(exc).split(":")[0].split(",")[0]
+            if key not in sensed:
+                raise
+            raise self.error(top[key], key, str(exc).split(": ", 1)[-1]) from None
 
     def event(self, node: Node, path: str, duration: float) -> Event:
         m = self.mapping(node, path, ("t_s", "label", *_KINDS))

@@ -41,6 +41,10 @@ class Vehicle:
     aero : float64 (4 + physics.N_AERO_COEF,) or None
         Wing area (m^2), span (m), chord (m), ``pi e AR``, then the coefficients of
         :data:`flightmix.model.airframe.AERO_COEFFICIENTS`; ``None``: no aerodynamics.
+    gravity_m_s2, induced_drag_s_per_m, ground_effect_n
+        As in the airframe: gravity (m/s^2), rotor induced drag (N per N of thrust per m/s),
+        ground-effect polynomial ``g0..g4`` (N; zeros: none). The coefficient floor is in the
+        rotor table (``physics.R_KT_FLOOR``, ``R_KQ_FLOOR``).
     """
 
     name: str
@@ -57,6 +61,9 @@ class Vehicle:
     rotor_labels: tuple[str, ...]
     surface_labels: tuple[str, ...]
     aero: NDArray[np.float64] | None = None
+    gravity_m_s2: float = GRAVITY
+    induced_drag_s_per_m: float = 0.0
+    ground_effect_n: tuple[float, float, float, float, float] = (0.0, 0.0, 0.0, 0.0, 0.0)
 
     @property
     def n_rotors(self) -> int:
@@ -72,7 +79,9 @@ class Vehicle:
         """The kernel's parameter vector (``physics.P_*``)."""
         p = np.zeros(ph.N_PARAMS)
         p[ph.P_MASS] = self.mass_kg
-        p[ph.P_G] = GRAVITY
+        p[ph.P_G] = self.gravity_m_s2
+        p[ph.P_CD_INDUCED] = self.induced_drag_s_per_m
+        p[ph.P_GE : ph.P_GE + 5] = self.ground_effect_n
         p[ph.P_RHO] = self.rho
         p[ph.P_BATT_V] = self.battery_v
         p[ph.P_BATT_R] = self.battery_resistance_ohm
@@ -100,7 +109,7 @@ class Vehicle:
         rot = self.rotors.copy()
         rot[:, ph.R_POS : ph.R_POS + 3] -= np.asarray(cg_offset_m)
         if thrust_scale is not None:
-            for col in (ph.R_KT, ph.R_KT1, ph.R_KT2):
+            for col in (ph.R_KT, ph.R_KT1, ph.R_KT2, ph.R_KT_FLOOR):
                 rot[:, col] *= thrust_scale
         return replace(
             self,
@@ -154,6 +163,10 @@ def vehicle_from_airframe(airframe: Airframe, *, rho: float | None = None) -> Ve
         rot[i, ph.R_SPIN] = r.spin_sign
         rot[i, ph.R_KT] = prop.thrust_gain(air)
         rot[i, ph.R_KQ] = prop.torque_gain(air)
+        floor = af.propeller_coefficient_floor
+        if floor > 0.0 and (prop.ct_poly is not None or prop.cq_poly is not None):
+            rot[i, ph.R_KT_FLOOR] = floor * air * d**4 / (4.0 * math.pi**2)
+            rot[i, ph.R_KQ_FLOOR] = floor * air * d**5 / (4.0 * math.pi**2)
         rot[i, ph.R_A] = a
         rot[i, ph.R_B] = b
         rot[i, ph.R_C] = c
@@ -192,6 +205,9 @@ def vehicle_from_airframe(airframe: Airframe, *, rho: float | None = None) -> Ve
         rotor_labels=tuple(r.name or f"rotor{i}" for i, r in enumerate(af.rotors)),
         surface_labels=tuple(s.name for s in af.surfaces),
         aero=aero,
+        gravity_m_s2=af.gravity_m_s2,
+        induced_drag_s_per_m=af.induced_drag_s_per_m,
+        ground_effect_n=af.ground_effect_n or (0.0, 0.0, 0.0, 0.0, 0.0),
     )
 
 
