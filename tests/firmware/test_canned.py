@@ -17,12 +17,18 @@ from flightmix.firmware.canned import (
 from flightmix.firmware.tables import INPUT_LABELS
 
 IDS = list(range(11))
-#: Section 2: the firmware's pseudo-inverse agrees with float64 pinv within this.
-PINV_TOL = 2e-6
 
 
 def _f32(x: object) -> np.ndarray:
     return np.array(x, dtype=np.float32)
+
+
+def _differing_bits(got: np.ndarray, want: np.ndarray) -> list[tuple[int, int, float, float]]:
+    """Entries (row, col, got, want) whose float32 bits differ."""
+    g, w = _f32(got), _f32(want)
+    rows, cols = np.nonzero(g.view(np.uint32) != w.view(np.uint32))
+    pairs = zip(rows.tolist(), cols.tolist(), strict=True)
+    return [(r, c, float(g[r, c]), float(w[r, c])) for r, c in pairs]
 
 
 @pytest.mark.parametrize("mixer_id", IDS)
@@ -40,19 +46,15 @@ def test_primary_matrix_is_what_the_firmware_applies(canned_data, mixer_id):
     want = _f32(canned_data[mixer_id]["primary"])
     assert t.matrix.dtype == np.float32
     assert t.matrix.shape == (10, 10)
-    err = np.abs(t.matrix.astype(np.float64) - want.astype(np.float64)).max()
-    assert err <= PINV_TOL, f"{CANNED_NAMES[mixer_id]}: max |diff| {err:g}"
-    # Entries the firmware zeroes (|x| < 1e-6) are exactly zero here too.
-    assert np.array_equal(t.matrix == 0, want == 0)
+    # Every bit: the firmware's own float32 inversion (issue 21), zeros included.
+    assert _differing_bits(t.matrix, want) == [], CANNED_NAMES[mixer_id]
 
 
 @pytest.mark.parametrize("mixer_id", IDS)
 def test_secondary_matrix_is_what_the_firmware_applies(canned_data, mixer_id):
     t = canned_mixer(mixer_id, as_secondary=True)
     want = _f32(canned_data[mixer_id]["secondary"])
-    err = np.abs(t.matrix.astype(np.float64) - want.astype(np.float64)).max()
-    assert err <= PINV_TOL, f"{CANNED_NAMES[mixer_id]} as secondary: max |diff| {err:g}"
-    assert np.array_equal(t.matrix == 0, want == 0)
+    assert _differing_bits(t.matrix, want) == [], f"{CANNED_NAMES[mixer_id]} as secondary"
 
 
 def test_fixed_wing_secondary_differs_from_primary(canned_data):

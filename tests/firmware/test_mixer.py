@@ -18,10 +18,19 @@ import numpy as np
 import pytest
 
 import flightmix
-from flightmix import FlightmixError, Mixer, MixerError, ParamError, ParamSet, canned_mixer, jit
+from flightmix import (
+    FlightmixError,
+    Mixer,
+    MixerError,
+    MixerTable,
+    ParamError,
+    ParamSet,
+    canned_mixer,
+    jit,
+)
 
 RAW_TOL = 1e-5
-PWM_TOL = 1
+PWM_TOL = 0  # the firmware's pulse widths exactly (issue 21: its own float32 inversion)
 N_CHANNELS = 14
 
 #: Section 3, override bits by meaning (not the masks under test).
@@ -65,7 +74,9 @@ def test_every_case_matches_the_firmware(example_case):
     assert np.array_equal(out.pwm_us, _pwm(out.raw))
 
 
-def test_pulse_widths_are_mostly_exact(example_cases, pwm_stats):
+def test_every_pulse_width_is_exact(example_cases, pwm_stats):
+    # With the firmware's own float32 inversion of the canned tables (issue 21), every pulse width
+    # of every case is the firmware's, bit for bit: no 1 us slack.
     mixers: dict[int, Mixer] = {}
     exact_values = values = exact_cases = 0
     misses = []
@@ -78,17 +89,34 @@ def test_pulse_widths_are_mostly_exact(example_cases, pwm_stats):
         values += same.size
         exact_cases += bool(same.all())
         for ch in np.nonzero(~same)[0]:
-            misses.append((case.id, int(ch), float(case.raw[ch])))
+            misses.append((case.id, int(ch), int(out.pwm_us[ch]), int(want[ch])))
     pwm_stats.update(
         exact_values=exact_values, values=values, exact_cases=exact_cases, cases=len(example_cases)
     )
     assert len(example_cases) == 318
-    assert exact_values >= 0.95 * values, f"only {exact_values}/{values} pulse widths exact"
-    # A 1 us difference can only come from a firmware value within RAW_TOL of a microsecond
-    # boundary (the pulse width is truncated).
-    for case_id, ch, fw_raw in misses:
-        us = float(np.float32(fw_raw) * np.float32(1000) + np.float32(1000))
-        assert abs(us - round(us)) <= 1000 * RAW_TOL, (case_id, ch, fw_raw)
+    assert values == 318 * N_CHANNELS
+    assert misses == [], f"{len(misses)} of {values} pulse widths differ: {misses[:10]}"
+    assert exact_cases == len(example_cases)
+
+
+def test_pulse_widths_need_the_firmware_inversion(example_cases, monkeypatch):
+    # The "no" on a real broken set-up: with the canned matrices rounded from a float64
+    # pseudo-inverse (what flightmix did before), some pulse widths are 1 us off.
+    from flightmix.firmware import canned
+    from flightmix.firmware.tables import firmware_pinv
+
+    canned._canned.cache_clear()
+    monkeypatch.setattr(canned, "_inverted", lambda i: firmware_pinv(canned.stored_table(i)))
+    try:
+        misses = 0
+        mixers: dict[int, Mixer] = {}
+        for case in example_cases:
+            mixer = mixers.setdefault(case.config.line, Mixer(case.config.params))
+            misses += int((_mix_case(mixer, case).pwm_us != np.array(case.pwm_us)).sum())
+    finally:
+        monkeypatch.undo()
+        canned._canned.cache_clear()
+    assert misses > 0
 
 
 def test_every_configuration_as_a_batch(example_config):
@@ -133,9 +161,12 @@ def test_guide_saturation_example():
     # The motors that would have gone to 2500 us are the ones at 2000 us.
     assert np.array_equal(out.pwm_us[:4] == 2000, unscaled > 1)
     assert out.warnings == ()  # 1.5 is not above 2
-    # Without the roll, full throttle puts every motor at 2000 us, unscaled.
+    # Without the roll, full throttle puts every motor at full command (2000 us in the guide); the
+    # firmware's own float32 inverse has Fz entries a few ulps from -1 (one at -1.0000001), so
+    # the others are scaled by that and truncate to 1999 us, as on the board.
     flat = mixer.mix([0.0, 0.0, -1.0, 0.0, 0.0, 0.0])
-    assert flat.pwm_us[:4].tolist() == [2000] * 4 and flat.max_output == 1.0
+    assert flat.pwm_us[:4].max() == 2000 and flat.pwm_us[:4].min() >= 1999
+    assert flat.max_output == pytest.approx(1.0, abs=1e-6)
 
 
 def test_negative_motor_command_also_scales():
@@ -229,8 +260,16 @@ def test_fixed_wing_secondary_warns(secondary):
         assert not any("invert" in w for w in m.init_warnings)
 
 
+def _rounded_quad_x() -> Mixer:
+    """quad_x with its matrix rounded to 4 decimals: Fz entries exactly -1 (the firmware's own
+    inverse has them a few ulps from -1, so Fz = -2 gives 2.0000002 on one motor)."""
+    t = canned_mixer("quad_x")
+    exact = MixerTable("custom", 11, t.output_types, t.pwm_rate_hz, np.round(t.matrix, 4))
+    return Mixer.from_tables(exact)
+
+
 def test_output_above_two_warns_in_mix_and_batch():
-    mixer = Mixer({"PRIMARY_MIXER": 2})
+    mixer = _rounded_quad_x()
     hot = mixer.mix([0, 0, -3, 0, 0, 0])
     assert hot.max_output == pytest.approx(3.0)
     assert any("Output from mixer is 3" in w and "Check mixer" in w for w in hot.warnings)
@@ -364,7 +403,7 @@ def test_applied_matrix_is_a_copy():
     mixer = Mixer({"PRIMARY_MIXER": 2})
     m = mixer.applied_matrix()
     m[:] = 0
-    assert mixer.applied_matrix()[2, 0] == -1.0
+    assert mixer.applied_matrix()[2, 0] == canned_mixer(2).matrix[2, 0] != 0
     assert mixer.mix([0, 0, -0.5, 0, 0, 0]).pwm_us[0] == 1500
 
 
@@ -453,7 +492,8 @@ def test_fixed_wing_path_has_no_scaling_no_yaw_cut_no_motor_model():
     assert out.max_output == 1.0
     assert out.warnings == mixer.init_warnings  # no "Output from mixer" warning
     assert any("FIXED_WING = 1 with the multirotor mixer" in w for w in mixer.init_warnings)
-    assert sorted(out.pwm_us[:4].tolist()) == [1500, 1500, 2000, 2000]
+    np.testing.assert_allclose(sorted(out.raw[:4]), [0.5, 0.5, 1, 1], atol=1e-6)  # clamped
+    assert np.array_equal(out.pwm_us[:4], _pwm(out.raw[:4]))
     low = mixer.mix([0, 0, -0.05, 0, 0, 0.4])  # |Fz| below idle, yaw still mixed
     np.testing.assert_allclose(low.raw[:4], [0.15, 0.1, 0.15, 0.1], atol=1e-6)
     custom = {
@@ -533,7 +573,8 @@ def test_aux_commands_drive_only_aux_outputs():
     mixer = Mixer({"PRIMARY_MIXER": 2})
     aux = {2: ("servo", 0.9), 4: ("S", 0.3), 5: ("M", 0.7), 12: ("motor", 0.25), 13: ("AUX", 0.8)}
     out = mixer.mix([0, 0, -0.5, 0, 0, 0], aux=aux)
-    assert out.raw[2] == np.float32(0.5)  # output 2 is a mixer motor: the aux command is ignored
+    # output 2 is a mixer motor: the aux command (0.9) is ignored
+    assert out.raw[2] == pytest.approx(0.5, abs=1e-6)
     assert out.raw[4] == pytest.approx(0.65) and out.raw[5] == pytest.approx(0.7)
     assert out.raw[12] == pytest.approx(0.25) and out.raw[13] == 0.0
     assert out.types[2] == "motor" and out.types[4] == "servo" and out.types[5] == "motor"

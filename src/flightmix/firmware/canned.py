@@ -1,9 +1,11 @@
 """The firmware's eleven canned mixers, defined once.
 
 Each multirotor table is stored as the firmware stores it: a normalised *effectiveness* table
-(rows Fz, Qx, Qy, Qz; columns are outputs), which the firmware pseudo-inverts
-(:func:`flightmix.firmware.tables.firmware_pinv`). The two fixed-wing tables are stored already as
-mixing matrices (input x output) and applied as they are when they are the primary mixer. The
+(rows Fz, Qx, Qy, Qz; columns are outputs), which the firmware pseudo-inverts at every boot with
+its own float32 SVD; :func:`flightmix.firmware.inversion.invert_mixer` repeats that computation
+operation for operation, so the applied matrices equal the firmware's in every bit (x86-64
+build). The two fixed-wing tables are stored already as mixing matrices (input x output) and
+applied as they are when they are the primary mixer. The
 numbers are the firmware's own (``include/mixer.h``), including its roundings (0.7071, 0.1667,
 0.866, 0.3827, 0.9239), so that what flightmix applies is what the board applies.
 
@@ -19,8 +21,10 @@ from dataclasses import dataclass
 from functools import cache
 
 import numpy as np
+from numpy.typing import NDArray
 
 from flightmix.errors import MixerError
+from flightmix.firmware.inversion import invert_mixer
 from flightmix.firmware.names import (  # re-exported: the names are defined there
     CANNED_NAMES as CANNED_NAMES,
 )
@@ -28,7 +32,7 @@ from flightmix.firmware.names import CUSTOM_MIXER_ID as CUSTOM_MIXER_ID
 from flightmix.firmware.names import FIRMWARE_NAMES as FIRMWARE_NAMES
 from flightmix.firmware.names import FIXED_WING_IDS as FIXED_WING_IDS
 from flightmix.firmware.names import mixer_name_hint
-from flightmix.firmware.tables import MixerTable, OutputType, firmware_pinv
+from flightmix.firmware.tables import MixerTable, OutputType
 
 M, S, A = OutputType.MOTOR, OutputType.SERVO, OutputType.AUX
 
@@ -119,6 +123,12 @@ def stored_table(mixer_id: int) -> np.ndarray:
 
 
 @cache
+def _inverted(mixer_id: int) -> NDArray[np.float32]:
+    """``Mixer::invert_mixer`` of the canned table ``mixer_id`` (computed once, on first use)."""
+    return invert_mixer(stored_table(mixer_id))
+
+
+@cache
 def _canned(mixer_id: int, as_secondary: bool) -> MixerTable:
     types, rates = _header(mixer_id)
     stored = stored_table(mixer_id)
@@ -126,7 +136,7 @@ def _canned(mixer_id: int, as_secondary: bool) -> MixerTable:
         matrix, effectiveness = stored, None
     else:
         # The firmware always inverts a canned secondary, fixed-wing tables included.
-        matrix, effectiveness = firmware_pinv(stored), stored
+        matrix, effectiveness = _inverted(mixer_id), stored
     return MixerTable(CANNED_NAMES[mixer_id], mixer_id, types, rates, matrix, effectiveness)
 
 
@@ -142,15 +152,70 @@ def canned_mixer(name_or_id: str | int, *, as_secondary: bool = False) -> MixerT
         The matrix the firmware applies when this mixer is the *secondary*: identical for ids
         0..8; for 9 and 10 the firmware pseudo-inverts the table (V-tail gains double).
 
+    Notes
+    -----
+    The matrix of ids 0..8 (and of every id with ``as_secondary``) is the firmware's own float32
+    pseudo-inverse, equal in every bit to what ``Mixer::invert_mixer`` computes on x86-64
+    (:func:`flightmix.firmware.inversion.invert_mixer`); see :func:`firmware_derived_matrix`
+    for which parameters the firmware rewrites from it at boot.
+
     Examples
     --------
     >>> t = canned_mixer("quad_x")
     >>> t.id, [o.label for o in t.output_types[:5]]
     (2, ['motor', 'motor', 'motor', 'motor', 'aux'])
-    >>> float(t.matrix[2, 0])  # Fz -> motor 1
+    >>> round(float(t.matrix[2, 0]), 6)  # Fz -> motor 1
     -1.0
+    >>> float(t.matrix[2, 1])  # the firmware's float32 SVD: not exactly -1
+    -0.9999997615814209
     """
     return _canned(canned_id(name_or_id), as_secondary)
+
+
+def firmware_derived_matrix(
+    name_or_id: str | int, *, as_secondary: bool = False
+) -> NDArray[np.float32]:
+    """The matrix the firmware derives at boot for canned mixer ``name_or_id`` (read-only).
+
+    ``Mixer::init_mixing`` (rosflight_firmware ``src/mixer.cpp``) runs at boot and again whenever
+    ``PRIMARY_MIXER``, ``SECONDARY_MIXER``, ``USE_MOTOR_PARAM`` or ``RC_F_AXIS`` changes. It
+    rewrites these parameters, whatever the board held before:
+
+    * ``PRIMARY_MIXER`` canned (0..10): every ``PRI_MIXER_<i>_<j>``, and the header
+      ``PRI_MIXER_OUT_<i>`` / ``PRI_MIXER_PWM_<i>``. For 0..8 the matrix is the float32
+      pseudo-inverse of the canned table; for 9 and 10 it is the table itself.
+    * ``SECONDARY_MIXER`` canned (0..10): every ``SEC_MIXER_<i>_<j>``, always the pseudo-inverse
+      of the table, the fixed-wing ones included (the firmware's test
+      ``mixer_choice != FIXEDWING || mixer_choice != INVERTED_VTAIL`` is always true); call with
+      ``as_secondary=True``.
+    * ``SECONDARY_MIXER`` invalid (12 and above): every ``SEC_MIXER_<i>_<j>`` becomes a copy of the
+      primary matrix (for a canned primary, this function's result for the primary id).
+    * ``PRIMARY_MIXER`` or ``SECONDARY_MIXER`` 11 (custom): nothing is derived; the matrix is read
+      from the parameters. An invalid ``PRIMARY_MIXER`` is an error and writes nothing.
+
+    The result equals, bit for bit, what the x86-64 build of the firmware computes; a target
+    whose float arithmetic differs (the STM32H7 build fuses multiply-adds) may differ in the last
+    bits (within 1e-6).
+
+    Parameters
+    ----------
+    name_or_id
+        A canned mixer name or id 0..10 (see :func:`canned_mixer`).
+    as_secondary
+        The matrix for ``SECONDARY_MIXER`` rather than ``PRIMARY_MIXER``.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (10, 10), float32, input x output (entry ``[a, b]``: input ``a`` to output ``b``).
+
+    Examples
+    --------
+    >>> m = firmware_derived_matrix("quad_x")
+    >>> m.dtype, m.shape, float(m[2, 0])
+    (dtype('float32'), (10, 10), -1.0000001192092896)
+    """
+    return canned_mixer(name_or_id, as_secondary=as_secondary).matrix
 
 
 def canned_id(name_or_id: str | int) -> int:

@@ -215,7 +215,7 @@ class MixOutput:
 
         >>> out = Mixer({"PRIMARY_MIXER": 2}).mix([0, 0, -0.5, 0, 0, 0])
         >>> out.to_json()["outputs"][0]
-        {'channel': 0, 'type': 'motor', 'raw': 0.5, 'pwm_us': 1500}
+        {'channel': 0, 'type': 'motor', 'raw': 0.5000000596046448, 'pwm_us': 1500}
         """
         return {
             "outputs": [
@@ -276,8 +276,8 @@ class Mixer:
     --------
     >>> mixer = Mixer({"PRIMARY_MIXER": 2})
     >>> out = mixer.mix([0, 0, -0.5, 0, 0, 0])
-    >>> out.pwm_us[:4].tolist()
-    [1500, 1500, 1500, 1500]
+    >>> out.pwm_us[:4].tolist()  # the firmware's float32 inverse: output 1 gets 0.49999988
+    [1500, 1499, 1500, 1500]
     """
 
     def __init__(self, params: ParamsLike = None) -> None:
@@ -390,7 +390,7 @@ class Mixer:
         >>> from flightmix.firmware.canned import canned_mixer
         >>> m = Mixer.from_tables(canned_mixer("quad_x"))
         >>> m.mix([0, 0, -0.5, 0, 0, 0]).pwm_us[:4].tolist()
-        [1500, 1500, 1500, 1500]
+        [1500, 1499, 1500, 1500]
         """
         base = params if isinstance(params, ParamSet) else ParamSet.from_mapping(params or {})
         values: dict[str, object] = {

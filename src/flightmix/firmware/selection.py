@@ -49,7 +49,7 @@ def selection_params(primary: MixerTable, secondary: MixerTable | None = None) -
     >>> from flightmix import canned_mixer
     >>> p = selection_params(canned_mixer("quad_x"))
     >>> p["PRIMARY_MIXER"], p["SECONDARY_MIXER"], p["PRI_MIXER_2_0"], p["PRI_MIXER_OUT_0"]
-    (2, 255, -1.0, 2)
+    (2, 255, -1.0000001192092896, 2)
     """
     values: dict[str, object] = {
         "PRIMARY_MIXER": primary.id,

@@ -109,7 +109,7 @@ class MixerTable:
 
         >>> from flightmix.firmware.canned import canned_mixer
         >>> data = canned_mixer("quad_x").to_json()
-        >>> data["name"], data["output_types"][:5], data["matrix"][2][:4]
+        >>> data["name"], data["output_types"][:5], [round(x, 6) for x in data["matrix"][2][:4]]
         ('quad_x', ['motor', 'motor', 'motor', 'motor', 'aux'], [-1.0, -1.0, -1.0, -1.0])
         """
         return {
@@ -170,11 +170,13 @@ def _fmt(x: float, digits: int) -> str:
 
 
 def firmware_pinv(table: NDArray[np.floating]) -> NDArray[np.float32]:
-    """The matrix the firmware applies for a canned table: ``pinv(table)^T``, zeros cleaned.
+    """A float64 approximation of the matrix the firmware applies for a canned table.
 
-    The firmware computes the pseudo-inverse in float32 with a Jacobi SVD in which singular values
-    below ``10 * FLT_EPSILON * sigma_max`` count as zero, then sets every entry with
-    ``|x| < 1e-6`` to zero. This computes the same in float64 (it agrees within 2e-6).
+    ``pinv(table)^T`` with singular values below ``10 * FLT_EPSILON * sigma_max`` counted as zero
+    and every entry with ``|x| < 1e-6`` set to zero, computed in float64 and rounded: it agrees
+    with the firmware within 2e-6 but not in every bit (171 of the 1,100 entries of the canned
+    primaries differ in their last bits). For the firmware's own float32 result, bit for bit, use
+    :func:`flightmix.firmware.inversion.invert_mixer` (what the canned mixers use).
 
     Parameters
     ----------
