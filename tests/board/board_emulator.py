@@ -7,6 +7,14 @@ list (names, types, defaults) and the canned mixer tables come from flightmix, a
 One main loop at ``loop_hz``: send (telemetry due, one PARAM_VALUE of a running dump, one
 buffered STATUSTEXT), then receive and handle every complete message. Loss is simulated per
 datagram in each direction with a seeded generator.
+
+A reboot (ROSFLIGHT_CMD 8, or :meth:`BoardEmulator.reboot`) reloads the stored parameters and
+re-initialises the mixer silently, as the firmware's ``Mixer::init_mixing`` does at boot: a canned
+primary rewrites the header and the matrix (inverted for the multirotor tables, copied for the
+fixed-wing ones), a canned secondary is inverted into ``SEC_MIXER_*``, an invalid secondary
+becomes a copy of the primary. ``arithmetic="h7"`` stands for a board whose inversion rounds
+differently (the STM32H7 build's fused multiply-adds): every entry the board *computes* is off
+flightmix's by two float32 ulps (about 2.4e-7 relative).
 """
 
 from __future__ import annotations
@@ -19,6 +27,8 @@ import threading
 import time
 from collections.abc import Iterable
 from typing import Any
+
+import numpy as np
 
 from flightmix.firmware.canned import canned_mixer
 from flightmix.firmware.schema import SCHEMA
@@ -82,6 +92,9 @@ class BoardEmulator:
         Command codes whose ROSFLIGHT_CMD_ACK is never sent (the command is still done).
     default_client
         Where to send before any datagram was received (``None``: nowhere).
+    arithmetic
+        ``"x86"``: the board inverts its canned tables exactly as flightmix computes them;
+        ``"h7"``: a few ulps off (see the module docstring).
     """
 
     def __init__(
@@ -95,6 +108,7 @@ class BoardEmulator:
         imu_hz: float = 100.0,
         drop_acks: Iterable[int] = (),
         default_client: tuple[str, int] | None = None,
+        arithmetic: str = "x86",
     ) -> None:
         self.names = list(SCHEMA)  # index order
         self.kinds = [SCHEMA[n].kind for n in self.names]
@@ -108,6 +122,10 @@ class BoardEmulator:
         self.rng = random.Random(seed)
         self.imu_hz = imu_hz
         self.drop_acks = set(drop_acks)
+        if arithmetic not in ("x86", "h7"):
+            raise ValueError(f"arithmetic {arithmetic!r}: expected 'x86' or 'h7'")
+        self.arithmetic = arithmetic
+        self.boots = 0
         self.armed = False
         self.client = default_client
         self.connected = False
@@ -347,13 +365,33 @@ class BoardEmulator:
         i = self.index[name]
         return self._decode(i, self.ram[i])
 
+    def _computed(self, mixer_id: int, as_secondary: bool = False) -> list[list[bytes]]:
+        """The matrix of canned mixer ``mixer_id`` as this board applies it, as raw float32
+        (``[r][c]``): inverted by the board (ids 0..8, and any canned secondary) in its own
+        arithmetic, or the fixed-wing table copied."""
+        table = canned_mixer(mixer_id, as_secondary=as_secondary)
+        inverted = as_secondary or mixer_id <= 8
+        out = []
+        for r in range(10):
+            row = []
+            for c in range(10):
+                x = np.float32(table.matrix[r, c])
+                if inverted and self.arithmetic == "h7" and x != 0.0:
+                    away = np.float32(np.inf if (r + c) % 2 else -np.inf)
+                    x = np.nextafter(np.nextafter(x, away), away)  # two float32 ulps off
+                row.append(_f32_bytes(float(x)))
+            out.append(row)
+        return out
+
     def _reinit(self, echo: bool = True) -> None:
         primary = int(self.get_raw("PRIMARY_MIXER"))
         mirror = not self._secondary_valid()
+        secondary = int(self.get_raw("SECONDARY_MIXER"))
         if 0 <= primary <= 10:
             if echo:
                 self._text(6, "Inverting selected mixing matrix...")
             table = canned_mixer(primary)
+            matrix = self._computed(primary)
             for k in range(10):
                 self._write(
                     f"PRI_MIXER_OUT_{k}", struct.pack("<i", int(table.output_types[k])), echo
@@ -362,18 +400,19 @@ class BoardEmulator:
                 self._write(f"PRI_MIXER_PWM_{k}", _f32_bytes(float(table.pwm_rate_hz[k])), echo)
             for c in range(10):
                 for r in range(10):
-                    raw = _f32_bytes(float(table.matrix[r, c]))
-                    self._write(f"PRI_MIXER_{r}_{c}", raw, echo)
-                    if mirror:
-                        self._write(f"SEC_MIXER_{r}_{c}", raw, echo)
-        elif primary == 11:
-            if mirror:
-                for c in range(10):
-                    for r in range(10):
-                        raw = self.ram[self.index[f"PRI_MIXER_{r}_{c}"]]
-                        self._write(f"SEC_MIXER_{r}_{c}", raw, echo)
-        elif echo:
+                    self._write(f"PRI_MIXER_{r}_{c}", matrix[r][c], echo)
+        elif primary != 11 and echo:
             self._text(3, "Invalid mixer choice for primary mixer")
+        if mirror:  # the secondary is the primary as it now stands
+            for c in range(10):
+                for r in range(10):
+                    raw = self.ram[self.index[f"PRI_MIXER_{r}_{c}"]]
+                    self._write(f"SEC_MIXER_{r}_{c}", raw, echo)
+        elif secondary != 11:  # a canned secondary: always inverted
+            matrix = self._computed(secondary, as_secondary=True)
+            for c in range(10):
+                for r in range(10):
+                    self._write(f"SEC_MIXER_{r}_{c}", matrix[r][c], echo)
 
     def _command(self, code: int, sender: int) -> None:
         self.log.append(("cmd", code))
@@ -408,3 +447,10 @@ class BoardEmulator:
         self.ram = list(self.stored)
         self.dump_cursor = None
         self._reinit(echo=False)
+        self.boots += 1
+
+    def reboot(self) -> None:
+        """Restart the board now (as ROSFLIGHT_CMD 8 does, without the ack): stored values, the
+        mixer re-initialised silently."""
+        with self.lock:
+            self._boot()

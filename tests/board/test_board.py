@@ -13,6 +13,7 @@ import pytest
 pytest.importorskip("pymavlink")
 
 from flightmix import cli
+from flightmix.board.derived import TOLERANCE, boot_derived
 from flightmix.board.link import BoardLink, LinkTimeouts
 from flightmix.board.mavlink import Codec, decode_value, encode_value
 from flightmix.board.push import push_params
@@ -191,8 +192,13 @@ def test_push_with_twenty_percent_loss_both_ways_still_verifies(tmp_path: Path) 
         link = connect(emu, LinkTimeouts(answer=3.0, ack=0.3))
         report = push_params(link, file)
         assert report.ok, report.problems()
+        derived = boot_derived({n: s.default for n, s in SCHEMA.items()} | dict(file.items()))
         for name, value in file.items():
-            assert emu.get(name) == value, name
+            if name in derived:  # computed by the board itself, as flightmix computes it
+                assert emu.get(name) == derived[name].value, name
+                assert abs(value - derived[name].value) <= TOLERANCE, name
+            else:
+                assert emu.get(name) == value, name
 
 
 def test_sysid_change_is_pushed_last_and_followed(board: BoardEmulator) -> None:
@@ -236,7 +242,7 @@ def test_write_after_verification_is_stored(board: BoardEmulator) -> None:
     report = push_params(connect(board), load_params(QUAD_X), write=True)
     assert report.ok and report.written
     assert board.stored_value("PRIMARY_MIXER") == 2
-    assert board.stored_value("PRI_MIXER_2_0") == -1.0
+    assert board.stored_value("PRI_MIXER_2_0") == float(canned_mixer(2).matrix[2, 0])
 
 
 def test_write_ack_that_never_comes_times_out(board: BoardEmulator) -> None:

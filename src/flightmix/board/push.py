@@ -7,6 +7,12 @@ side effects), send them group by group (mixer selection one at a time, then hea
 entries, secondary entries, the rest, ``SYS_ID`` last), confirm every set by its echo or by
 reading it back, re-pull everything and compare every value of the file, repair what differs,
 and only then, if asked, send WRITE_PARAMS and wait for its acknowledgement.
+
+Matrix entries the firmware computes itself at every boot (a canned primary's inverse, a canned
+or mirrored secondary: :mod:`flightmix.board.derived`) are compared with flightmix's derivation
+within :data:`~flightmix.board.derived.TOLERANCE`: a board whose arithmetic differs (the STM32H7
+build) holds its own last bits, which are not a change and are said to be the board's; a file
+value further than that from the derivation is set, but named as not lasting a restart.
 """
 
 from __future__ import annotations
@@ -16,6 +22,15 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
+from flightmix.board.derived import (
+    BoardDerived,
+    Derivation,
+    after_load_selection,
+    board_derived,
+    boot_derived,
+    derived_lines,
+    reconcile,
+)
 from flightmix.board.link import BoardLink, BoardParams, Progress
 from flightmix.board.mavlink import CMD_WRITE_PARAMS, decode_value, encode_value
 from flightmix.errors import BoardRefusedError
@@ -52,6 +67,9 @@ class PushReport:
     wrong_type: tuple[tuple[str, int, int], ...]
     skipped: tuple[str, ...] = ()
     mismatches: tuple[Mismatch, ...] = ()
+    derived: tuple[BoardDerived, ...] = ()
+    not_lasting: tuple[tuple[Derivation, float], ...] = ()
+    board_count: int = 0
     dry_run: bool = False
     write_asked: bool = False
     written: bool | None = None
@@ -66,7 +84,7 @@ class PushReport:
     @property
     def ok(self) -> bool:
         """Verified, nothing of the file left out, and written when asked."""
-        complete = not (self.not_on_board or self.wrong_type or self.skipped)
+        complete = not (self.not_on_board or self.wrong_type or self.skipped or self.not_lasting)
         written = not self.write_asked or bool(self.written)
         if self.dry_run:
             return complete
@@ -78,7 +96,12 @@ class PushReport:
 
     def problems(self) -> list[str]:
         """One line per thing that is not as the file asks."""
-        out = [f"{n}: the board has no parameter of that name; not set" for n in self.not_on_board]
+        listed = f"not among the {self.board_count} it lists" if self.board_count else "not listed"
+        out = [
+            f"{n}: the board has no parameter named {n} ({listed}; a board is silent about "
+            "unknown names): not set, not confirmed"
+            for n in self.not_on_board
+        ]
         out += [
             f"{n}: the file gives type {f} but the board stores type {b}; not set"
             for n, f, b in self.wrong_type
@@ -88,6 +111,12 @@ class PushReport:
             for n in self.skipped
         ]
         out += [m.describe() for m in self.mismatches]
+        out += [
+            f"{d.name}: the board computes this entry itself at every boot from {d.selector} = "
+            f"{d.mixer_id} ({format_value(d.value)}); the file's {format_value(v)} will not last "
+            "a restart (set PRIMARY_MIXER/SECONDARY_MIXER = 11 to keep custom values)"
+            for d, v in self.not_lasting
+        ]
         if self.write_error:
             out.append(self.write_error)
         return out
@@ -106,6 +135,11 @@ class PushReport:
                 {"name": n, "file_type": f, "board_type": b} for n, f, b in self.wrong_type
             ],
             "skipped": list(self.skipped),
+            "derived_by_board": [d.to_json() for d in self.derived],
+            "not_lasting": [
+                {"name": d.name, "file": v, "derived": d.value, "selector": d.selector}
+                for d, v in self.not_lasting
+            ],
             "mismatches": [
                 {"name": m.name, "wanted": m.wanted, "board": m.board} for m in self.mismatches
             ],
@@ -118,10 +152,38 @@ class PushReport:
             "seconds": {k: round(v, 4) for k, v in self.seconds.items()},
         }
 
+    def notes(self) -> list[str]:
+        """Lines about entries the board derived itself (not problems)."""
+        return derived_lines(self.derived)
 
-def board_diff(board: BoardParams, file: ParamSet) -> ParamDiff:
-    """What pushing ``file`` onto the pulled ``board`` changes."""
-    return diff_params(board.decoded(), file)
+
+@dataclass(frozen=True)
+class BoardDiff:
+    """What pushing a file onto a pulled board changes, and which entries of the file the board
+    holds as its own derivation (within :data:`~flightmix.board.derived.TOLERANCE`)."""
+
+    diff: ParamDiff
+    derived: tuple[BoardDerived, ...]
+
+    @property
+    def same(self) -> bool:
+        return self.diff.same
+
+    def notes(self) -> list[str]:
+        return derived_lines(self.derived)
+
+    def to_json(self) -> dict[str, Any]:
+        return {**self.diff.to_json(), "derived_by_board": [d.to_json() for d in self.derived]}
+
+
+def board_diff(board: BoardParams, file: ParamSet) -> BoardDiff:
+    """What pushing ``file`` onto the pulled ``board`` changes; entries the board computes itself
+    at boot count as unchanged within :data:`~flightmix.board.derived.TOLERANCE`
+    (:func:`~flightmix.board.derived.reconcile`)."""
+    values = board.decoded()
+    adjusted, _, notes = reconcile(values, dict(file.items()))
+    known = {n: v for n, v in adjusted.items() if n in file.type_codes}
+    return BoardDiff(diff_params(values, ParamSet(known, dict(file.type_codes))), notes)
 
 
 def push_params(
@@ -151,6 +213,8 @@ def push_params(
         )
     on_board = {p.name: p for p in board.values}
     not_on_board = tuple(n for n in file if n not in on_board)
+    not_on_board += tuple(n for n in skipped if n not in on_board and n not in not_on_board)
+    skipped = tuple(n for n in skipped if n in on_board)
     wrong_type = tuple(
         (n, file.type_codes[n], on_board[n].type_code)
         for n in file
@@ -164,6 +228,12 @@ def push_params(
         if n not in bad
     }
     values = board.decoded()
+    wanted = dict(targets)
+    targets, tolerant, planned_notes = reconcile(values, wanted)
+    derived = boot_derived({**values, **after_load_selection(values, wanted)})
+    not_lasting = tuple(
+        (derived[n], float(v)) for n, v in wanted.items() if n in derived and n not in tolerant
+    )
     diff = diff_params(values, ParamSet({**targets}, {n: file.type_codes[n] for n in targets}))
     plan = plan_load(values, targets)
     common = {
@@ -175,10 +245,17 @@ def push_params(
         "wrong_type": wrong_type,
         "skipped": skipped,
         "write_asked": write,
+        "not_lasting": not_lasting,
+        "board_count": len(board.values),
     }
     seconds = {"pull": time.perf_counter() - t0}
     if dry_run:
-        return PushReport(**common, dry_run=True, seconds=seconds)  # type: ignore[arg-type]
+        return PushReport(
+            **common,  # type: ignore[arg-type]
+            dry_run=True,
+            derived=planned_notes,
+            seconds=seconds,
+        )
     t0 = time.perf_counter()
     codes = {p.name: p.type_code for p in board.values}
     _send_plan(link, [(s.name, s.value) for s in plan.steps], codes)
@@ -190,7 +267,8 @@ def push_params(
         mismatches = [
             Mismatch(n, v, final.get(n))
             for n, v in targets.items()
-            if n not in final or not verified_equal(final[n], v)
+            if n not in final
+            or not (verified_equal(final[n], v) or (n in tolerant and tolerant[n].close(final[n])))
         ]
         if not mismatches or round_ == REPAIR_ROUNDS:
             break
@@ -199,7 +277,8 @@ def push_params(
     seconds["verify"] = time.perf_counter() - t0
     written: bool | None = None
     write_error = None
-    complete = not (not_on_board or wrong_type or skipped or mismatches)
+    complete = not (not_on_board or wrong_type or skipped or mismatches or not_lasting)
+    notes = board_derived(final, wanted, tolerant)
     if write and complete:
         ack = link.command(CMD_WRITE_PARAMS)
         written = bool(ack)
@@ -214,11 +293,17 @@ def push_params(
                 f"{link.transport.name}: the board refused WRITE_PARAMS (armed, or its storage "
                 "failed): the values are set in RAM only"
             )
+    elif write and not_lasting and not (not_on_board or wrong_type or skipped or mismatches):
+        write_error = (
+            f"not written to flash: {len(not_lasting)} value(s) of the file would not last a "
+            "restart (the board computes them at boot)"
+        )
     elif write:
         write_error = "not written to flash: the push did not verify"
     return PushReport(
         **common,  # type: ignore[arg-type]
         mismatches=tuple(mismatches),
+        derived=notes,
         written=written,
         write_error=write_error,
         seconds=seconds,

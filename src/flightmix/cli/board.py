@@ -88,16 +88,29 @@ def _link_arguments(p: argparse.ArgumentParser) -> None:
     )
 
 
-def _open(args: argparse.Namespace) -> Any:
+def _need_board_extra() -> None:
+    """Import the board link (pymavlink) or raise the one-line install hint (exit 2)."""
+    import importlib
+
     from flightmix.errors import BoardLinkError
 
     try:
-        from flightmix.board.link import BoardLink, LinkTimeouts
-        from flightmix.board.transport import SerialTransport, UdpTransport, parse_udp_address
+        for module in ("flightmix.board.link", "flightmix.board.push"):  # they import pymavlink
+            importlib.import_module(module)
     except ModuleNotFoundError as exc:
+        missing = (exc.name or "pymavlink").split(".")[0]
         raise BoardLinkError(
-            f"the board link needs {exc.name}: pip install 'flightmix[board]'"
+            f"the board link needs {missing}: pip install 'flightmix[board]'"
         ) from None
+
+
+def _open(args: argparse.Namespace) -> Any:
+    from flightmix.errors import BoardLinkError
+
+    _need_board_extra()
+    from flightmix.board.link import BoardLink, LinkTimeouts
+    from flightmix.board.transport import SerialTransport, UdpTransport, parse_udp_address
+
     if args.sysid is not None and not 0 < args.sysid < 256:
         raise BoardLinkError(f"--sysid {args.sysid}: expected 1..255")
     if not args.timeout > 0:
@@ -132,6 +145,7 @@ def run_pull(args: argparse.Namespace) -> int:
     from flightmix.errors import OutputExistsError, ParamError
     from flightmix.params import save_params
 
+    _need_board_extra()
     if not args.force and os.path.lexists(args.output):
         raise OutputExistsError(f"{args.output}: exists; use --force to overwrite")
     link = _open(args)
@@ -173,6 +187,7 @@ def _read_file(path: str, force: bool) -> tuple[Any, tuple[str, ...]]:
 
 def run_push(args: argparse.Namespace) -> int:
     """``flightmix board push``."""
+    _need_board_extra()
     from flightmix.board.push import push_params
     from flightmix.cli.diff import render_diff
 
@@ -209,6 +224,8 @@ def run_push(args: argparse.Namespace) -> int:
                     if report.written
                     else "NOT stored to flash"
                 )
+        for line in report.notes():
+            print(line)
     for line in report.problems():
         print(f"flightmix: {line}", file=sys.stderr)
     return report.exit_code
@@ -216,6 +233,7 @@ def run_push(args: argparse.Namespace) -> int:
 
 def run_diff(args: argparse.Namespace) -> int:
     """``flightmix board diff``."""
+    _need_board_extra()
     from flightmix.board.push import board_diff
     from flightmix.cli.diff import render_diff
     from flightmix.params import load_params
@@ -233,7 +251,9 @@ def run_diff(args: argparse.Namespace) -> int:
         data = {"file": args.file, "port": link.transport.name, **result.to_json()}
         sys.stdout.write(dumps_json(data) + "\n")
     else:
-        print(render_diff(result, f"pushing {args.file} to {link.transport.name}"))
+        print(render_diff(result.diff, f"pushing {args.file} to {link.transport.name}"))
+        for line in result.notes():
+            print(line)
     return EXIT_OK if result.same else EXIT_DIFFERENT
 
 
