@@ -9,6 +9,13 @@ name           what                                                       option
 ``betaflight`` Betaflight throttle shift / airmode (:mod:`.betaflight`)   ``airmode``
 ``optimal``    exact direct allocation (:mod:`.optimal`)                  ``priority``
 =============  =========================================================  ====================
+
+``px4`` follows PX4-Autopilot main as of 2026-03 (``ControlAllocationSequentialDesaturation``
+with PX4's mix normalisation; option ``normalize_rpy``, default on as for multirotors) and
+reproduces 216 cases computed by PX4's own code within 1e-5. ``ardupilot`` follows
+``AP_MotorsMatrix::output_armed_stabilizing``; its input domain is ArduPilot's (throttle
+``[0, 1]``: a downward ``Fz`` is throttle 0; yaw at most the whole yaw input), beyond which it
+clamps as ArduPilot does.
 """
 
 from __future__ import annotations
