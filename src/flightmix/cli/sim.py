@@ -43,7 +43,10 @@ def add_parser(subparsers: Any) -> None:
             "checked on the airframe (flightmix check's rules)."
         ),
     )
-    p.add_argument("params", metavar="PARAMS", help="parameter file (or a canned mixer name)")
+    p.add_argument(
+        "params", metavar="PARAMS", nargs="?",
+        help="parameter file (or a canned mixer name); none with --outputs-log",
+    )  # fmt: skip
     p.add_argument(
         "--airframe", required=True, metavar="AIRFRAME", help="airframe file (with inertia_kg_m2)"
     )
@@ -104,6 +107,9 @@ def add_parser(subparsers: Any) -> None:
         metavar="I",
         help="with --monte-carlo: fly only variant I of that run, with its full report",
     )
+    from flightmix.cli.sim_replay import add_arguments as add_replay_arguments
+
+    add_replay_arguments(p)
     p.add_argument("-o", "--output", metavar="TRACE.csv", help="write the trace (CSV)")
     p.add_argument("--plot", metavar="FILE", help="draw the flight (.png, .svg or .pdf)")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
@@ -124,6 +130,12 @@ def run(args: argparse.Namespace) -> int:
     from flightmix.sim.allocation import check_allocator_name
     from flightmix.sim.loop import SensorModel
 
+    if args.outputs_log is not None:
+        from flightmix.cli.sim_replay import run_replay
+
+        return run_replay(args)
+    if args.params is None:
+        raise _fail("PARAMS: missing: the parameter file to fly (or --outputs-log LOG)")
     for label, path in (("-o", args.output), ("--plot", args.plot)):
         if path is not None and os.path.exists(path) and not args.force:
             from flightmix.errors import OutputExistsError
