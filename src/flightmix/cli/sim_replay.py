@@ -23,20 +23,22 @@ import re
 import sys
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
-from typing import Any, BinaryIO
-
-import numpy as np
-from numpy.typing import NDArray
+from typing import TYPE_CHECKING, Any, BinaryIO
 
 from flightmix.errors import EXIT_OK, CommandFileError, SimError, located
+
+if TYPE_CHECKING:  # numpy is imported where the work is: ``flightmix --help`` stays light
+    import numpy as np
+    from numpy.typing import NDArray
+
+    #: Parses a CSV block again line by line: its columns and each row's line number.
+    Relocate = Callable[[], tuple[dict[str, NDArray[Any]], NDArray[np.int64]]]
 
 #: ``pwm_us_K`` or ``raw_K``.
 _OUTPUT_COLUMN = re.compile(r"^(pwm_us|raw)_([0-9]+)$")
 N_OUTPUTS = 14
 PWM_MIN_US = 1000
 PWM_MAX_US = 2000
-#: Parses a CSV block again line by line: its columns and each row's line number.
-Relocate = Callable[[], tuple[dict[str, NDArray[Any]], NDArray[np.int64]]]
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -145,6 +147,8 @@ class ChunkChecker:
         self, cols: dict[str, NDArray[Any]], lines: NDArray[np.int64] | None
     ) -> str | None:
         """The message of the first bad value of the chunk, or None."""
+        import numpy as np
+
         bad: list[tuple[int, int, str, str]] = []  # (row in chunk, column order, column, text)
         order = {c: i for i, c in enumerate(cols)}
 
@@ -195,6 +199,8 @@ class ChunkChecker:
         self, cols: dict[str, NDArray[Any]]
     ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """``(t_s, raw)`` of a chunk that has no error (:meth:`first_error` is None)."""
+        import numpy as np
+
         t = np.asarray(cols["t_s"], dtype=np.float64)
         raw = np.zeros((t.shape[0], N_OUTPUTS))
         for k, c in self.plan.driven.items():
@@ -270,6 +276,8 @@ class _OutputsCsv:
         self, first_line: int, block: bytes
     ) -> tuple[dict[str, NDArray[Any]], NDArray[np.int64]]:
         """The block parsed line by line: columns and each row's line number."""
+        import numpy as np
+
         rows: list[list[float]] = []
         lines: list[int] = []
         width = len(self.columns)
@@ -411,6 +419,8 @@ def _refuse_closed_loop_options(args: argparse.Namespace) -> None:
 
 def run_replay(args: argparse.Namespace) -> int:
     """Run ``flightmix sim --outputs-log``; returns the exit code."""
+    import numpy as np
+
     from flightmix.atomic import atomic_output
     from flightmix.cli.common import dumps_json
     from flightmix.design import load_airframe
