@@ -193,7 +193,10 @@ def test_rosflight_sim_default_file_carries_its_constants() -> None:
     assert af.inertia_kg_m2 is None  # this file has no /standalone_dynamics block
     assert af.body_drag_area_m2 == raw["CD"] * raw["A_c"]
     assert not any("advance-ratio" in x or "inertia" in x for x in read.lost)
-    assert any("CD_induced and ground_effect" in x for x in read.lost)
+    # induced drag and ground effect are airframe fields too (issue 25)
+    assert af.induced_drag_s_per_m == read.extras["CD_induced"]
+    assert af.ground_effect_n == tuple(read.extras["ground_effect"])
+    assert not any("CD_induced" in x or "ground_effect" in x for x in read.lost)
     assert any("rotor_positions" in w for w in read.warnings)
     # Through a flightmix airframe file and back, the simulator's constants survive.
     as_flightmix = convert_text(path.read_text(), str(path), to="flightmix")
