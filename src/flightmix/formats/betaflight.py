@@ -2,8 +2,10 @@
 
 ``mmix <index> <throttle> <roll> <pitch> <yaw>`` sets motor ``index + 1``; ``mmix reset`` clears
 the table; the firmware stops at the first motor with throttle 0 (``mixer_init.c``,
-``mixerConfigureOutput``). With ``mixer QUADX`` (etc.) and no ``mmix`` lines the built-in table
-is used. Signs, from Betaflight's own QUADX table (``REAR_R {1, -1, 1, -1}``,
+``mixerConfigureOutput``). The ``mmix`` table counts only with ``mixer CUSTOM``; with a built-in
+``mixer QUADX`` (``HEX6X``, ...) the firmware flies its own table (:data:`BUILTIN`), and a
+``diff`` with no ``mixer`` line has the default, ``QUADX``. Signs, from Betaflight's own QUADX
+table (``REAR_R {1, -1, 1, -1}``,
 ``FRONT_R {1, -1, -1, 1}``): roll is positive on the left motors (+1 for a motor that rolls the
 vehicle right when it speeds up), pitch positive on the rear motors (Betaflight's pitch is
 positive nose **down**, the opposite of NED +Qy), yaw positive on the CCW motors (seen from
@@ -26,14 +28,19 @@ from flightmix.formats.base import Read, Written, fmt_float
 from flightmix.formats.factors import airframe_from_factors, mixer_factors
 from flightmix.model.airframe import Airframe
 
-__all__ = ["BUILTIN", "read", "write"]
+__all__ = ["BUILTIN", "DEFAULT_MIXER", "NOT_READ", "looks_like", "read", "write"]
 
 _HEX_S = 0.866025
-#: Betaflight's built-in motor tables (``src/main/flight/mixer_init.c``): throttle, roll, pitch,
-#: yaw per motor, in Betaflight's signs.
+_OCT_S = 0.707107
+_OCT_T = 0.414178
+_Y6_R, _Y6_F = 1.333333, 0.666667
+#: Betaflight's built-in motor tables (``src/main/flight/mixer_init.c``, ``mixers[]``, by the CLI
+#: names of ``src/main/cli/cli.c`` ``mixerNames``): throttle, roll, pitch, yaw per motor, in
+#: Betaflight's signs. ``HEX6`` is the firmware's ``mixerHex6P``.
 BUILTIN: Mapping[str, tuple[tuple[float, float, float, float], ...]] = {
     "QUADX": ((1, -1, 1, -1), (1, -1, -1, 1), (1, 1, 1, 1), (1, 1, -1, -1)),
     "QUADP": ((1, 0, 1, -1), (1, -1, 0, 1), (1, 1, 0, 1), (1, 0, -1, -1)),
+    "QUADX1234": ((1, 1, -1, -1), (1, -1, -1, 1), (1, -1, 1, -1), (1, 1, 1, 1)),
     "HEX6X": (
         (1, -0.5, _HEX_S, 1), (1, -0.5, -_HEX_S, 1), (1, 0.5, _HEX_S, -1),
         (1, 0.5, -_HEX_S, -1), (1, -1, 0, -1), (1, 1, 0, 1),
@@ -42,15 +49,69 @@ BUILTIN: Mapping[str, tuple[tuple[float, float, float, float], ...]] = {
         (1, -_HEX_S, 0.5, 1), (1, -_HEX_S, -0.5, -1), (1, _HEX_S, 0.5, 1),
         (1, _HEX_S, -0.5, -1), (1, 0, -1, 1), (1, 0, 1, -1),
     ),
+    "Y6": (
+        (1, 0, _Y6_R, 1), (1, -1, -_Y6_F, -1), (1, 1, -_Y6_F, -1),
+        (1, 0, _Y6_R, -1), (1, -1, -_Y6_F, 1), (1, 1, -_Y6_F, 1),
+    ),
     "OCTOX8": (
         (1, -1, 1, -1), (1, -1, -1, 1), (1, 1, 1, 1), (1, 1, -1, -1),
         (1, -1, 1, 1), (1, -1, -1, -1), (1, 1, 1, -1), (1, 1, -1, 1),
     ),
+    "OCTOX8P": (
+        (1, 0, 1, -1), (1, -1, 0, 1), (1, 1, 0, 1), (1, 0, -1, -1),
+        (1, 0, 1, 1), (1, -1, 0, -1), (1, 1, 0, -1), (1, 0, -1, 1),
+    ),
+    "OCTOFLATP": (
+        (1, _OCT_S, -_OCT_S, 1), (1, -_OCT_S, -_OCT_S, 1), (1, -_OCT_S, _OCT_S, 1),
+        (1, _OCT_S, _OCT_S, 1), (1, 0, -1, -1), (1, -1, 0, -1), (1, 0, 1, -1), (1, 1, 0, -1),
+    ),
+    "OCTOFLATX": (
+        (1, 1, -_OCT_T, 1), (1, -_OCT_T, -1, 1), (1, -1, _OCT_T, 1), (1, _OCT_T, 1, 1),
+        (1, _OCT_T, -1, -1), (1, -1, -_OCT_T, -1), (1, -_OCT_T, 1, -1), (1, 1, _OCT_T, -1),
+    ),
+    "VTAIL4": ((1, -0.58, 0.58, 1), (1, -0.46, -0.39, -0.5), (1, 0.58, 0.58, -1),
+               (1, 0.46, -0.39, 0.5)),
+    "ATAIL4": ((1, -0.58, 0.58, -1), (1, -0.46, -0.39, 0.5), (1, 0.58, 0.58, 1),
+               (1, 0.46, -0.39, -0.5)),
 }  # fmt: skip
+#: Built-in mixers flightmix does not read, and why (Betaflight's other ``mixerNames``).
+NOT_READ: Mapping[str, str] = {
+    **{
+        name: "it steers with servos (a motor-and-servo mixer flightmix does not read)"
+        for name in (
+            "TRI", "BI", "GIMBAL", "FLYING_WING", "AIRPLANE", "HELI_120_CCPM", "HELI_90_DEG",
+            "PPM_TO_SERVO", "DUALCOPTER", "SINGLECOPTER", "CUSTOMAIRPLANE", "CUSTOMTRI",
+        )
+    },
+    "Y4": "its table gives motors 2 and 4 no yaw factor, so their spins cannot be told",
+    "HEX6H": "its table gives motors 5 and 6 throttle only, so their spins cannot be told",
+    "CUSTOM": "it takes the mmix lines, and the file has none",
+}  # fmt: skip
+_CUSTOM = ("CUSTOM", "CUSTOMAIRPLANE", "CUSTOMTRI")
+#: The mixer Betaflight uses when ``diff`` prints no ``mixer`` line (the default).
+DEFAULT_MIXER = "QUADX"
+_HEADER_RE = re.compile(
+    r"^\s*#\s*(?:diff|dump)(?:\s+all)?\s*$|^\s*#\s*Betaflight\s*/", re.IGNORECASE | re.MULTILINE
+)
 _MMIX_RE = re.compile(r"^\s*mmix\s+(.*?)\s*$", re.IGNORECASE)
 _MIXER_RE = re.compile(r"^\s*mixer\s+(\S+)\s*$", re.IGNORECASE)
 _YAW_REV_RE = re.compile(r"^\s*set\s+yaw_motors_reversed\s*=\s*(\S+)\s*$", re.IGNORECASE)
 _DIGITS = 6
+
+
+def looks_like(text: str) -> bool:
+    """Whether ``text`` is a Betaflight CLI dump or mixer snippet: an ``mmix`` line, a
+    ``mixer NAME`` line with one of Betaflight's mixer names, or the ``# diff all`` /
+    ``# Betaflight / TARGET`` header lines ``diff`` and ``dump`` print."""
+    names = set(BUILTIN) | set(NOT_READ)
+    for raw in text.splitlines():
+        line = raw.split("#", 1)[0]
+        if _MMIX_RE.match(line):
+            return True
+        m = _MIXER_RE.match(line)
+        if m and m.group(1).upper() in names:
+            return True
+    return bool(_HEADER_RE.search(text))
 
 
 def _to_flightmix(row: tuple[float, float, float, float], reversed_yaw: bool) -> list[float]:
@@ -121,7 +182,14 @@ def read(text: str, source: str, default_name: str) -> Read:
         "(nominal 0.25 m arms and firmware-default motors and propellers)",
     ]
     warnings: list[str] = []
-    if rows:
+    custom = mixer is None or mixer[0] in _CUSTOM
+    if mixer is not None and not custom and rows:
+        first = min(line for _, line in rows.values())
+        warnings.append(
+            f"{located(source, first, 'mmix')}: ignored: with mixer {mixer[0]} Betaflight "
+            "flies its built-in table (the mmix lines count only with mixer CUSTOM)"
+        )
+    if rows and custom:
         count = 0
         while count in rows and rows[count][0][0] != 0.0:
             count += 1
@@ -144,14 +212,23 @@ def read(text: str, source: str, default_name: str) -> Read:
         where = [
             located(source, mixer[1], f"mixer {mixer[0]} motor {i + 1}") for i in range(len(table))
         ]
+        lost.append(f"mixer {mixer[0]}: read as Betaflight's built-in table (mixer_init.c)")
     elif mixer is not None:
+        why = NOT_READ.get(mixer[0], "Betaflight has no mixer of that name")
         raise FormatError(
             located(
                 source,
                 mixer[1],
-                f"mixer: {mixer[0]} is not read by flightmix without mmix "
-                f"lines (built-in tables: {', '.join(BUILTIN)})",
+                f"mixer: {mixer[0]} is not read by flightmix: {why} (built-in tables read: "
+                f"{', '.join(BUILTIN)})",
             )
+        )
+    elif _HEADER_RE.search(text):
+        table = list(BUILTIN[DEFAULT_MIXER])
+        where = [located(source, None, f"mixer {DEFAULT_MIXER} motor {i + 1}") for i in range(4)]
+        lost.append(
+            f"mixer: the dump has no mixer line (diff prints it only when it is not the "
+            f"default): read as Betaflight's default, {DEFAULT_MIXER}"
         )
     else:
         raise FormatError(located(source, None, "mmix: no motor mixer lines (mmix ...) found"))

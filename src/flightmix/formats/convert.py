@@ -134,8 +134,7 @@ def detect(text: str, source: str) -> str:
     kind = _yaml_kind(text)
     if kind is not None:
         found.append(kind)
-    lines = [ln.split("#", 1)[0] for ln in text.splitlines()]
-    if any(re.match(r"\s*mmix\s", ln, re.IGNORECASE) for ln in lines):
+    if betaflight.looks_like(text):
         found.append("betaflight")
     if re.search(r"MotorsMatrix\s*:\s*add_motor_raw", text):
         found.append("ardupilot")

@@ -135,13 +135,16 @@ def model_curve(spec: str) -> tuple[str, Curve]:
 @dataclass(frozen=True)
 class Fit:
     """A fitted parameter of ``target`` (``name = value``) and the fit error in thrust
-    fraction: RMS and largest over u in [0, 1]."""
+    fraction: RMS and largest over u in [0, 1]. ``at_limit`` is ``"upper end"`` or
+    ``"lower end"`` when the fit stopped at the end of the format's range and the model just
+    beyond it would fit better (e.g. Betaflight's ``thrust_linear = 150``), else ``None``."""
 
     target: str
     name: str
     value: float
     rms_error: float
     max_error: float
+    at_limit: str | None = None
 
 
 def fit(source: Curve, target: str, spin_min: float = 0.15, spin_max: float = 0.95) -> Fit:
@@ -166,7 +169,13 @@ def fit(source: Curve, target: str, spin_min: float = 0.15, spin_max: float = 0.
     lo, hi = _BOUNDS[target]
     p = _minimise(cost, lo, hi)
     diff = np.abs(model(p)(_U) - want)
-    return Fit(target, _NAMES[target], p, float(np.sqrt(np.mean(diff**2))), float(diff.max()))
+    rms = float(np.sqrt(np.mean(diff**2)))
+    limit = None
+    step = 1e-3 * (hi - lo)
+    for end, bound, beyond in (("upper end", hi, hi + step), ("lower end", lo, lo - step)):
+        if abs(p - bound) <= 1e-6 * (hi - lo) and cost(beyond) < rms:
+            limit = end
+    return Fit(target, _NAMES[target], p, rms, float(diff.max()), limit)
 
 
 def _minimise(cost: Callable[[float], float], lo: float, hi: float) -> float:
@@ -213,6 +222,14 @@ def fit_command(
         f"{spec} ({kind}) -> {target}: {result.name} = {shown}{extra}; fit error in thrust "
         f"fraction: RMS {result.rms_error:.4f}, max {result.max_error:.4f}"
     )
+    limit = result.at_limit
+    if limit is not None:
+        lo, hi = _BOUNDS[target]
+        text += (
+            f"; the fit ends at the {limit} of {result.name}'s range {lo:g}..{hi:g}: the "
+            f"curve wants a value {target} does not take, so its error is larger than the "
+            "model's best"
+        )
     return {
         "source": spec,
         "source_model": kind,
@@ -223,5 +240,6 @@ def fit_command(
         "spin_max": smax if target == "ardupilot" else None,
         "rms_error": result.rms_error,
         "max_error": result.max_error,
+        "at_limit": limit,
         "text": text,
     }
