@@ -12,7 +12,9 @@ A reboot (ROSFLIGHT_CMD 8, or :meth:`BoardEmulator.reboot`) reloads the stored p
 re-initialises the mixer silently, as the firmware's ``Mixer::init_mixing`` does at boot: a canned
 primary rewrites the header and the matrix (inverted for the multirotor tables, copied for the
 fixed-wing ones), a canned secondary is inverted into ``SEC_MIXER_*``, an invalid secondary
-becomes a copy of the primary. ``arithmetic="h7"`` stands for a board whose inversion rounds
+becomes a copy of the primary. ``arithmetic="firmware"`` applies the matrices the real firmware
+holds after ``init_mixing`` (x86-64 build, ``tests/data/firmware_canned_mixers.json``) instead of
+flightmix's; ``arithmetic="h7"`` stands for a board whose inversion rounds
 differently (the STM32H7 build's fused multiply-adds): every entry the board *computes* is off
 flightmix's by two float32 ulps (about 2.4e-7 relative).
 """
@@ -20,12 +22,15 @@ flightmix's by two float32 ulps (about 2.4e-7 relative).
 from __future__ import annotations
 
 import contextlib
+import functools
+import json
 import random
 import socket
 import struct
 import threading
 import time
 from collections.abc import Iterable
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -75,6 +80,17 @@ def _f32_bytes(x: float) -> bytes:
     return struct.pack("<f", x)
 
 
+@functools.cache
+def _firmware_matrices() -> dict[str, Any]:
+    path = Path(__file__).resolve().parents[1] / "data" / "firmware_canned_mixers.json"
+    return json.loads(path.read_text())  # type: ignore[no-any-return]
+
+
+def _firmware_matrix(mixer_id: int, which: str) -> np.ndarray:
+    """The matrix the firmware holds for canned mixer ``mixer_id`` after ``init_mixing``."""
+    return np.array(_firmware_matrices()[str(mixer_id)][which], dtype=np.float32)
+
+
 class BoardEmulator:
     """The board. ``start()`` runs it in a thread; ``stop()`` ends it. Use as a context manager.
 
@@ -94,7 +110,8 @@ class BoardEmulator:
         Where to send before any datagram was received (``None``: nowhere).
     arithmetic
         ``"x86"``: the board inverts its canned tables exactly as flightmix computes them;
-        ``"h7"``: a few ulps off (see the module docstring).
+        ``"h7"``: a few ulps off; ``"firmware"``: the real firmware's matrices (see the module
+        docstring).
     """
 
     def __init__(
@@ -122,8 +139,8 @@ class BoardEmulator:
         self.rng = random.Random(seed)
         self.imu_hz = imu_hz
         self.drop_acks = set(drop_acks)
-        if arithmetic not in ("x86", "h7"):
-            raise ValueError(f"arithmetic {arithmetic!r}: expected 'x86' or 'h7'")
+        if arithmetic not in ("x86", "h7", "firmware"):
+            raise ValueError(f"arithmetic {arithmetic!r}: expected 'x86', 'h7' or 'firmware'")
         self.arithmetic = arithmetic
         self.boots = 0
         self.armed = False
@@ -369,13 +386,15 @@ class BoardEmulator:
         """The matrix of canned mixer ``mixer_id`` as this board applies it, as raw float32
         (``[r][c]``): inverted by the board (ids 0..8, and any canned secondary) in its own
         arithmetic, or the fixed-wing table copied."""
-        table = canned_mixer(mixer_id, as_secondary=as_secondary)
+        matrix = canned_mixer(mixer_id, as_secondary=as_secondary).matrix
+        if self.arithmetic == "firmware":
+            matrix = _firmware_matrix(mixer_id, "secondary" if as_secondary else "primary")
         inverted = as_secondary or mixer_id <= 8
         out = []
         for r in range(10):
             row = []
             for c in range(10):
-                x = np.float32(table.matrix[r, c])
+                x = np.float32(matrix[r, c])
                 if inverted and self.arithmetic == "h7" and x != 0.0:
                     away = np.float32(np.inf if (r + c) % 2 else -np.inf)
                     x = np.nextafter(np.nextafter(x, away), away)  # two float32 ulps off

@@ -234,3 +234,20 @@ def test_canned_secondary_is_inverted_at_boot_and_compared_within_the_tolerance(
         assert again.ok and again.sets == 0, again.problems()
         selectors = {d.derivation.selector for d in again.derived}
         assert selectors == {"PRIMARY_MIXER", "SECONDARY_MIXER"}
+
+
+@pytest.mark.parametrize("example", ["exact", "repository"])
+def test_on_the_firmwares_own_matrices_a_reboot_changes_nothing(
+    example: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """The board applies the matrices the real firmware holds (its x86-64 build's printout)."""
+    path = str(exact_quad_x(tmp_path) if example == "exact" else QUAD_X)
+    with BoardEmulator(arithmetic="firmware") as emu:
+        assert cli.main(["board", "push", path, "--udp", udp(emu), "--write"]) == 0
+        emu.reboot()
+        capsys.readouterr()
+        assert cli.main(["board", "diff", path, "--udp", udp(emu), "--json"]) == 0
+        data = json.loads(capsys.readouterr().out)
+        assert data["same"] and data["changes"] == []
+        for d in data["derived_by_board"]:  # whatever differs from the file is within 1e-6
+            assert abs(d["board"] - d["file"]) <= TOLERANCE

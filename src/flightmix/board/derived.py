@@ -202,7 +202,7 @@ def derived_lines(notes: tuple[BoardDerived, ...]) -> list[str]:
         lines.append(
             f"{count} derived by the board itself at boot from {selector} = {mixer_id} "
             f"({FIRMWARE_NAMES[mixer_id]}), e.g. {first.derivation.name} {first.board:.9g} on the "
-            f"board, {first.file:.9g} in the file: within {worst:.2g} of the file's values "
-            f"(tolerance {TOLERANCE:g}, the board's arithmetic), not a change"
+            f"board, {first.file:.9g} in the file: the last bits of its own inversion, at most "
+            f"{worst:.2g} from the file's (tolerance {TOLERANCE:g}), not a change"
         )
     return lines
