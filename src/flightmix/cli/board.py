@@ -8,8 +8,10 @@
     flightmix board diff FILE (--device ... | --udp ...) [--json]
 
 Exit codes: 0 done and verified (push), nothing differs (diff); 1 some values differ on the board
-(each named), or the file holds names the board does not take; 2 bad input, an armed board, or
-no board answering (one line naming the port and how long flightmix waited).
+(each named), or the file holds names the board does not have or values it does not take; 2 bad
+input, an armed board, no board answering (one line naming the port and how long flightmix
+waited), or pymavlink missing (the one-line install hint, for every subcommand). Matrix entries
+the firmware computes itself at boot are compared within 1e-6 (:mod:`flightmix.board.derived`).
 """
 
 from __future__ import annotations
