@@ -59,6 +59,22 @@ def add_parser(subparsers: Any) -> None:
     )
     p.add_argument("--duration", type=float, metavar="S", help="seconds to fly (default 10)")
     p.add_argument(
+        "--field-altitude-m", type=float, metavar="M",
+        help="the ground's altitude above sea level: the firmware's barometer gives the "
+        "standard-atmosphere air density there (rosflight_sim: 1387 m, 1.070 kg/m^3); default "
+        "the airframe's air_density",
+    )  # fmt: skip
+    p.add_argument(
+        "--air-density", type=float, metavar="KG_M3",
+        help="the air density the firmware measures (kg/m^3; instead of --field-altitude-m); "
+        "the physics keeps the airframe's",
+    )  # fmt: skip
+    p.add_argument(
+        "--battery-v", type=float, metavar="V",
+        help="the battery voltage the firmware measures (V, constant; rosflight_sim: 23.0); "
+        "default the simulated battery's",
+    )  # fmt: skip
+    p.add_argument(
         "--rate-hz", type=float, default=500.0, metavar="HZ", help="IMU / control rate (500)"
     )
     p.add_argument(
@@ -197,6 +213,29 @@ def _scenario(args: argparse.Namespace) -> Any:
         if not 0.0 < args.duration <= 3600.0:
             raise _fail(f"--duration: expected 0 < seconds <= 3600, got {args.duration:g}")
         scenario = scenario.with_duration(args.duration)
+    sensed = {
+        name: value
+        for name, value in (
+            ("field_altitude_m", args.field_altitude_m),
+            ("firmware_air_density", args.air_density),
+            ("firmware_battery_v", args.battery_v),
+        )
+        if value is not None
+    }
+    if sensed:
+        import dataclasses
+
+        from flightmix.errors import ScenarioError
+
+        flag = {"field_altitude_m": "--field-altitude-m", "firmware_air_density": "--air-density",
+                "firmware_battery_v": "--battery-v"}  # fmt: skip
+        try:
+            scenario = dataclasses.replace(scenario, **sensed)
+        except ScenarioError as exc:
+            text = str(exc)
+            for name, option in flag.items():
+                text = text.replace(name, option)
+            raise _fail(text) from None
     return scenario
 
 
