@@ -7,7 +7,8 @@ path (:mod:`flightmix.sim.board`), which runs the controller on the command muxe
 previous cycle (the firmware's one-iteration latency) and then muxes the new RC frame and
 offboard message; the output goes through the firmware-equivalent mixer (the compiled loop of
 :mod:`flightmix.firmware.kernel`, with the sensed battery voltage), and the rigid body is
-integrated over the cycle in ``substeps`` RK4 steps with the outputs held. With
+integrated over the cycle in ``substeps`` RK4 steps with the outputs held, each motor and servo
+driven by the whole-microsecond pulse width the board emits (as the ESC reads it). With
 ``allocator=NAME`` another strategy drives the motor outputs (:mod:`flightmix.sim.allocation`).
 
 The board's clock has been running :data:`BOOT_US` when the scenario starts (past the

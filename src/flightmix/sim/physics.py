@@ -28,6 +28,15 @@ rotor's axis and drag torque ``-s kQ Omega^2`` along it (``s`` = +1 CCW seen fro
 ``r x F``; both scaled by the rotor's health (faults). The battery sags as
 ``V = V_oc - R_b I``, ``I = sum c_i (c_i V - K_V Omega_i) / R_i`` (solved for ``V`` with the
 rotor speeds of the previous step).
+
+rosflight_sim's multirotor terms (its section 2.4; zero unless the airframe gives them, see
+``docs/airframe-format.md``): the rotor induced drag ``-k T (u_r, v_r, 0)`` in body axes
+(``P_CD_INDUCED``, ``T`` the total thrust, ``u_r, v_r`` the body-axis airspeed); the ground
+effect ``max(0, g0 h^4 + ... + g4)`` N along body ``-z`` at altitude ``h``, whatever the thrust
+(``P_GE``); the floor of the advance-ratio coefficients (``R_KT_FLOOR``, ``R_KQ_FLOOR``: a
+``C_T(J)`` or ``C_Q(J)`` at or below 0 becomes the floor); gravity ``P_G``. In closed loop the
+motors and servos are driven by the board's whole-microsecond pulse widths
+(:func:`pulse_drive`).
 """
 
 from __future__ import annotations

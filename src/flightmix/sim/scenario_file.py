@@ -217,8 +217,11 @@ class _Reader:
         }
         try:
             return Scenario(
-                name, duration, initial, tuple(events), allow_tilt, vehicle, **sensed
-            )
+                name, duration, initial, tuple(events), allow_tilt, vehicle,
+                field_altitude_m=sensed.get("field_altitude_m"),
+                firmware_air_density=sensed.get("firmware_air_density"),
+                firmware_battery_v=sensed.get("firmware_battery_v"),
+            )  # fmt: skip
         except ScenarioError as exc:  # the firmware's environment: name the line
             key = str(exc).split(":")[0].split(",")[0]
             if key not in sensed:
