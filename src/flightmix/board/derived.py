@@ -39,6 +39,7 @@ __all__ = [
     "TOLERANCE",
     "BoardDerived",
     "Derivation",
+    "Reconciled",
     "after_load_selection",
     "board_derived",
     "boot_derived",
@@ -157,9 +158,31 @@ def board_derived(
     )
 
 
-def reconcile(
-    board: Mapping[str, ParamValue], file: Mapping[str, ParamValue]
-) -> tuple[dict[str, ParamValue], dict[str, Derivation], tuple[BoardDerived, ...]]:
+@dataclass(frozen=True)
+class Reconciled:
+    """A file made comparable with a board (:func:`reconcile`).
+
+    Attributes
+    ----------
+    values
+        The file's values, with the entries the board derives itself as the board will hold them.
+    tolerant
+        The file's computed entries within :data:`TOLERANCE` of flightmix's derivation (any
+        value within :data:`TOLERANCE` of it confirms them).
+    notes
+        Those where the board's value stands for the file's (:class:`BoardDerived`).
+    not_lasting
+        The file's computed entries further than :data:`TOLERANCE` from the derivation, with the
+        file's value: the board replaces them at its next boot.
+    """
+
+    values: dict[str, ParamValue]
+    tolerant: dict[str, Derivation]
+    notes: tuple[BoardDerived, ...]
+    not_lasting: tuple[tuple[Derivation, float], ...]
+
+
+def reconcile(board: Mapping[str, ParamValue], file: Mapping[str, ParamValue]) -> Reconciled:
     """``file`` with the entries the board derives itself made what the board will hold.
 
     For every computed entry (:func:`boot_derived` under the selection after the load) whose
@@ -169,23 +192,21 @@ def reconcile(
     otherwise, when the board's value is also within :data:`TOLERANCE`, it becomes the board's
     value (not a change). A file value further than :data:`TOLERANCE` from the derivation, and a
     board value further than that, stay as they are: real differences, reported as such.
-
-    Returns
-    -------
-    tuple
-        The adjusted file values, the tolerant entries, and those where the board's value stands
-        for the file's (:class:`BoardDerived`).
     """
     derived = boot_derived({**board, **after_load_selection(board, file)})
     tolerant = tolerant_entries(file, derived)
+    not_lasting = tuple(
+        (derived[n], float(v)) for n, v in file.items() if n in derived and n not in tolerant
+    )
     reinit = any(n in file and not same_value(file[n], board[n]) for n in REINIT_PARAMS)
     out = dict(file)
+    notes: tuple[BoardDerived, ...] = ()
     if reinit:
         out.update({n: d.value for n, d in tolerant.items()})
-        return out, tolerant, ()
-    notes = board_derived(board, file, tolerant)
-    out.update({n.derivation.name: n.board for n in notes})
-    return out, tolerant, notes
+    else:
+        notes = board_derived(board, file, tolerant)
+        out.update({n.derivation.name: n.board for n in notes})
+    return Reconciled(out, tolerant, notes, not_lasting)
 
 
 def derived_lines(notes: tuple[BoardDerived, ...]) -> list[str]:

@@ -25,9 +25,7 @@ from typing import Any
 from flightmix.board.derived import (
     BoardDerived,
     Derivation,
-    after_load_selection,
     board_derived,
-    boot_derived,
     derived_lines,
     reconcile,
 )
@@ -181,9 +179,9 @@ def board_diff(board: BoardParams, file: ParamSet) -> BoardDiff:
     at boot count as unchanged within :data:`~flightmix.board.derived.TOLERANCE`
     (:func:`~flightmix.board.derived.reconcile`)."""
     values = board.decoded()
-    adjusted, _, notes = reconcile(values, dict(file.items()))
-    known = {n: v for n, v in adjusted.items() if n in file.type_codes}
-    return BoardDiff(diff_params(values, ParamSet(known, dict(file.type_codes))), notes)
+    reconciled = reconcile(values, dict(file.items()))
+    known = {n: v for n, v in reconciled.values.items() if n in file.type_codes}
+    return BoardDiff(diff_params(values, ParamSet(known, dict(file.type_codes))), reconciled.notes)
 
 
 def push_params(
@@ -229,11 +227,8 @@ def push_params(
     }
     values = board.decoded()
     wanted = dict(targets)
-    targets, tolerant, planned_notes = reconcile(values, wanted)
-    derived = boot_derived({**values, **after_load_selection(values, wanted)})
-    not_lasting = tuple(
-        (derived[n], float(v)) for n, v in wanted.items() if n in derived and n not in tolerant
-    )
+    reconciled = reconcile(values, wanted)
+    targets, tolerant, not_lasting = reconciled.values, reconciled.tolerant, reconciled.not_lasting
     diff = diff_params(values, ParamSet({**targets}, {n: file.type_codes[n] for n in targets}))
     plan = plan_load(values, targets)
     common = {
@@ -253,7 +248,7 @@ def push_params(
         return PushReport(
             **common,  # type: ignore[arg-type]
             dry_run=True,
-            derived=planned_notes,
+            derived=reconciled.notes,
             seconds=seconds,
         )
     t0 = time.perf_counter()
