@@ -300,7 +300,10 @@ def test_custom_file_as_secondary_keeps_its_matrix(
     p = load_params(out)
     assert p["SECONDARY_MIXER"] == 11
     assert p["SEC_MIXER_2_0"] == -1.0 and p["SEC_MIXER_3_0"] == 0.5
-    assert p["PRI_MIXER_2_0"] == -1.0 and p["PRI_MIXER_OUT_0"] == 2  # quad X primary
+    from flightmix import canned_mixer  # quad X primary, the firmware's float32 inverse
+
+    assert p["PRI_MIXER_2_0"] == float(canned_mixer("quad_x").matrix[2, 0])
+    assert p["PRI_MIXER_OUT_0"] == 2
 
 
 def test_params_sets_the_mode_of_the_mixer(
