@@ -405,8 +405,12 @@ def test_cli_refuses_closed_loop_options(
         assert main([*base, *extra]) == 2
         err = capsys.readouterr().err.strip()
         assert word in err and len(err.splitlines()) == 1, err
+    assert main([*base, "--allocator", "px4"]) == 2
+    assert "--allocator does not go with --outputs-log" in capsys.readouterr().err
     assert main(["sim", "--airframe", str(QUAD)]) == 2
     assert "PARAMS" in capsys.readouterr().err
+    assert main(["sim", "quad_x", "--airframe", str(QUAD), "--start-altitude", "5"]) == 2
+    assert "--start-altitude goes with --outputs-log" in capsys.readouterr().err
 
 
 def test_cli_parquet_log(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

@@ -152,6 +152,8 @@ def run(args: argparse.Namespace) -> int:
         return run_replay(args)
     if args.params is None:
         raise _fail("PARAMS: missing: the parameter file to fly (or --outputs-log LOG)")
+    if args.start_altitude is not None:
+        raise _fail("--start-altitude goes with --outputs-log (a scenario sets the start)")
     for label, path in (("-o", args.output), ("--plot", args.plot)):
         if path is not None and os.path.exists(path) and not args.force:
             from flightmix.errors import OutputExistsError

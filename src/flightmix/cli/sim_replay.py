@@ -52,7 +52,6 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--start-altitude",
         type=float,
-        default=0.0,
         metavar="H",
         help="with --outputs-log: start at rest, level, H m up (default 0: on the ground)",
     )
@@ -408,6 +407,16 @@ def _refuse_closed_loop_options(args: argparse.Namespace) -> None:
         ("--set", bool(args.set)),
         ("--duration", args.duration is not None),
         ("--scenario", args.scenario != "hover"),
+        ("--rate-hz", args.rate_hz != 500.0),
+        ("--substeps", args.substeps != 2),
+        ("--allocator", args.allocator != "firmware"),
+        ("--no-check", args.no_check),
+        ("--gyro-noise", args.gyro_noise != 0.0),
+        ("--gyro-bias", args.gyro_bias != "0,0,0"),
+        ("--estimate-delay", args.estimate_delay != 0),
+        ("--field-altitude-m", getattr(args, "field_altitude_m", None) is not None),
+        ("--air-density", getattr(args, "air_density", None) is not None),
+        ("--battery-v", getattr(args, "battery_v", None) is not None),
     ]
     for name, present in given:
         if present:
@@ -435,7 +444,7 @@ def run_replay(args: argparse.Namespace) -> int:
 
     if args.output is not None and os.path.lexists(args.output) and not args.force:
         raise OutputExistsError(f"{args.output}: exists; use --force to overwrite (-o)")
-    h = args.start_altitude
+    h = 0.0 if args.start_altitude is None else args.start_altitude
     if not (math.isfinite(h) and 0.0 <= h <= 1e5):
         raise SimError(f"--start-altitude: expected 0..100000 m, got {h:g}")
     airframe = load_airframe(args.airframe)
