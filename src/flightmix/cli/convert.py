@@ -119,9 +119,17 @@ def run(args: argparse.Namespace) -> int:
         mass_kg=args.mass_kg,
         battery_v=args.battery_v,
     )
+    from flightmix.formats.convert import companion_path
+
+    second = (
+        None
+        if conversion.companion is None
+        else companion_path(args.output, conversion.companion[0])
+    )
     if args.json:
         data = conversion.to_dict()
         data["output"] = args.output
+        data["companion"] = second
         print(dumps_json(data))
     else:
         af = conversion.airframe
@@ -130,6 +138,10 @@ def run(args: argparse.Namespace) -> int:
             f"({conversion.target_format}): {af.name}, {len(af.rotors)} rotors, "
             f"{len(af.surfaces)} surfaces"
         )
+        if second is not None:
+            print(f"  also wrote: {second}")
+        for item in conversion.notes:
+            print(f"  note: {item}")
         for item in conversion.lost:
             print(f"  lost: {item}")
     for item in conversion.lost:

@@ -1,5 +1,6 @@
 """ArduPilot: a Lua scripting motor matrix (written and read), and the built-in frames named by
-``FRAME_CLASS``/``FRAME_TYPE`` in a saved parameter file (read).
+``FRAME_CLASS``/``FRAME_TYPE`` in a saved parameter file (read; written beside the Lua as a
+``.parm`` when the airframe is one of them, :func:`builtin_frame`).
 
 Facts (``libraries/AP_Motors/AP_MotorsMatrix.cpp`` and ``AP_Motors_Class.h`` of
 ``ArduPilot/ardupilot``; the scripting examples in ``libraries/AP_Scripting/examples``):
@@ -22,16 +23,17 @@ from __future__ import annotations
 import math
 import re
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from flightmix.errors import FormatError, located
-from flightmix.formats.base import Read, Written, fmt_float
+from flightmix.formats.base import Read, Written, fmt_float, upright
 from flightmix.formats.factors import airframe_from_factors, mixer_factors
-from flightmix.model.airframe import Airframe
+from flightmix.model.airframe import Airframe, Rotor
 
-__all__ = ["FRAMES", "read_lua", "read_params", "write"]
+__all__ = ["FRAMES", "Frame", "builtin_frame", "frame_params", "read_lua", "read_params", "write"]
 
 _CW, _CCW = -1.0, 1.0
 # (kind, a, b, yaw, testing order): kind "angle" a = degrees; kind "raw" a = roll, b = pitch.
@@ -323,7 +325,117 @@ def write(airframe: Airframe, extras: Mapping[str, Any]) -> Written:
         'motors:set_frame_string("flightmix ' + _lua_text(airframe.name) + '")',
     ]
     lost.append("output PWM rates")
-    return Written("\n".join(lines) + "\n", lost=tuple(lost))
+    frame, why = builtin_frame(airframe, rotors, factors)
+    parm, note = frame_params(airframe.name, rotors, frame, why)
+    return Written(
+        "\n".join(lines) + "\n", lost=tuple(lost), companion=(".parm", parm), notes=(note,)
+    )
+
+
+#: Largest difference of a factor (each of throttle, roll, pitch and yaw scaled to a largest of
+#: 1, as ArduPilot's ``normalise_rpy_factors`` scales roll, pitch and yaw each at init) between
+#: the airframe's mixer and a built-in frame's for it to be that frame.
+FRAME_TOLERANCE = 1e-3
+
+
+@dataclass(frozen=True)
+class Frame:
+    """A built-in ArduPilot frame the airframe is: ``FRAME_CLASS``/``FRAME_TYPE``, its label
+    (``QUAD/X``), and for ArduPilot's motor i (Motor i+1) the ROSflight output it drives."""
+
+    frame_class: int
+    frame_type: int
+    label: str
+    outputs: tuple[int, ...]
+
+
+def _scaled(factors: np.ndarray) -> np.ndarray:
+    """Factors with each column scaled to a largest magnitude of 1: what ArduPilot flies does
+    not depend on those scales (``normalise_rpy_factors``)."""
+    f = np.array(factors, dtype=np.float64)
+    for k in range(4):
+        f[:, k] /= max(float(np.abs(f[:, k]).max()), 1e-300)
+    return f
+
+
+def builtin_frame(
+    airframe: Airframe, rotors: Sequence[Rotor], factors: np.ndarray
+) -> tuple[Frame | None, str]:
+    """The built-in frame (:data:`FRAMES`) whose motors are the airframe's lift ``rotors`` with
+    mixing ``factors`` (from :func:`~flightmix.formats.factors.mixer_factors`), each factor
+    within :data:`FRAME_TOLERANCE`, and ArduPilot's motor numbering; or ``None`` and why not.
+    The first match in :data:`FRAMES` order is taken (``QUAD/X`` before ``QUAD/DJI_X``, ...).
+    Only an airframe of upright rotors alone can be one."""
+    if airframe.surfaces:
+        return None, "it has control surfaces"
+    if len(rotors) != len(airframe.rotors) or not all(upright(r.axis) for r in rotors):
+        return None, "not every rotor is an upright lift rotor"
+    ours = _scaled(factors)
+    for (cls, typ), (label, defs) in FRAMES.items():
+        if len(defs) != len(rotors):
+            continue
+        theirs = _scaled(_factors(defs))
+        outputs: list[int] = []
+        for row in theirs:
+            close = [
+                j
+                for j in range(len(rotors))
+                if float(np.abs(ours[j] - row).max()) <= FRAME_TOLERANCE
+            ]
+            if len(close) != 1 or rotors[close[0]].output in outputs:
+                break
+            outputs.append(rotors[close[0]].output)
+        else:
+            return Frame(cls, 0 if typ < 0 else typ, label, tuple(outputs)), ""
+    return None, (
+        f"its {len(rotors)} rotors' mixing factors are not those of any built-in frame "
+        f"(within {FRAME_TOLERANCE:g}: positions, spins)"
+    )
+
+
+def _servo_function(motor: int) -> int:
+    """``SERVOn_FUNCTION`` of ArduPilot's motor ``motor`` (0-based): Motor1..8 = 33..40,
+    Motor9..12 = 82..85."""
+    return 33 + motor if motor < 8 else 82 + motor - 8
+
+
+def frame_params(
+    name: str, rotors: Sequence[Rotor], frame: Frame | None, why: str
+) -> tuple[str, str]:
+    """The ``.parm`` file (Mission Planner ``NAME,VALUE``) beside the Lua matrix, and a note
+    saying which file to load: for a built-in frame ``FRAME_CLASS``/``FRAME_TYPE`` and the
+    ``SERVOn_FUNCTION`` of each motor in ArduPilot's numbering (the Lua is then not needed);
+    otherwise ``FRAME_CLASS = 15`` (scripting matrix), ``SCR_ENABLE = 1`` and the functions
+    of the Lua's motors (motor_num i = ROSflight output i)."""
+    lines = [f"# ArduPilot parameters, written by flightmix convert ({name})."]
+    if frame is not None:
+        lines += [
+            f"# Built-in frame {frame.label}: load these (Mission Planner: Config > Full "
+            "Parameter List > Load from file); the Lua matrix beside is not needed.",
+            f"FRAME_CLASS,{frame.frame_class}",
+            f"FRAME_TYPE,{frame.frame_type}",
+        ]
+        pairs = sorted((out, motor) for motor, out in enumerate(frame.outputs))
+        note = (
+            f"ArduPilot built-in frame {frame.label} (FRAME_CLASS {frame.frame_class}, "
+            f"FRAME_TYPE {frame.frame_type}): load the .parm (motor mapping "
+            + ", ".join(f"SERVO{out + 1} Motor{motor + 1}" for out, motor in pairs)
+            + "); the Lua matrix is not needed"
+        )
+    else:
+        lines += [
+            f"# Not an ArduPilot built-in frame ({why}): fly the Lua scripting matrix beside",
+            "# (in APM/scripts); these parameters select it and map its motors.",
+            "FRAME_CLASS,15",
+            "SCR_ENABLE,1",
+        ]
+        pairs = sorted((r.output, r.output) for r in rotors)
+        note = (
+            f"not an ArduPilot built-in frame ({why}): the Lua scripting matrix is what "
+            "ArduPilot needs (FRAME_CLASS 15, SCR_ENABLE 1 in the .parm)"
+        )
+    lines += [f"SERVO{out + 1}_FUNCTION,{_servo_function(motor)}" for out, motor in pairs]
+    return "\n".join(lines) + "\n", note
 
 
 def _lua_text(name: str) -> str:

@@ -61,11 +61,19 @@ class Read:
 @dataclass(frozen=True)
 class Written:
     """A converted file: its ``text``, what of the airframe the format could not carry
-    (``lost``) and remarks (``warnings``)."""
+    (``lost``) and remarks (``warnings``).
+
+    ``companion`` is a second file the format needs beside the first, as ``(extension,
+    text)``: it is written next to the output with that extension (ArduPilot's ``.parm`` of
+    FRAME_CLASS/FRAME_TYPE and SERVOn_FUNCTION beside the Lua matrix). ``notes`` are what the
+    user should know about the files (which of the two to load).
+    """
 
     text: str
     lost: tuple[str, ...] = ()
     warnings: tuple[str, ...] = ()
+    companion: tuple[str, str] | None = None
+    notes: tuple[str, ...] = ()
 
 
 def format_error(source: str, line: int | None, name: str, message: str) -> FormatError:

@@ -18,7 +18,7 @@ from typing import Any
 
 from yaml.nodes import MappingNode, ScalarNode, SequenceNode
 
-from flightmix.errors import FlightmixError, FormatError, located
+from flightmix.errors import FlightmixError, FormatError, OutputExistsError, located
 from flightmix.formats import (
     ardupilot,
     betaflight,
@@ -31,7 +31,15 @@ from flightmix.formats import (
 from flightmix.formats.base import Read, Written
 from flightmix.model.airframe import Airframe
 
-__all__ = ["FORMATS", "Conversion", "convert_file", "convert_text", "detect", "read_as"]
+__all__ = [
+    "FORMATS",
+    "Conversion",
+    "companion_path",
+    "convert_file",
+    "convert_text",
+    "detect",
+    "read_as",
+]
 
 Reader = Callable[[str, str, str], Read]
 Writer = Callable[[Airframe, Mapping[str, Any]], Written]
@@ -77,6 +85,8 @@ class Conversion:
     text: str
     lost: tuple[str, ...]
     warnings: tuple[str, ...]
+    companion: tuple[str, str] | None = None
+    notes: tuple[str, ...] = ()
 
     def to_dict(self) -> dict[str, Any]:
         """The stable JSON form (``flightmix convert --json``)."""
@@ -90,6 +100,7 @@ class Conversion:
             "outputs": sorted(self.airframe.outputs()),
             "lost": list(self.lost),
             "warnings": list(self.warnings),
+            "notes": list(self.notes),
         }
 
 
@@ -227,7 +238,17 @@ def convert_text(
     written = FORMATS[target][1](airframe, read.extras if fmt == target else {})
     lost = tuple(dict.fromkeys(read.lost + written.lost)) if fmt != target else written.lost
     warnings = tuple(dict.fromkeys(read.warnings + airframe.warnings + written.warnings))
-    return Conversion(source, fmt, target, airframe, written.text, lost, warnings)
+    return Conversion(
+        source,
+        fmt,
+        target,
+        airframe,
+        written.text,
+        lost,
+        warnings,
+        companion=written.companion,
+        notes=written.notes,
+    )
 
 
 def target_format(output: str, to: str | None) -> str:
@@ -252,7 +273,9 @@ def convert_file(
     battery_v: float | None = None,
 ) -> Conversion:
     """Convert the file ``src`` into ``dst`` (written atomically; an existing ``dst`` only
-    with ``force``)."""
+    with ``force``). A format that needs a second file (ArduPilot's ``.parm``) gets it beside
+    ``dst`` (:func:`companion_path`), under the same rules; neither is written when either
+    exists without ``force``."""
     from flightmix.atomic import write_text_atomic
     from flightmix.textio import read_text
 
@@ -261,10 +284,26 @@ def convert_file(
     conversion = convert_text(
         text, source, to=target, from_=from_, mass_kg=mass_kg, battery_v=battery_v
     )
-    try:
-        write_text_atomic(dst, conversion.text, force=force)
-    except FlightmixError:
-        raise
-    except OSError as exc:
-        raise FormatError(f"{os.fspath(dst)}: cannot write: {exc.strerror or exc}") from None
+    files = [(os.fspath(dst), conversion.text)]
+    if conversion.companion is not None:
+        files.append((companion_path(dst, conversion.companion[0]), conversion.companion[1]))
+    if not force:
+        for path, _ in files:
+            if os.path.lexists(path):
+                raise OutputExistsError(f"{path}: exists; use --force to overwrite")
+    for path, text in files:
+        try:
+            write_text_atomic(path, text, force=force)
+        except FlightmixError:
+            raise
+        except OSError as exc:
+            raise FormatError(f"{path}: cannot write: {exc.strerror or exc}") from None
     return conversion
+
+
+def companion_path(dst: str | os.PathLike[str], extension: str) -> str:
+    """Where the second file of a conversion goes: ``dst`` with its extension replaced by
+    ``extension`` (``frame.lua`` -> ``frame.parm``), or ``extension`` added when ``dst`` has
+    that extension already."""
+    root, ext = os.path.splitext(os.fspath(dst))
+    return root + extension if ext.lower() != extension else os.fspath(dst) + extension
