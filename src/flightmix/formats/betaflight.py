@@ -5,9 +5,9 @@ the table; the firmware stops at the first motor with throttle 0 (``mixer_init.c
 ``mixerConfigureOutput``). The ``mmix`` table counts only with ``mixer CUSTOM``; with a built-in
 ``mixer QUADX`` (``HEX6X``, ...) the firmware flies its own table (:data:`BUILTIN`), and a
 ``diff`` with no ``mixer`` line has the default, ``QUADX``. Signs, from Betaflight's own QUADX
-table (``REAR_R {1, -1, 1, -1}``,
-``FRONT_R {1, -1, -1, 1}``): roll is positive on the left motors (+1 for a motor that rolls the
-vehicle right when it speeds up), pitch positive on the rear motors (Betaflight's pitch is
+table (``REAR_R {1, -1, 1, -1}``, ``FRONT_R {1, -1, -1, 1}``): roll is positive on the left
+motors (+1 for a motor that rolls the vehicle right when it speeds up), pitch positive on the
+rear motors (Betaflight's pitch is
 positive nose **down**, the opposite of NED +Qy), yaw positive on the CCW motors (seen from
 above) when ``yaw_motors_reversed = OFF`` (the default; ``ON`` reverses every spin). Motor i is
 output i (resource remapping is not read). The mixer is a proportion table; Betaflight scales
