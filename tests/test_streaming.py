@@ -20,7 +20,7 @@ import pytest
 
 from flightmix import cli
 from flightmix.errors import ControllerInputError
-from flightmix.textio import MAX_FILE_BYTES, LineStream
+from flightmix.textio import MAX_FILE_BYTES, LineStream, TextStream
 
 DATA = pathlib.Path(__file__).parent / "data" / "controller_examples.jsonl"
 
@@ -175,6 +175,115 @@ def test_an_empty_or_unreadable_case_file_is_refused_in_one_line(
     assert not out.exists()
 
 
+# -- scenario files: events as long as the flight ------------------------------------------
+#: The most a child's peak resident set may grow per event of a scenario (bytes): the events are
+#: kept (the simulation needs them; about 0.8 kB each), the text and the YAML tree are not
+#: (composing the whole file, as before issue 22, costs about 7 kB per event).
+PER_EVENT_BOUND_BYTES = 1536
+
+_LOAD_SCENARIO = """
+import sys
+from flightmix.sim.scenario_file import load_scenario
+scenario = load_scenario(sys.argv[1])
+print(len(scenario.events), scenario.events[-1].t_s, scenario.events[-1].data["us"][2])
+for line in open("/proc/self/status"):
+    if line.startswith("VmHWM:"):
+        print("PEAK_KB", line.split()[1], file=sys.stderr)
+"""
+
+#: Composes the whole file first, the way load_scenario did before it streamed.
+_COMPOSE_WHOLE = """
+import sys
+from flightmix.errors import ScenarioError
+from flightmix.sim.scenario_file import _Reader
+from flightmix.yamlnodes import compose
+reader = _Reader(sys.argv[1])
+root = compose(open(sys.argv[1], encoding="utf-8").read(), sys.argv[1], ScenarioError)
+events = [reader.event(n, "e") for n in root.value[-1][1].value]
+for line in open("/proc/self/status"):
+    if line.startswith("VmHWM:"):
+        print("PEAK_KB", line.split()[1], file=sys.stderr)
+"""
+
+
+def long_scenario(path: pathlib.Path, min_bytes: int, bad_at: int | None = None) -> int:
+    """A scenario whose events set the RC throttle every 5 ms (and arm first) until the file
+    holds ``min_bytes``; event number ``bad_at`` has a pulse of 9999 us. Returns the events."""
+    head = "flightmix_scenario: 1\nname: long\nduration_s: 3600\nevents:\n  - {t_s: 0, arm: true}\n"
+    n, size = 1, len(head)
+    with path.open("w", encoding="utf-8") as f:
+        f.write(head)
+        while size < min_bytes:
+            throttle = 9999 if n == bad_at else 1000 + n % 1000
+            line = (
+                f"  - {{t_s: {n * 0.005:.3f}, "
+                f"rc: {{us: [1500, 1500, {throttle}, 1500, 1000, 1000, 1000, 1000]}}}}\n"
+            )
+            f.write(line)
+            size += len(line)
+            n += 1
+    return n
+
+
+def test_a_scenario_past_the_old_4_mb_limit_streams_its_events(tmp_path: pathlib.Path) -> None:
+    big = tmp_path / "long.yaml"
+    n_events = long_scenario(big, MAX_FILE_BYTES + 64 * 1024)
+    small = tmp_path / "short.yaml"
+    n_small = long_scenario(small, 2000)
+    small_mb, done = peak_mb(_LOAD_SCENARIO, str(small))
+    assert done.returncode == 0, done.stderr
+    big_mb, done = peak_mb(_LOAD_SCENARIO, str(big))
+    assert done.returncode == 0, done.stderr
+    last = n_events - 1
+    count, t_s, throttle = done.stdout.split()
+    expected = (n_events, float(f"{last * 0.005:.3f}"), 1000 + last % 1000)
+    assert (int(count), float(t_s), int(throttle)) == expected
+    bound_mb = (n_events - n_small) * PER_EVENT_BOUND_BYTES / 2**20
+    assert big_mb - small_mb < bound_mb, (small_mb, big_mb, bound_mb)
+    # The control experiment, on an eighth of the file: composing it whole exceeds the bound.
+    part = tmp_path / "part.yaml"
+    n_part = long_scenario(part, MAX_FILE_BYTES // 8)
+    whole_mb, done = peak_mb(_COMPOSE_WHOLE, str(part))
+    assert done.returncode == 0, done.stderr
+    assert whole_mb - small_mb > (n_part - n_small) * PER_EVENT_BOUND_BYTES / 2**20
+
+
+def test_a_bad_event_in_a_long_scenario_is_named_by_line_and_field(tmp_path: pathlib.Path) -> None:
+    from flightmix.errors import ScenarioError
+    from flightmix.sim.scenario_file import load_scenario
+
+    path = tmp_path / "long.yaml"
+    long_scenario(path, 400_000, bad_at=3000)  # over 64 kB: libyaml's parser, where installed
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(path)
+    assert str(info.value) == (f"{path}:3005: events[3000].rc.us[2]: expected 0..3000 us, got 9999")
+
+
+def test_a_scenario_that_is_not_text_or_not_a_file_is_refused_in_one_line(
+    tmp_path: pathlib.Path,
+) -> None:
+    from flightmix.errors import ScenarioError
+    from flightmix.sim.scenario_file import load_scenario
+
+    path = tmp_path / "s.yaml"
+    path.write_bytes(b"name: caf\xc3\xa9\nevents:\n  - {t_s: 0, arm: true, label: \xff}\n")
+    with pytest.raises(ScenarioError, match=r"s.yaml: cannot read: not UTF-8 text \(byte 51\)$"):
+        load_scenario(path)
+    path.write_text("\n  \n", "utf-8")
+    with pytest.raises(ScenarioError, match=r"s.yaml: the file is empty$"):
+        load_scenario(path)
+    path.write_text("# only a comment\n", "utf-8")
+    with pytest.raises(ScenarioError, match=r"s.yaml: empty file: expected a scenario$"):
+        load_scenario(path)
+    with pytest.raises(ScenarioError, match=r"cannot read: not a regular file \(a device\)"):
+        load_scenario("/dev/zero")
+    path.write_text("events: [{t_s: 0, arm: true}]\nevents: []\n", "utf-8")
+    with pytest.raises(ScenarioError, match=r"s.yaml:2: events: given twice"):
+        load_scenario(path)
+    path.write_text("events: &e [{t_s: 0, arm: true}, {t_s: 1, disarm: true}]\n", "utf-8")
+    assert [e.kind for e in load_scenario(path).events] == ["arm", "disarm"]  # not streamed
+
+
 # -- LineStream -------------------------------------------------------------------------------
 def test_line_stream_numbers_every_line_across_blocks(tmp_path: pathlib.Path) -> None:
     path = tmp_path / "l.txt"
@@ -201,6 +310,14 @@ def test_line_stream_refuses_a_line_longer_than_its_bound(tmp_path: pathlib.Path
         pytest.raises(ControllerInputError, match=r"l.txt:1: a line longer than 64 bytes"),
     ):
         list(lines)
+
+
+def test_text_stream_decodes_characters_split_across_reads(tmp_path: pathlib.Path) -> None:
+    path = tmp_path / "t.yaml"
+    path.write_bytes("\u00e9t\u00e9".encode())
+    with TextStream(path, ControllerInputError) as f:
+        got = [f.read(1) for _ in range(5)]
+    assert "".join(got) == "\u00e9t\u00e9" and got[-1] == ""
 
 
 # -- files read whole keep their limit, and say so --------------------------------------------

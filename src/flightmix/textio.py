@@ -14,7 +14,8 @@ Two kinds of file, two ways of reading:
 - A log-like file, as long as the flight it records (controller cases, one JSON object per
   line), streams through :class:`LineStream`: no limit on the file, one line in memory at a time
   (at most :data:`MAX_LINE_BYTES`), a malformed line named by its number. Command logs stream
-  through :mod:`flightmix.logs.readers` the same way.
+  through :mod:`flightmix.logs.readers` the same way; a scenario (YAML listing events) is fed to
+  its parser a block at a time through :class:`TextStream`.
 """
 
 from __future__ import annotations
@@ -30,6 +31,7 @@ __all__ = [
     "MAX_FILE_BYTES",
     "MAX_LINE_BYTES",
     "LineStream",
+    "TextStream",
     "clip",
     "close_matches",
     "open_regular",
@@ -267,6 +269,114 @@ class LineStream:
                 raise self._too_long(number + 1)
         if pending:
             yield number + 1, self._line(pending, number + 1)
+
+
+class TextStream:
+    """A UTF-8 text file as a read-only file object whose :meth:`read` returns text a block at a
+    time: for a parser that takes a stream (PyYAML), so the file is never held whole.
+
+    Decoding is incremental: memory is one block (at most :data:`STREAM_BLOCK_BYTES`, 1 MB),
+    whatever the file's size. Use it in a ``with`` block (or call :meth:`close`).
+
+    Parameters
+    ----------
+    path
+        The file; only a regular file (a FIFO or a device is refused at once, as by
+        :func:`open_regular`). Messages name it as given.
+    error_type
+        The exception to raise when the file cannot be read.
+
+    Attributes
+    ----------
+    source, name : str
+        ``path`` as a string (``name``: what PyYAML's messages call the stream).
+    size : int
+        The file's size in bytes when opened.
+    bytes_read : int
+        Bytes read so far.
+    blank : bool
+        True while everything read so far is white space.
+
+    Raises
+    ------
+    FlightmixError
+        An ``error_type``: ``"path: cannot read: reason"``, or ``"path: cannot read: not UTF-8
+        text (byte N)"`` (``N`` counted from the start of the file) from :meth:`read`.
+
+    Examples
+    --------
+    >>> import tempfile, os
+    >>> from flightmix.errors import ScenarioError
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     name = os.path.join(d, "s.yaml")
+    ...     with open(name, "wb") as f:
+    ...         _ = f.write("name: caf\\u00e9\\n".encode())
+    ...     with TextStream(name, ScenarioError) as f:
+    ...         [f.read(9), f.read(9), f.read(9)]
+    ['name: caf', '\u00e9\\n', '']
+    """
+
+    def __init__(self, path: str | os.PathLike[str], error_type: type[FlightmixError]) -> None:
+        import codecs
+
+        expect_type(path, (str, os.PathLike), "path", "a file name (str or os.PathLike)")
+        self.source = self.name = os.fspath(path)
+        self._error_type = error_type
+        self._fd: int | None = open_regular(self.source, error_type)
+        try:
+            self.size = os.fstat(self._fd).st_size
+        except OSError as exc:  # pragma: no cover - fstat of an open regular file
+            self.close()
+            raise error_type(located(self.source, None, f"cannot read: {_reason(exc)}")) from None
+        self._decoder = codecs.getincrementaldecoder("utf-8")()
+        self.bytes_read = 0
+        self.blank = True
+
+    def __enter__(self) -> TextStream:
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        self.close()
+
+    def close(self) -> None:
+        """Release the file (again: nothing)."""
+        if self._fd is not None:
+            os.close(self._fd)
+            self._fd = None
+
+    def read(self, size: int = -1) -> str:
+        """The next text of at most ``size`` bytes of the file (a block for ``size < 0``);
+        ``""`` at the end."""
+        if self._fd is None:
+            return ""
+        want = STREAM_BLOCK_BYTES if size < 0 else max(1, min(size, STREAM_BLOCK_BYTES))
+        text = ""
+        while not text:
+            try:
+                chunk = os.read(self._fd, want)
+            except OSError as exc:
+                raise self._error_type(
+                    located(self.source, None, f"cannot read: {_reason(exc)}")
+                ) from None
+            held = len(self._decoder.getstate()[0])
+            try:
+                text = self._decoder.decode(chunk, final=not chunk)
+            except UnicodeDecodeError as exc:
+                at = self.bytes_read - held + exc.start
+                raise self._error_type(
+                    located(self.source, None, f"cannot read: not UTF-8 text (byte {at})")
+                ) from None
+            self.bytes_read += len(chunk)
+            if not chunk:
+                break
+        if self.blank and text.strip():
+            self.blank = False
+        return text
 
 
 def open_regular(source: str, error_type: type[FlightmixError], *, hint: str = "") -> int:

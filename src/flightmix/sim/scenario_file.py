@@ -17,6 +17,15 @@ The format is documented in ``docs/scenarios.md``; in short::
 
 Errors are one line naming the file, the line and the field:
 ``gust.yaml:9: events[4].gust.duration_s: expected a positive number of seconds, got -2``.
+
+A scenario file lists events as long as the flight, so it streams: there is no limit on its
+size. :func:`load_scenario` feeds the YAML parser a block of the file at a time
+(:class:`~flightmix.textio.TextStream`) and turns each item of the top-level ``events`` list into
+its :class:`~flightmix.sim.scenario.Event` as soon as it is parsed, so neither the text nor the
+YAML node tree of the whole file is ever held. Memory is one block (1 MB) plus the events
+themselves, which the simulation needs: about 1 kB per event (a 20 MB file of 500,000 short
+events loads with a peak resident set of some 0.6 GB; ``benchmarks/bench_streaming.py``). An
+event with a mistake stops the reading at its line.
 """
 
 from __future__ import annotations
@@ -24,7 +33,8 @@ from __future__ import annotations
 import contextlib
 import math
 import os
-from typing import Any
+from collections.abc import Callable
+from typing import Any, cast
 
 import yaml
 from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
@@ -37,8 +47,19 @@ from flightmix.sim.scenario import (
     InitialState,
     Scenario,
 )
-from flightmix.textio import close_matches, read_text
-from flightmix.yamlnodes import compose, node_line
+from flightmix.textio import TextStream, close_matches
+from flightmix.yamlnodes import (
+    FAST_PARSE_CHARS,
+    HAVE_LIBYAML,
+    MAX_INT_DIGITS,
+    _GuardedLoader,
+    _LimitError,
+    _problem,
+    node_line,
+)
+
+if HAVE_LIBYAML:
+    from flightmix.yamlnodes import _FastGuardedLoader
 
 FORMAT_VERSION = 1
 _TOP = (
@@ -68,24 +89,135 @@ _SIGNALS = ("roll", "pitch", "yaw_rate")
 
 
 def load_scenario(path: str | os.PathLike[str]) -> Scenario:
-    """Read the scenario file at ``path``; see the module docstring.
+    """Read the scenario file at ``path``, streaming it (any size; see the module docstring).
 
     Raises
     ------
     ScenarioError
         The file cannot be read or is wrong (one line naming file, line and field).
     """
-    source, text = read_text(path, ScenarioError)
-    name = os.path.splitext(os.path.basename(source))[0]
-    return loads_scenario(text, source, default_name=name)
+    with TextStream(path, ScenarioError) as stream:
+        source = stream.source
+        name = os.path.splitext(os.path.basename(source))[0]
+        reader = _Reader(source)
+        root, events = _compose_streaming(stream, stream.size, reader)
+        if root is None and stream.blank:
+            raise ScenarioError(located(source, None, "the file is empty"))
+        return reader.scenario(root, name, events)
 
 
 def loads_scenario(
     text: str, source: str = "<string>", *, default_name: str = "scenario"
 ) -> Scenario:
     """Read a scenario from YAML ``text``; see :func:`load_scenario`."""
-    root = compose(text, source, ScenarioError)
-    return _Reader(source).scenario(root, default_name)
+    reader = _Reader(source)
+    root, events = _compose_streaming(text, len(text), reader)
+    return reader.scenario(root, default_name, events)
+
+
+def _compose_streaming(
+    stream: str | TextStream, size: int, reader: _Reader
+) -> tuple[Node | None, _Streamed]:
+    """The document's node tree, except the items of the top-level ``events`` list, each made
+    into its event by ``reader`` as soon as it is parsed (with the guards of
+    :func:`flightmix.yamlnodes.compose`: the same one-line errors for malformed YAML)."""
+    streamed = _Streamed()
+
+    def item(node: Node, index: int) -> None:
+        streamed.events.append(reader.event(node, f"events[{index}]"))
+
+    kind: type[Any] = _StreamingLoader
+    if HAVE_LIBYAML and size > FAST_PARSE_CHARS:
+        kind = _FastStreamingLoader
+    loader: Any = None
+    try:
+        loader = kind(stream, item)
+        root = cast(Node | None, loader.get_single_node())
+    except _LimitError as exc:
+        raise ScenarioError(
+            located(reader.source, exc.line, f"malformed YAML: {exc.problem}")
+        ) from None
+    except yaml.YAMLError as exc:
+        line, problem = _problem(exc, "", False)
+        raise ScenarioError(located(reader.source, line, f"malformed YAML: {problem}")) from None
+    except RecursionError:
+        raise ScenarioError(
+            located(reader.source, None, "malformed YAML: nested too deeply")
+        ) from None
+    finally:
+        if loader is not None:
+            loader.dispose()
+    streamed.nodes = loader.streamed_nodes
+    return root, streamed
+
+
+class _Streamed:
+    """The events made while parsing, and the (empty) ``events`` nodes they came from."""
+
+    def __init__(self) -> None:
+        self.events: list[Event] = []
+        self.nodes: list[SequenceNode] = []
+
+
+class _StreamEvents:
+    """Composer methods that hand each item of the top-level ``events`` list to a callback
+    instead of keeping it in the tree (mixed in before a guarded loader of
+    :mod:`flightmix.yamlnodes`, whose ``_depth`` counts the nesting)."""
+
+    _depth: int
+    _on_item: Callable[[Node, int], None]
+    _stream_next: bool
+    streamed_nodes: list[SequenceNode]
+
+    def _start_streaming(self, on_item: Callable[[Node, int], None]) -> None:
+        self._on_item = on_item
+        self._stream_next = False
+        self.streamed_nodes = []
+
+    def compose_node(self, parent: Node | None, index: Any) -> Node:
+        this: Any = self
+        if (
+            self._depth == 1
+            and isinstance(parent, MappingNode)
+            and isinstance(index, ScalarNode)
+            and index.value == "events"
+            and this.check_event(yaml.SequenceStartEvent)
+            and this.peek_event().anchor is None
+        ):
+            self._stream_next = True
+        return cast(Node, super().compose_node(parent, index))  # type: ignore[misc]
+
+    def compose_sequence_node(self, anchor: Any) -> SequenceNode:
+        this: Any = self
+        if not self._stream_next:
+            return cast(SequenceNode, super().compose_sequence_node(anchor))  # type: ignore[misc]
+        self._stream_next = False
+        start = this.get_event()
+        tag = start.tag
+        if tag is None or tag == "!":
+            tag = this.resolve(SequenceNode, None, start.implicit)
+        node = SequenceNode(tag, [], start.start_mark, None, flow_style=start.flow_style)
+        index = 0
+        while not this.check_event(yaml.SequenceEndEvent):
+            self._on_item(this.compose_node(node, index), index)
+            index += 1
+        node.end_mark = this.get_event().end_mark
+        self.streamed_nodes.append(node)
+        return node
+
+
+class _StreamingLoader(_StreamEvents, _GuardedLoader):
+    def __init__(self, stream: Any, on_item: Callable[[Node, int], None]) -> None:
+        _GuardedLoader.__init__(self, stream, MAX_INT_DIGITS)
+        self._start_streaming(on_item)
+
+
+if HAVE_LIBYAML:
+
+    class _FastStreamingLoader(_StreamEvents, _FastGuardedLoader):
+        def __init__(self, stream: Any, on_item: Callable[[Node, int], None]) -> None:
+            _FastGuardedLoader.__init__(self, stream, MAX_INT_DIGITS)
+            self._start_streaming(on_item)
 
 
 class _Reader:
@@ -122,6 +254,8 @@ class _Reader:
             return self.constructor.construct_object(node)
         except yaml.YAMLError:
             return node.value
+        finally:  # the constructor caches every node it saw: a streamed file's would pile up
+            self.constructor.constructed_objects.pop(node, None)
 
     def number(self, node: Node, path: str, what: str = "a number") -> float:
         raw = self.scalar(node)
@@ -157,7 +291,9 @@ class _Reader:
         return (a, b, c)
 
     # -- the document ------------------------------------------------------------------------
-    def scenario(self, root: Node | None, default_name: str) -> Scenario:
+    def scenario(
+        self, root: Node | None, default_name: str, streamed: _Streamed | None = None
+    ) -> Scenario:
         if root is None:
             raise ScenarioError(located(self.source, None, "empty file: expected a scenario"))
         top = self.mapping(root, "", _TOP)
@@ -208,8 +344,10 @@ class _Reader:
             node = top["events"]
             if not isinstance(node, SequenceNode):
                 raise self.error(node, "events", "expected a list of events")
+            if streamed is not None and any(node is n for n in streamed.nodes):
+                events = streamed.events  # made while parsing (only one "events" key is given)
             for i, item in enumerate(node.value):
-                events.append(self.event(item, f"events[{i}]", duration))
+                events.append(self.event(item, f"events[{i}]"))
         sensed = {
             key: self.number(top[key], key)
             for key in ("field_altitude_m", "firmware_air_density", "firmware_battery_v")
@@ -228,7 +366,7 @@ class _Reader:
                 raise
             raise self.error(top[key], key, str(exc).split(": ", 1)[-1]) from None
 
-    def event(self, node: Node, path: str, duration: float) -> Event:
+    def event(self, node: Node, path: str) -> Event:
         m = self.mapping(node, path, ("t_s", "label", *_KINDS))
         if "t_s" not in m:
             raise self.error(node, path, "missing field 't_s' (time of the event, s)")
