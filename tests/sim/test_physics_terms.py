@@ -306,6 +306,16 @@ def test_bad_terms_are_one_line_errors(line: str, field: str, message: str) -> N
     assert "\n" not in msg and msg.startswith(f"bad.yaml:7: {field}:") and message in msg, msg
 
 
+def test_ground_effect_that_grows_away_from_the_ground_is_warned(shipped: Airframe) -> None:
+    """The shipped polynomial vanishes away from the ground: no remark. Its sign flipped (a
+    slip that makes it grow with height as h^4) is named, with the force far up."""
+    assert not any("ground_effect_n" in w for w in shipped.warnings)
+    flipped = tuple(-g for g in shipped.ground_effect_n or ())
+    af = dataclasses.replace(shipped, ground_effect_n=flipped, warnings=()).checked()
+    remarks = [w for w in af.warnings if "ground_effect_n" in w]
+    assert len(remarks) == 1 and "N at 100 m up" in remarks[0], af.warnings
+
+
 # -- the Python and the compiled kernels agree -----------------------------------------------
 _SCRIPT = """
 import json, math, sys

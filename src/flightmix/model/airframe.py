@@ -47,6 +47,8 @@ MAX_PROPELLER_DIAMETER_M = 3.0
 LARGE_ROTOR_DISTANCE_M = 3.0
 LARGE_PROPELLER_DIAMETER_M = 1.0
 _INCH_M = 0.0254
+#: Heights (m) where a ground-effect polynomial still pushing gets a warning.
+GROUND_EFFECT_FAR_M = (5.0, 20.0, 100.0)
 
 
 def field_line(lines: Mapping[str, int], path: str) -> int | None:
@@ -568,7 +570,7 @@ class Airframe:
                     f"expected one of Qx, Qy, Qz, got {axis!r}",
                 )
             allow.append(axis)
-        sim = self._checked_sim_fields()
+        sim = self._checked_sim_fields(warnings)
         return replace(
             self,
             **sim,
@@ -646,8 +648,9 @@ class Airframe:
             f"{LARGE_PROPELLER_DIAMETER_M:g} m): {hint}"
         )
 
-    def _checked_sim_fields(self) -> dict[str, Any]:
-        """The simulation fields validated (inertia symmetric and positive definite)."""
+    def _checked_sim_fields(self, warnings: list[str]) -> dict[str, Any]:
+        """The simulation fields validated (inertia symmetric and positive definite); remarks
+        are added to ``warnings``."""
         out: dict[str, Any] = {
             name: self._non_negative(getattr(self, name), name, unit)
             for name, unit in (
@@ -666,7 +669,15 @@ class Airframe:
             self.propeller_coefficient_floor, "propeller_coefficient_floor", "dimensionless"
         )
         if self.ground_effect_n is not None:
-            out["ground_effect_n"] = self._ground_effect(self.ground_effect_n, "ground_effect_n")
+            ge = self._ground_effect(self.ground_effect_n, "ground_effect_n")
+            out["ground_effect_n"] = ge
+            far = max((float(np.polyval(ge, h)), h) for h in GROUND_EFFECT_FAR_M)
+            if far[0] > 0.0:
+                warnings.append(
+                    f"{self.where('ground_effect_n')}: the ground effect is {far[0]:.3g} N at "
+                    f"{far[1]:g} m up (it should vanish away from the ground; the polynomial "
+                    "acts at every height)"
+                )
         if self.inertia_kg_m2 is not None:
             out["inertia_kg_m2"] = self._inertia(self.inertia_kg_m2, "inertia_kg_m2")
         if self.aero is not None:
