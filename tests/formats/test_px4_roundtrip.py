@@ -136,3 +136,24 @@ def test_mass_and_battery_options(tmp_path: Path, capsys: pytest.CaptureFixture[
     bad = ["convert", str(bare), "-o", str(tmp_path / "x.yaml"), "--to", "flightmix"]
     assert main([*bad, "--mass-kg", "-1"]) == 2
     assert "--mass-kg: expected a number above 0" in capsys.readouterr().err
+
+
+def test_foreign_file_rotors_of_different_ct_each_keep_theirs() -> None:
+    """A PX4 file flightmix did not write: rotors of 8 N and 2000 N at full command (the
+    default motor cannot give the latter: its resistance is lowered, and that is said)."""
+    rows = [("CA_ROTOR_COUNT", 4, 6)]
+    for i, (x, y, km, ct) in enumerate(
+        [(0.2, 0.2, 0.05, 8.0), (-0.2, -0.2, 0.05, 8.0), (0.2, -0.2, -0.05, 2000.0),
+         (-0.2, 0.2, -0.03, 8.0)]
+    ):  # fmt: skip
+        rows += [(f"CA_ROTOR{i}_PX", x, 9), (f"CA_ROTOR{i}_PY", y, 9)]
+        rows += [(f"CA_ROTOR{i}_KM", km, 9), (f"CA_ROTOR{i}_CT", ct, 9)]
+    text = "".join(f"1\t1\t{n}\t{v}\t{k}\n" for n, v, k in rows)
+    _, read = read_as(text, "foreign.params")
+    af = read.airframe.checked()
+    assert all(r.propeller is not None for r in af.rotors)
+    again = _values(px4.write(af, {}).text)
+    for name, value, _ in rows[1:]:
+        assert again[name] == pytest.approx(value, rel=1e-6), name
+    shown = " ".join(read.lost)
+    assert "R lowered" in shown and "one propeller per rotor" in shown

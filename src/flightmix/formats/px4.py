@@ -364,8 +364,11 @@ def _rotor_model(
             "--battery-v"
         )
     rho = DEFAULT_AIR_DENSITY
-    base_prop, motor = Propeller.firmware_default(), Motor.firmware_default()
-    motor = _motor_for(motor, volts, max(cts), max(abs(k) for k in kms))
+    base_prop, default_motor = Propeller.firmware_default(), Motor.firmware_default()
+    motor = _motor_for(default_motor, volts, max(cts), max(abs(k) for k in kms))
+    lowered = (
+        "" if motor == default_motor else ", R lowered so that the motor can give the largest CT"
+    )
     props = [_propeller_for(ct, abs(km), base_prop.diameter_m, motor, rho, volts)
              for ct, km in zip(cts, kms, strict=True)]  # fmt: skip
     same = all(p == props[0] for p in props)
@@ -373,7 +376,8 @@ def _rotor_model(
         "motor and propeller: PX4 holds only thrust at full command (CT) and torque/thrust (KM); "
         f"invented: motor R = {motor.resistance_ohm:.6g} ohm, K_V = {motor.kv_v_s_per_rad:.6g} "
         f"V s/rad, i0 = {motor.no_load_current_a:.6g} A and propeller diameter "
-        f"{base_prop.diameter_m:.6g} m (the firmware defaults), air {rho:g} kg/m^3; C_T and "
+        f"{base_prop.diameter_m:.6g} m (the firmware defaults{lowered}), air {rho:g} kg/m^3; "
+        "C_T and "
         "C_Q chosen so that every rotor keeps its CT and KM (the throttle-fraction mixer is "
         "kept; the physical mixer's Omega^2 scale follows from the invented figures)"
     )
