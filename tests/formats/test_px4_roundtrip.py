@@ -141,7 +141,7 @@ def test_mass_and_battery_options(tmp_path: Path, capsys: pytest.CaptureFixture[
 def test_foreign_file_rotors_of_different_ct_each_keep_theirs() -> None:
     """A PX4 file flightmix did not write: rotors of 8 N and 2000 N at full command (the
     default motor cannot give the latter: its resistance is lowered, and that is said)."""
-    rows = [("CA_ROTOR_COUNT", 4, 6)]
+    rows: list[tuple[str, float, int]] = [("CA_ROTOR_COUNT", 4, 6)]
     for i, (x, y, km, ct) in enumerate(
         [(0.2, 0.2, 0.05, 8.0), (-0.2, -0.2, 0.05, 8.0), (0.2, -0.2, -0.05, 2000.0),
          (-0.2, 0.2, -0.03, 8.0)]
