@@ -87,7 +87,7 @@ def test_kernels_of_a_module_imported_after_numba_loaded_are_compiled() -> None:
         "text = b''.join(csvformat.RowFormatter().format(b.raw, b.pwm_us))\n"
         "print(fresh, type(csvformat.format_kernel).__name__, text.count(b'\\n'))\n"
     )
-    assert out == "[] CPUDispatcher 3"
+    assert out == "[] ParallelKernel 3"
 
 
 @pytest.mark.skipif(not jit.HAVE_JIT, reason="numba is not in use")

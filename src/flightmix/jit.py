@@ -23,6 +23,27 @@ code in the same program: compiled ``np.convolve`` and ``np.correlate`` use numb
 instead of BLAS. Compiled ``np.dot`` and ``np.linalg`` still import and use SciPy when they
 are compiled, as they always have. Should a numba version load differently, numba is loaded
 again without the trick.
+
+Compiling, once after an install. numba compiles a kernel for each set of argument types on
+its first call, and keeps it in its on-disk cache (``cache=True``), so that later processes
+load it in milliseconds. A kernel marked ``parallel=True`` (the batch mixer on both cores, the
+CSV formatter) is the slow one to compile (the batch mixer: 10 s on two quiet cores against 3 s
+serially). Unless its parallel code is in numba's cache already, its calls run the same
+function compiled serially (its "serial twin": the same bits, as every row is computed on its
+own), and the parallel code is compiled only by :func:`compile_parallel` (``flightmix warmup``)
+or after :data:`PARALLEL_COMPILE_AFTER_ROWS` rows of one process went through the twin.
+
+The library prints nothing. An observer (:func:`set_compile_observer`; the command line
+installs one) is told when a compile starts and ends: the first call of a kernel for new
+argument types, which takes milliseconds when numba's cache has it and seconds when it does
+not.
+
+Interrupts. An exception raised into a compile (Ctrl-C, or one raised from another thread)
+can leave numba's half-built objects behind, so that the next call fails ("no compiled object
+yet for <Library ...>"); numba's callbacks swallow some (printing "Exception ignored"). So
+when anything escapes a compile (or was swallowed by one), every kernel gets a new numba
+dispatcher built from its Python function (loading from the on-disk cache what was saved), the
+kernel modules' names are bound to them, and the exception is raised to the caller.
 """
 
 from __future__ import annotations
@@ -31,8 +52,10 @@ import importlib.util
 import os
 import sys
 import threading
+import time
+import types
 from collections.abc import Callable
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -43,7 +66,50 @@ INTERPRETED_CALLS = 1000
 #: Whether numba compiles the kernels (it is loaded on the first call that needs it).
 HAVE_JIT = not os.environ.get("FLIGHTMIX_NO_JIT") and importlib.util.find_spec("numba") is not None
 
+#: Rows a process sends through the serial twin of a ``parallel=True`` kernel before the
+#: parallel code is compiled (7 to 10 s once after an install; it then pays for itself).
+PARALLEL_COMPILE_AFTER_ROWS = 50_000_000
+
 prange: Any = range
+
+
+class CompileObserver(Protocol):
+    """Told when numba starts and ends compiling (or loading from its cache) a kernel."""
+
+    def compile_started(self, what: str, typical_seconds: float | None) -> None:
+        """A compile of ``what`` (a description) started; ``typical_seconds``: how long it
+        took from a cold cache on a quiet 2-core machine, when known."""
+
+    def compile_finished(self, what: str, seconds: float) -> None:
+        """The compile of ``what`` ended (also when it failed) after ``seconds``."""
+
+
+#: What each kernel is, for the compile notes: (module, function) -> (description, seconds
+#: it took from a cold cache on a quiet 2-core machine, 2026-12-23).
+KERNEL_NOTES: dict[tuple[str, str], tuple[str, float | None]] = {
+    ("flightmix.firmware.kernel", "mix_one"): ("the single mix", 6.5),
+    ("flightmix.firmware.kernel", "mix_many"): ("the batch mixer", 3.0),
+    ("flightmix.firmware.kernel", "mix_many_threads"): ("the batch mixer on all cores", 10.0),
+    ("flightmix.firmware.kernel", "saturate_rows"): ("the output stage", None),
+    ("flightmix.logs.csvformat", "_format_all_threads"): ("the CSV formatter on all cores", 4.3),
+    ("flightmix.logs.csvformat", "_format_all_threads__serial"): ("the CSV formatter", None),
+    ("flightmix.sim.physics", "control_cycle"): ("the simulator's physics and mixer", 7.3),
+    ("flightmix.sim.physics", "control_cycle_outputs"): ("the simulator's physics", None),
+    ("flightmix.sim.physics", "_integrate"): ("the simulator's physics", None),
+    ("flightmix.firmware.controller_kernel", "control_cycle"): ("the firmware controller", 1.4),
+    ("flightmix.alloc.kernels", "px4_one"): ("the PX4 allocator", None),
+    ("flightmix.alloc.kernels", "ardupilot_one"): ("the ArduPilot allocator", None),
+    ("flightmix.alloc.kernels", "betaflight_one"): ("the Betaflight allocator", None),
+}
+
+#: A ``parallel=True`` kernel whose serial twin is another kernel of its module (the same
+#: arguments and bits), so that small and large batches share one compiled serial variant.
+SERIAL_TWINS: dict[tuple[str, str], str] = {
+    ("flightmix.firmware.kernel", "mix_many_threads"): "mix_many",
+}
+
+_observer: CompileObserver | None = None
+_parallel_wanted = False
 
 _BLAS_PROBE = "scipy.linalg.cython_blas"
 _lock = threading.RLock()
@@ -59,6 +125,8 @@ class Kernel:
 
     Before numba is loaded, a kernel marked ``interpret_first`` runs as Python for the first
     :data:`INTERPRETED_CALLS` calls of the process, and so does every kernel it calls.
+    ``compiled`` is what the kernel modules' names are bound to once numba is loaded: numba's
+    dispatcher, or for a ``parallel=True`` kernel a :class:`ParallelKernel`.
     """
 
     __slots__ = ("compiled", "interpret_first", "options", "py_func")
@@ -90,6 +158,39 @@ class Kernel:
     def __repr__(self) -> str:
         state = "compiled" if self.compiled is not None else "not compiled yet"
         return f"<flightmix kernel {self.py_func.__qualname__} ({state})>"
+
+
+class _NotCached(Exception):
+    """The parallel code of a kernel is neither compiled nor in numba's cache."""
+
+
+class ParallelKernel:
+    """A ``parallel=True`` kernel once numba is loaded (called from Python only): its parallel
+    code when that is compiled or in numba's cache, else its serial twin (the same bits); see
+    the module docstring."""
+
+    __slots__ = ("allowed", "parallel", "serial", "serial_only", "serial_rows")
+
+    def __init__(self, parallel: Any, serial: Any) -> None:
+        self.parallel = parallel
+        self.serial = serial
+        self.serial_only = False
+        self.serial_rows = 0
+        self.allowed = False  # compile the parallel code (rows, or compile_parallel())
+
+    def __call__(self, *args: Any) -> Any:
+        if not self.serial_only or _parallel_wanted or self.allowed:
+            try:
+                return self.parallel(*args)
+            except _NotCached:
+                self.serial_only = True
+        self.serial_rows += int(getattr(args[0], "shape", (0,))[0]) if args else 0
+        if self.serial_rows >= PARALLEL_COMPILE_AFTER_ROWS:
+            self.allowed = True
+        return self.serial(*args)
+
+    def __repr__(self) -> str:
+        return f"<flightmix parallel kernel {self.parallel.py_func.__qualname__}>"
 
 
 def _take_interpreted_call() -> bool:
@@ -147,16 +248,131 @@ def load() -> None:
 
 
 def _compile(kernel: Kernel, numba: Any) -> None:
+    """Give ``kernel`` new numba dispatchers (nothing is compiled until they are called)."""
     names = kernel.py_func.__globals__
     for name in ("prange", "_prange"):
         if names.get(name) is range:
             names[name] = numba.prange
-    kernel.compiled = numba.njit(**kernel.options)(kernel.py_func)
+    options = dict(kernel.options)
+    if not options.get("parallel"):
+        kernel.compiled = _dispatcher(numba, kernel.py_func, options, parallel_of=None)
+        return
+    twin = SERIAL_TWINS.get((kernel.py_func.__module__, kernel.py_func.__qualname__))
+    found = [k for k in _kernels if k.py_func.__module__ == kernel.py_func.__module__
+             and k.py_func.__qualname__ == twin and k.compiled is not None]  # fmt: skip
+    if found:
+        serial = found[0].compiled
+    else:
+        serial = _dispatcher(
+            numba, _serial_twin(kernel.py_func), {**options, "parallel": False}, parallel_of=None
+        )
+    wrapper = ParallelKernel(None, serial)
+    wrapper.parallel = _dispatcher(numba, kernel.py_func, options, parallel_of=wrapper)
+    kernel.compiled = wrapper
 
 
-def _rebind() -> None:
-    """Every name of a flightmix module that holds a kernel now holds the compiled one:
-    numba, compiling a kernel that calls another, finds a dispatcher there, not a Kernel."""
+def _serial_twin(func: Callable[..., Any]) -> Callable[..., Any]:
+    """A copy of ``func`` under another name (numba's on-disk cache is keyed by function name,
+    not by compile options), to be compiled without ``parallel``: ``prange`` is then ``range``."""
+    name = f"{func.__name__}__serial"
+    code = func.__code__.replace(co_name=name, co_qualname=f"{func.__qualname__}__serial")
+    twin = types.FunctionType(code, func.__globals__, name, func.__defaults__, func.__closure__)
+    twin.__qualname__ = code.co_qualname
+    twin.__module__ = func.__module__
+    twin.__doc__ = func.__doc__
+    twin.__kwdefaults__ = func.__kwdefaults__
+    return twin
+
+
+def _dispatcher(
+    numba: Any, func: Callable[..., Any], options: dict[str, Any], parallel_of: Any
+) -> Any:
+    """numba's dispatcher of ``func``, with its compile step (``_compile_for_args``, run only
+    when no compiled code fits the arguments) wrapped by :func:`_guarded_compile`."""
+    disp = numba.njit(**options)(func)
+    disp._compile_for_args = _guarded_compile(disp, disp._compile_for_args, parallel_of)
+    return disp
+
+
+def _guarded_compile(disp: Any, compile_for_args: Any, parallel_of: Any) -> Any:
+    what, typical = KERNEL_NOTES.get(
+        (disp.py_func.__module__, disp.py_func.__qualname__), (disp.py_func.__qualname__, None)
+    )
+
+    def guarded(*args: Any, **kws: Any) -> Any:
+        if getattr(_local, "compiling", False):  # not the outermost compile of this thread
+            return compile_for_args(*args, **kws)
+        wanted = parallel_of is None or _parallel_wanted or parallel_of.allowed
+        if not wanted and not _in_cache(disp, args):
+            raise _NotCached(what)
+        observer = _observer
+        swallowed: list[BaseException] = []
+        previous_hook = sys.unraisablehook
+
+        def keep(info: Any) -> None:  # what numba's C callbacks could not raise
+            if isinstance(info.exc_value, BaseException):
+                swallowed.append(info.exc_value)
+            else:  # pragma: no cover - not an exception
+                previous_hook(info)
+
+        _local.compiling = True
+        sys.unraisablehook = keep
+        start = time.perf_counter()
+        if observer is not None:
+            observer.compile_started(what, typical)
+        try:
+            result = compile_for_args(*args, **kws)
+        except BaseException as exc:
+            _renew()
+            if swallowed:
+                raise swallowed[0].with_traceback(None) from exc
+            raise
+        finally:
+            _local.compiling = False
+            sys.unraisablehook = previous_hook
+            if observer is not None:
+                observer.compile_finished(what, time.perf_counter() - start)
+        if swallowed:
+            _renew()
+            raise swallowed[0].with_traceback(None)
+        return result
+
+    return guarded
+
+
+def _in_cache(disp: Any, args: tuple[Any, ...]) -> bool:
+    """Whether numba's on-disk cache has ``disp`` compiled for ``args``' types (read only)."""
+    try:
+        sig = tuple(disp.typeof_pyval(a) for a in args)
+        cache = disp._cache
+        if not cache._enabled:
+            return False
+        key = cache._index_key(sig, disp.targetctx.codegen())
+        return key in cache._cache_file._load_index()
+    except Exception:  # pragma: no cover - another numba: assume it is cached (compile)
+        return True
+
+
+def _renew() -> None:
+    """After an exception escaped a compile: every kernel gets new dispatchers (see the
+    module docstring), and every kernel module's names are bound to them."""
+    from numba.core.compiler_lock import global_compiler_lock
+
+    with _lock, global_compiler_lock:
+        old = {id(k.compiled): k for k in _kernels if k.compiled is not None}
+        for kernel in _kernels:
+            previous = kernel.compiled
+            _compile(kernel, _numba)
+            if isinstance(previous, ParallelKernel) and isinstance(kernel.compiled, ParallelKernel):
+                kernel.compiled.allowed = previous.allowed
+        _rebind({key: k.compiled for key, k in old.items()})
+
+
+def _rebind(renewed: dict[int, Any] | None = None) -> None:
+    """Every name of a flightmix module that holds a kernel (or, after :func:`_renew`, an old
+    dispatcher of one) now holds the compiled one: numba, compiling a kernel that calls
+    another, finds a dispatcher there, not a Kernel."""
+    renewed = renewed or {}
     for name, module in list(sys.modules.items()):
         if name != "flightmix" and not name.startswith("flightmix."):
             continue
@@ -164,6 +380,22 @@ def _rebind() -> None:
         for attr, value in list(space.items()):
             if isinstance(value, Kernel) and value.compiled is not None:
                 space[attr] = value.compiled
+            elif id(value) in renewed:  # the old objects are alive: their ids are theirs
+                space[attr] = renewed[id(value)]
+
+
+def set_compile_observer(observer: CompileObserver | None) -> CompileObserver | None:
+    """Install ``observer`` (None: none) to be told of compiles; returns the previous one."""
+    global _observer
+    previous, _observer = _observer, observer
+    return previous
+
+
+def compile_parallel(wanted: bool = True) -> None:
+    """Whether the parallel code of ``parallel=True`` kernels is compiled when first needed
+    (``flightmix warmup`` turns it on); off, their serial twins run until it is cached."""
+    global _parallel_wanted
+    _parallel_wanted = wanted
 
 
 def _load_numba() -> Any:

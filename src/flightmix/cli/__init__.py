@@ -172,6 +172,11 @@ def _main(argv: Sequence[str] | None, flag: InterruptFlag) -> int:
     held = HeldStderr(real_stderr)
     sys.stderr = held
     previous_hook = sys.unraisablehook
+    from flightmix import jit
+    from flightmix.cli.common import CompileNotes
+
+    notes = CompileNotes(held, real_stderr)
+    previous_observer = jit.set_compile_observer(notes)
 
     def unraisable(info: Any) -> None:
         if not isinstance(info.exc_value, KeyboardInterrupt):  # that one the flag keeps
@@ -198,6 +203,8 @@ def _main(argv: Sequence[str] | None, flag: InterruptFlag) -> int:
         held.discard()
         raise
     finally:
+        jit.set_compile_observer(previous_observer)
+        notes.finish()
         sys.stderr = real_stderr
         sys.unraisablehook = previous_hook
     if flag.pending:

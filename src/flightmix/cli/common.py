@@ -12,6 +12,8 @@ import json
 import math
 import os
 import sys
+import threading
+import time
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any, NoReturn, TextIO
 
@@ -25,6 +27,7 @@ if TYPE_CHECKING:  # pragma: no cover
 __all__ = [
     "MIXER_HELP",
     "ArgumentParser",
+    "CompileNotes",
     "dumps_json",
     "fail",
     "is_canned",
@@ -252,3 +255,95 @@ def _dumps(data: Any, indent: int, bad: list[str], path: str) -> str:
         bad.append(path or "the value")
         return "null"
     return json.dumps(data, allow_nan=False)
+
+
+# -- what numba compiles ---------------------------------------------------------------------
+class CompileNotes:
+    """The command line's :class:`flightmix.jit.CompileObserver`: while numba compiles a kernel
+    (once after an install), one line on stderr says what, that it happens once, and about how
+    long. On a terminal the line is rewritten in place (``\\r``) with the seconds so far, and
+    ended by :meth:`finish`; otherwise it is one plain line, the first time a compile of the
+    command lasts :attr:`DELAY_S`. A kernel loaded from numba's cache (milliseconds) prints
+    nothing.
+
+    ``stream``: where the progress goes (the command's stderr; text starting with ``\\r``
+    goes out at once); ``real``: the unheld stderr, for the plain line.
+    """
+
+    #: A compile shorter than this (seconds) prints nothing: loading from numba's cache.
+    DELAY_S = 1.0
+    #: Seconds between two updates of the line on a terminal.
+    TICK_S = 0.25
+
+    def __init__(self, stream: TextIO, real: TextIO | None = None) -> None:
+        self.stream = stream
+        self.real = real if real is not None else stream
+        isatty = getattr(stream, "isatty", None)
+        self.tty = bool(isatty()) if isatty is not None else False
+        self.done: list[str] = []  # "the batch mixer 3.1 s" on a terminal line
+        self.line_open = False
+        self.said = False  # the plain line was printed
+        self._stop = threading.Event()
+        self._watcher: threading.Thread | None = None
+        self._lock = threading.Lock()
+
+    def compile_started(self, what: str, typical_seconds: float | None) -> None:
+        """Start watching a compile of ``what``."""
+        self._stop = threading.Event()
+        start = time.perf_counter()
+        self._watcher = threading.Thread(
+            target=self._watch, args=(what, typical_seconds, start, self._stop),
+            name="flightmix-compile-notes", daemon=True,
+        )  # fmt: skip
+        self._watcher.start()
+
+    def compile_finished(self, what: str, seconds: float) -> None:
+        """Stop watching; on a terminal, the line keeps what was compiled and in how long."""
+        self._stop.set()
+        if self._watcher is not None:
+            self._watcher.join()
+            self._watcher = None
+        if self.tty and seconds >= self.DELAY_S:
+            self.done.append(f"{what} {seconds:.1f} s")
+            self._draw("")
+
+    def finish(self) -> None:
+        """End the terminal line (when one was drawn)."""
+        if self.line_open:
+            self._write_progress("\n")
+            self.line_open = False
+
+    # ------------------------------------------------------------------------------------
+    def _watch(self, what: str, typical: float | None, start: float, stop: threading.Event) -> None:
+        if stop.wait(self.DELAY_S):
+            return  # loaded from the cache
+        about = f"about {typical:.0f} s on 2 cores" if typical else "a few seconds"
+        if not self.tty:
+            if not self.said:
+                self.said = True
+                self.real.write(
+                    f"flightmix: note: numba is compiling {what} ({about}); this happens once "
+                    "after an install, later runs load it from numba's cache\n"
+                )
+                self.real.flush()
+            return
+        while True:
+            elapsed = time.perf_counter() - start
+            self._draw(f"{what} {elapsed:.1f} s ({about})")
+            if stop.wait(self.TICK_S):
+                return
+
+    def _draw(self, current: str) -> None:
+        parts = [*self.done, current] if current else list(self.done)
+        text = (
+            "\rflightmix: compiling with numba, once after an install (cached for later runs): "
+            + ", ".join(parts)
+            + "\x1b[K"
+        )
+        with self._lock:
+            self._write_progress(text)
+            self.line_open = True
+
+    def _write_progress(self, text: str) -> None:
+        self.stream.write(text)
+        self.stream.flush()
