@@ -608,13 +608,9 @@ def control_cycle_outputs(
         u_in, 0, mats, live_rows, which, kinds, aux_values, icfg, fcfg, armed,
         np.float32(batt_sensed), np.float32(rho_mixer), raw, pwm,
     )  # fmt: skip
-    one = np.float32(1.0)
     for j in range(channels.shape[0]):
-        v = np.float32(values[j])
-        raw[0, channels[j]] = v
-        c = one if v > one else v
-        c = c if c >= np.float32(0.0) else np.float32(0.0)
-        pwm[0, channels[j]] = np.int32(c * np.float32(1000.0) + np.float32(1000.0))
+        raw[0, channels[j]] = values[j]
+        pwm[0, channels[j]] = pulse_width_us(values[j])
     drive = pulse_drive(pwm) if pulses else raw
     return _advance(t, u_in, raw, drive, x, st, rot, surf, par, jmat, jinv, health, n_sub,
                     dt_sub, trace, row)  # fmt: skip
@@ -691,6 +687,7 @@ if _njit is not None:
     _euler = _njit(**_fast)(_euler)
     _advance = _njit(**_fast)(_advance)
     pulse_drive = _njit(**_fast)(pulse_drive)
+    pulse_width_us = _njit(**_fast)(pulse_width_us)
     control_cycle_compiled: Callable[..., int] = _njit(**_fast)(control_cycle)
     control_cycle_outputs_compiled: Callable[..., int] = _njit(**_fast)(control_cycle_outputs)
 else:  # pragma: no cover
