@@ -23,9 +23,10 @@ size. :func:`load_scenario` feeds the YAML parser a block of the file at a time
 (:class:`~flightmix.textio.TextStream`) and turns each item of the top-level ``events`` list into
 its :class:`~flightmix.sim.scenario.Event` as soon as it is parsed, so neither the text nor the
 YAML node tree of the whole file is ever held. Memory is one block (1 MB) plus the events
-themselves, which the simulation needs: about 1 kB per event (a 20 MB file of 500,000 short
-events loads with a peak resident set of some 0.6 GB; ``benchmarks/bench_streaming.py``). An
-event with a mistake stops the reading at its line.
+themselves, which the simulation needs: about 0.8 kB per event, against some 6.4 kB when the
+whole file was composed (a 20 MB file of 265,000 RC events loads in 36 s with a peak resident
+set of 243 MB; ``benchmarks/bench_streaming.py``). An event with a mistake stops the reading at
+its line.
 """
 
 from __future__ import annotations
