@@ -16,8 +16,9 @@ The case file streams (:class:`~flightmix.textio.LineStream`): there is no limit
 and memory does not grow with it. One case is read, replayed, written and compared at a time,
 so the memory used beyond the interpreter is bounded by the largest single case (a line of at
 most 16 MB; the 5 kB cases of the reference corpus use well under 1 MB each) plus the listed
-mismatches (at most :data:`MAX_LISTED` lines of text). A 20 MB case file (4,500 cases) replays
-with a peak resident set under 200 MB (``benchmarks/bench_streaming.py``). A malformed line is
+mismatches (at most :data:`MAX_LISTED` lines of text). A 20 MB case file (4,620 cases) replays
+with ``--compare`` in 9-10 s with a peak resident set of 145 MB, 3 MB above the 321 kB corpus's
+(``benchmarks/bench_streaming.py``, 2-core machine). A malformed line is
 found when it is reached: the run stops with exit 2 naming ``file:line: key`` and writes no
 output (the output is written atomically).
 """
