@@ -48,6 +48,12 @@ class CommandLog:
 def read_commands(path: str | os.PathLike[str], progress: Progress | None = None) -> CommandLog:
     """Read a whole batch command CSV file into memory.
 
+    The file is read in blocks (:func:`flightmix.logs.readers.open_commands`, any size), but the
+    result holds every row: about 40 bytes per row (more with ``override``, ``armed``,
+    ``battery``), plus the blocks while they are joined. For a log of any length in bounded
+    memory, iterate :func:`~flightmix.logs.readers.open_commands` (as ``flightmix mix --input``
+    does) instead.
+
     Parameters
     ----------
     path
