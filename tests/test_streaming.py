@@ -118,6 +118,50 @@ def test_a_20_mb_case_file_replays_with_bounded_memory(tmp_path: pathlib.Path) -
     assert whole_mb - small_mb > GROWTH_BOUND_MB, (small_mb, whole_mb)
 
 
+#: The most a child's peak may grow per step of one long case (bytes): the steps are kept (a
+#: case is one JSON line), their records are not (holding them all costs about 7.5 kB a step).
+PER_STEP_BOUND_BYTES = 1536
+
+#: Replays one case holding all its records, the way control did before it streamed them.
+_HOLD_RECORDS = """
+import sys
+from flightmix import cli
+from flightmix.firmware.corpus import read_cases, result_line, run_case
+for case in read_cases(open(sys.argv[1], encoding="utf-8"), sys.argv[1]):
+    line = result_line(case.name, run_case(case))
+for line in open("/proc/self/status"):
+    if line.startswith("VmHWM:"):
+        print("PEAK_KB", line.split()[1], file=sys.stderr)
+"""
+
+
+def test_one_long_case_is_written_a_step_at_a_time(tmp_path: pathlib.Path) -> None:
+    n_steps = 20_000
+    one = tmp_path / "one.jsonl"
+    steps = [{"t_us": 1000 * (i + 1)} for i in range(n_steps)]
+    one.write_text(json.dumps({"name": "long", "steps": steps}) + "\n", "utf-8")
+    small_mb, done = peak_mb(
+        _WRAPPER, "control", "--input", str(DATA), "--output", str(tmp_path / "s")
+    )
+    assert done.returncode == 0, done.stderr
+    out = tmp_path / "r.jsonl"
+    long_mb, done = peak_mb(_WRAPPER, "control", "--input", str(one), "--output", str(out))
+    assert done.returncode == 0, done.stderr
+    (result,) = out.read_text("utf-8").splitlines()
+    written = json.loads(result)
+    assert written["name"] == "long" and len(written["outputs"]) == n_steps
+    # The same bytes as the whole-case writer of the library.
+    from flightmix.firmware.corpus import read_cases, result_line, run_case
+
+    (case,) = read_cases([one.read_text("utf-8")])
+    assert result == result_line(case.name, run_case(case))
+    bound_mb = n_steps * PER_STEP_BOUND_BYTES / 2**20
+    assert long_mb - small_mb < bound_mb, (small_mb, long_mb, bound_mb)
+    held_mb, done = peak_mb(_HOLD_RECORDS, str(one))  # the control experiment
+    assert done.returncode == 0, done.stderr
+    assert held_mb - small_mb > bound_mb, (small_mb, held_mb, bound_mb)
+
+
 def test_a_malformed_line_deep_in_a_large_file_is_named_and_nothing_is_written(
     tmp_path: pathlib.Path, capsys: pytest.CaptureFixture[str]
 ) -> None:

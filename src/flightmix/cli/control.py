@@ -13,9 +13,11 @@ each failing case is printed. Exit codes: 0 ok; 1 ``--compare`` found a differen
 (one line naming the file, line number and key).
 
 The case file streams (:class:`~flightmix.textio.LineStream`): there is no limit on its size,
-and memory does not grow with it. One case is read, replayed, written and compared at a time,
-so the memory used beyond the interpreter is bounded by the largest single case (a line of at
-most 16 MB; the 5 kB cases of the reference corpus use well under 1 MB each) plus the listed
+and memory does not grow with it. One case is read at a time, and its steps are replayed,
+written and compared one at a time, so the memory used beyond the interpreter is that of the
+largest single case's input (a line of at most 16 MB; parsed, about 22 times its length: 350 MB
+for a 16 MB line of 889,000 bare steps; a 2.6 MB line of 150,000 steps replays with a peak
+37 MB above the corpus's, against 1 GB when a case's records were all held) plus the listed
 mismatches (at most :data:`MAX_LISTED` lines of text). A 20 MB case file (4,620 cases) replays
 with ``--compare`` in 9-10 s with a peak resident set of 145 MB, 3 MB above the 321 kB corpus's
 (``benchmarks/bench_streaming.py``, 2-core machine). A malformed line is
@@ -66,7 +68,13 @@ def run(args: argparse.Namespace) -> int:
 
     from flightmix.atomic import atomic_output
     from flightmix.errors import ControllerInputError, OutputExistsError
-    from flightmix.firmware.corpus import differences, jsonable, read_cases, result_line, run_case
+    from flightmix.firmware.corpus import (
+        differences,
+        iter_case,
+        read_cases,
+        record_text,
+        result_head,
+    )
     from flightmix.textio import LineStream
 
     with LineStream(args.input, ControllerInputError, what="one case per line") as lines:
@@ -81,24 +89,34 @@ def run(args: argparse.Namespace) -> int:
         with atomic_output(args.output, force=args.force) as f:
             for case in read_cases((text for _, text in lines), source):
                 n_cases += 1
+                check = args.compare and case.expected is not None
+                first: tuple[str, Any, Any, float] | None = None
+                n_diffs = 0
+                f.write(result_head(case.name))
                 try:
-                    outputs = run_case(case)
+                    for i, record in enumerate(iter_case(case)):
+                        text = record_text(record)
+                        f.write(text if i == 0 else "," + text)
+                        steps += 1
+                        if check:
+                            assert case.expected is not None
+                            diffs = differences(case.expected[i], json.loads(text), f"[{i}]")
+                            if diffs and first is None:
+                                first = diffs[0]
+                            n_diffs += len(diffs)
                 except ControllerInputError as exc:
                     raise ControllerInputError(f"{source}:{case.line}: {exc}") from None
-                steps += len(outputs)
-                f.write(result_line(case.name, outputs) + "\n")
-                if args.compare and case.expected is not None:
+                f.write("]}\n")
+                if check:
                     compared += 1
-                    actual = json.loads(json.dumps(jsonable(outputs)))
-                    diffs = differences(list(case.expected), actual)
-                    if diffs:
-                        n_mismatched += 1
-                        if len(mismatched) < MAX_LISTED:
-                            path, want, got, _ = diffs[0]
-                            mismatched.append(
-                                f"{source}:{case.line}: {case.name}: outputs{_index(path)}: "
-                                f"expected {want!r}, got {got!r} ({len(diffs)} differences)"
-                            )
+                if first is not None:
+                    n_mismatched += 1
+                    if len(mismatched) < MAX_LISTED:
+                        path, want, got, _ = first
+                        mismatched.append(
+                            f"{source}:{case.line}: {case.name}: outputs{_index(path)}: "
+                            f"expected {want!r}, got {got!r} ({n_diffs} differences)"
+                        )
             if n_cases == 0:
                 raise ControllerInputError(f"{source}: the file is empty")
     print(

@@ -268,36 +268,48 @@ def parse_case(obj: object) -> Case:
 
 
 def read_cases(lines: Iterable[str], source: str = "<input>") -> Iterator[Case]:
-    """Parse cases from JSON Lines (blank lines skipped); errors name ``source:line: key``."""
+    """Parse cases from JSON Lines (blank lines skipped); errors name ``source:line: key``.
+
+    A generator: each line is parsed when the next case is asked for, and nothing of a line but
+    its :class:`Case` is kept, so a file of any length is read in the memory of one case.
+    """
     for number, text in enumerate(lines, start=1):
-        if not text.strip():
-            continue
-        try:
-            obj = json.loads(text)
-        except json.JSONDecodeError as exc:
-            raise ControllerInputError(f"{source}:{number}: not valid JSON ({exc.msg})") from None
-        try:
-            case = parse_case(obj)
-        except ControllerInputError as exc:
-            raise ControllerInputError(f"{source}:{number}: {exc}") from None
-        yield Case(case.name, case.params, case.rho, case.steps, case.expected, number)
+        if text.strip():
+            yield _case_of_line(text, number, source)
+
+
+def _case_of_line(text: str, number: int, source: str) -> Case:
+    """The case on line ``number`` (its decoded JSON is dropped on return)."""
+    try:
+        obj = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise ControllerInputError(f"{source}:{number}: not valid JSON ({exc.msg})") from None
+    try:
+        case = parse_case(obj)
+    except ControllerInputError as exc:
+        raise ControllerInputError(f"{source}:{number}: {exc}") from None
+    return Case(case.name, case.params, case.rho, case.steps, case.expected, number)
 
 
 # -- replay ---------------------------------------------------------------------------------------
 def run_case(case: Case) -> list[dict[str, Any]]:
     """Replay ``case`` in the corpus's step order; one output record (§13 keys) per step."""
+    return list(iter_case(case))
+
+
+def iter_case(case: Case) -> Iterator[dict[str, Any]]:
+    """Replay ``case`` as :func:`run_case` does, yielding each step's record as it is made (so a
+    case of many steps is written without holding its records: a few kB each)."""
     kwargs: dict[str, Any] = {"loop_order": "corpus", "state_machine": False}
     if case.rho is not None:
         kwargs["rho"] = case.rho
     fc = FlightController(case.params, **kwargs)
-    out: list[dict[str, Any]] = []
     for i, step in enumerate(case.steps):
         try:
             _run_step(fc, step)
         except FlightmixError as exc:
             raise ControllerInputError(f"{case.name}: steps[{i}]: {exc}") from None
-        out.append(fc.record())
-    return out
+        yield fc.record()
 
 
 def _run_step(fc: FlightController, step: Step) -> None:
@@ -338,6 +350,25 @@ def jsonable(x: Any) -> Any:
 def result_line(name: str, outputs: Sequence[Mapping[str, Any]]) -> str:
     """One line of a results file: ``{"name": ..., "outputs": [...]}`` (no newline)."""
     return json.dumps({"name": name, "outputs": jsonable(list(outputs))}, separators=(",", ":"))
+
+
+def result_head(name: str) -> str:
+    """The start of a results line, before its records: ``{"name":...,"outputs":[``.
+
+    ``result_head(name)``, the :func:`record_text` of each record joined by ``,``, and ``]}``
+    make exactly :func:`result_line`'s text, written a record at a time.
+
+    >>> recs = [{"u": [0.5, float("nan")]}, {"u": [1, 2]}]
+    >>> head = result_head("c")
+    >>> head + ",".join(record_text(r) for r in recs) + "]}" == result_line("c", recs)
+    True
+    """
+    return '{"name":' + json.dumps(name) + ',"outputs":['
+
+
+def record_text(record: Mapping[str, Any]) -> str:
+    """One output record as the results file writes it (compact JSON, non-finite as strings)."""
+    return json.dumps(jsonable(dict(record)), separators=(",", ":"))
 
 
 def _as_float(x: Any) -> float | None:
