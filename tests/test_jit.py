@@ -123,3 +123,136 @@ def test_warm_up_compiles_the_single_mix_too() -> None:
         "print(names[:2], len(k.mix_one_compiled.signatures))\n"
     )
     assert out == "['load numba', 'mix (one command)'] 1"
+
+
+@pytest.mark.skipif(not jit.HAVE_JIT, reason="numba is not in use")
+def test_parallel_code_and_its_serial_twin_give_the_same_bits() -> None:
+    """Unless it is cached, a ``parallel=True`` kernel runs its serial twin: the batch mixer's
+    is the serial batch kernel, the CSV formatter's a copy compiled without ``parallel``."""
+    import numpy as np
+
+    import flightmix
+    from flightmix.firmware import kernel as k
+    from flightmix.logs import csvformat
+
+    jit.load()
+    rng = np.random.default_rng(7)
+    cmds = rng.uniform(-1.0, 1.0, (5000, 6)).astype(np.float32)
+    mixer = flightmix.Mixer({"PRIMARY_MIXER": 2})
+    jit.compile_parallel(True)
+    try:
+        par = mixer.mix_batch(cmds, parallel=True)
+        par_text = b"".join(csvformat.RowFormatter().format(par.raw, par.pwm_us))
+    finally:
+        jit.compile_parallel(False)
+    mixers, formatter = k.mix_many_parallel, csvformat.format_kernel
+    assert isinstance(mixers, jit.ParallelKernel) and isinstance(formatter, jit.ParallelKernel)
+    assert mixers.parallel.signatures and formatter.parallel.signatures  # the parallel code ran
+    assert mixers.serial is k.mix_many_serial
+    ser = mixer.mix_batch(cmds, parallel=False)
+    assert ser.raw.tobytes() == par.raw.tobytes() and ser.pwm_us.tobytes() == par.pwm_us.tobytes()
+    try:
+        csvformat.format_kernel = formatter.serial
+        ser_text = b"".join(csvformat.RowFormatter().format(ser.raw, ser.pwm_us))
+    finally:
+        csvformat.format_kernel = formatter
+    assert formatter.serial.signatures and ser_text == par_text
+    assert ser_text.count(b"\n") == 5000
+
+
+class _Stream:
+    def __init__(self, tty: bool) -> None:
+        self.text: list[str] = []
+        self.tty = tty
+
+    def write(self, text: str) -> int:
+        self.text.append(text)
+        return len(text)
+
+    def flush(self) -> None:
+        pass
+
+    def isatty(self) -> bool:
+        return self.tty
+
+
+@pytest.mark.skipif(not jit.HAVE_JIT, reason="numba is not in use")
+@pytest.mark.parametrize("tty", [False, True], ids=["pipe", "terminal"])
+def test_a_slow_compile_prints_one_line_and_a_fast_one_nothing(
+    tty: bool, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The observer the command line installs, on a kernel compiled for the test: a compile
+    longer than DELAY_S gets one line (rewritten in place on a terminal), a shorter one (a
+    cache load) nothing; the library itself prints nothing."""
+    import time
+
+    import numpy as np
+
+    from flightmix.cli.common import CompileNotes
+
+    jit.load()
+    assert jit.njit is not None
+
+    def slow_square(x: float) -> float:
+        return x * x
+
+    def fast_cube(x: float) -> float:
+        return x * x * x
+
+    slow = jit.njit()(slow_square)
+    fast = jit.njit()(fast_cube)
+    stream = _Stream(tty)
+    notes = CompileNotes(stream)  # type: ignore[arg-type]
+    monkeypatch.setattr(CompileNotes, "DELAY_S", 0.2)
+    monkeypatch.setattr(CompileNotes, "TICK_S", 0.05)
+    original = notes.compile_started
+
+    def slower(what: str, typical: float | None) -> None:  # the toy compiles in 0.1 s
+        original(what, typical)
+        if what.endswith("slow_square"):
+            time.sleep(0.5)
+
+    monkeypatch.setattr(notes, "compile_started", slower)
+    previous = jit.set_compile_observer(notes)
+    try:
+        assert fast(np.float64(2.0)) == 8.0
+        assert stream.text == []  # a compile under DELAY_S: nothing
+        assert slow(3.0) == 9.0
+        assert slow(4.0) == 16.0  # compiled already: not even a compile
+        notes.finish()
+    finally:
+        jit.set_compile_observer(previous)
+    text = "".join(stream.text)
+    assert "slow_square" in text and "once after an install" in text
+    assert "fast_cube" not in text
+    if tty:
+        assert text.startswith("\r") and text.endswith("\n") and text.count("\n") == 1
+        assert text.count("\r") >= 3  # updated while it compiled
+    else:
+        assert "\r" not in text and text.count("\n") == 1
+
+
+@pytest.mark.skipif(not jit.HAVE_JIT, reason="numba is not in use")
+def test_a_cold_first_replay_says_what_it_compiles_once_and_a_cached_one_nothing(
+    tmp_path: Path,
+) -> None:
+    import os
+
+    env = {k: v for k, v in os.environ.items() if not k.startswith(("NUMBA_", "FLIGHTMIX_"))}
+    env["NUMBA_CACHE_DIR"] = str(tmp_path / "cache")
+    log = Path(__file__).resolve().parents[1] / "examples" / "commands.csv"
+    args = ["mix", "--mixer", "quad_x", "--input", str(log), "--output", str(tmp_path / "o.csv")]
+    runs = []
+    for extra in ([], ["--force"]):
+        proc = subprocess.run(
+            [sys.executable, "-m", "flightmix", *args, *extra],
+            capture_output=True, text=True, env=env, check=False,
+        )  # fmt: skip
+        assert proc.returncode == 0, proc.stderr
+        runs.append(proc.stderr.splitlines())
+    cold, cached = runs
+    notes = [line for line in cold if "compiling" in line]
+    assert len(notes) == 1, cold
+    assert "the batch mixer" in notes[0] and "once after an install" in notes[0]
+    assert "\r" not in "".join(cold)
+    assert not [line for line in cached if "compil" in line], cached
