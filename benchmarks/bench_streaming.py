@@ -10,7 +10,8 @@ Every figure is measured in a fresh child process, which prints its own high-wat
 - ``flightmix control --input CASES --output R --compare`` on the reference corpus's 70 cases
   (tests/data/controller_examples.jsonl, 321 kB) and on the same cases repeated with distinct
   names to ``--cases-mb`` (default 20 MB), and, for comparison, the same big file read whole
-  and parsed into a list of cases as ``control`` did before it streamed;
+  and parsed into a list of cases as ``control`` did before it streamed; and one case of
+  ``--steps`` bare steps (default 150,000: a 2.6 MB line), written a step at a time;
 - ``load_scenario`` of a scenario of RC events every 5 ms to ``--scenario-mb`` (default 4.2 MB,
   just past the old 4 MB limit), and a file of 26 events; and composing an eighth of that file
   whole, as ``load_scenario`` did before.
@@ -107,6 +108,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--cases-mb", type=float, default=20.0)
     parser.add_argument("--scenario-mb", type=float, default=4.2)
+    parser.add_argument("--steps", type=int, default=150_000)
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         d = pathlib.Path(tmp)
@@ -125,6 +127,14 @@ def main() -> None:
         )
         print(f"  the same file read whole (no replay): {s2:6.1f} s, peak {m2:6.1f} MB "
               f"(+{m2 - m0:.1f} MB)")  # fmt: skip
+        one = d / "one.jsonl"
+        steps = [{"t_us": 1000 * (i + 1)} for i in range(args.steps)]
+        one.write_text(json.dumps({"name": "long", "steps": steps}) + "\n", "utf-8")
+        s3, m3 = child(CONTROL, "control", "--output", out, "--force", "--input", str(one))
+        print(
+            f"control, one case of {args.steps} steps ({one.stat().st_size / 2**20:.1f} MB): "
+            f"{s3:6.1f} s, peak {m3:6.1f} MB (+{m3 - m0:.1f} MB)"
+        )
         small = d / "short.yaml"
         n_small = scenario_file(small, 2000)
         long = d / "long.yaml"
