@@ -27,7 +27,7 @@ again without the trick.
 Compiling, once after an install. numba compiles a kernel for each set of argument types on
 its first call, and keeps it in its on-disk cache (``cache=True``), so that later processes
 load it in milliseconds. A kernel marked ``parallel=True`` (the batch mixer on both cores, the
-CSV formatter) is the slow one to compile (the batch mixer: 10 s on two quiet cores against 3 s
+CSV formatter) is the slow one to compile (the batch mixer: 10 s on two quiet cores against 5 s
 serially). Unless its parallel code is in numba's cache already, its calls run the same
 function compiled serially (its "serial twin": the same bits, as every row is computed on its
 own), and the parallel code is compiled only by :func:`compile_parallel` (``flightmix warmup``)
@@ -85,19 +85,20 @@ class CompileObserver(Protocol):
 
 
 #: What each kernel is, for the compile notes: (module, function) -> (description, seconds
-#: it took from a cold cache on a quiet 2-core machine, 2026-12-23).
+#: it took from a cold cache on the 2-core machine, load average 1.3, 2026-12-23:
+#: benchmarks/bench_coldstart.py prints them).
 KERNEL_NOTES: dict[tuple[str, str], tuple[str, float | None]] = {
-    ("flightmix.firmware.kernel", "mix_one"): ("the single mix", 6.5),
-    ("flightmix.firmware.kernel", "mix_many"): ("the batch mixer", 3.0),
+    ("flightmix.firmware.kernel", "mix_one"): ("the single mix", 6.0),
+    ("flightmix.firmware.kernel", "mix_many"): ("the batch mixer", 5.0),
     ("flightmix.firmware.kernel", "mix_many_threads"): ("the batch mixer on all cores", 10.0),
     ("flightmix.firmware.kernel", "saturate_rows"): ("the output stage", None),
     ("flightmix.logs.csvformat", "_format_all_threads"): ("the CSV formatter on all cores", 4.3),
-    ("flightmix.logs.csvformat", "_format_all_threads__serial"): ("the CSV formatter", None),
-    ("flightmix.sim.physics", "control_cycle"): ("the simulator's physics and mixer", 7.3),
+    ("flightmix.logs.csvformat", "_format_all_threads__serial"): ("the CSV formatter", 3.0),
+    ("flightmix.sim.physics", "control_cycle"): ("the simulator's physics", 8.0),
     ("flightmix.sim.physics", "control_cycle_outputs"): ("the simulator's physics", None),
     ("flightmix.sim.physics", "_integrate"): ("the simulator's physics", None),
-    ("flightmix.firmware.controller_kernel", "control_cycle"): ("the firmware controller", 1.4),
-    ("flightmix.alloc.kernels", "px4_one"): ("the PX4 allocator", None),
+    ("flightmix.firmware.controller_kernel", "control_cycle"): ("the firmware controller", 1.5),
+    ("flightmix.alloc.kernels", "px4_one"): ("the PX4 allocator", 3.0),
     ("flightmix.alloc.kernels", "ardupilot_one"): ("the ArduPilot allocator", None),
     ("flightmix.alloc.kernels", "betaflight_one"): ("the Betaflight allocator", None),
 }
@@ -110,6 +111,10 @@ SERIAL_TWINS: dict[tuple[str, str], str] = {
 
 _observer: CompileObserver | None = None
 _parallel_wanted = False
+_renewing = False  # set while _renew runs
+_hook_users = 0  # compiles watching sys.unraisablehook (see _watch_unraisable)
+_hook_previous: Any = None
+_swallowed: dict[int, list[BaseException]] = {}
 
 _BLAS_PROBE = "scipy.linalg.cython_blas"
 _lock = threading.RLock()
@@ -302,25 +307,19 @@ def _guarded_compile(disp: Any, compile_for_args: Any, parallel_of: Any) -> Any:
     def guarded(*args: Any, **kws: Any) -> Any:
         if getattr(_local, "compiling", False):  # not the outermost compile of this thread
             return compile_for_args(*args, **kws)
+        if _renewing:  # a renewal was itself interrupted: finish it, then call the new kernel
+            _renew()
+            return _current(disp)(*args, **kws)
         wanted = parallel_of is None or _parallel_wanted or parallel_of.allowed
         if not wanted and not _in_cache(disp, args):
             raise _NotCached(what)
         observer = _observer
-        swallowed: list[BaseException] = []
-        previous_hook = sys.unraisablehook
-
-        def keep(info: Any) -> None:  # what numba's C callbacks could not raise
-            if isinstance(info.exc_value, BaseException):
-                swallowed.append(info.exc_value)
-            else:  # pragma: no cover - not an exception
-                previous_hook(info)
-
+        swallowed = _watch_unraisable()
         _local.compiling = True
-        sys.unraisablehook = keep
         start = time.perf_counter()
-        if observer is not None:
-            observer.compile_started(what, typical)
         try:
+            if observer is not None:
+                observer.compile_started(what, typical)
             result = compile_for_args(*args, **kws)
         except BaseException as exc:
             _renew()
@@ -329,7 +328,7 @@ def _guarded_compile(disp: Any, compile_for_args: Any, parallel_of: Any) -> Any:
             raise
         finally:
             _local.compiling = False
-            sys.unraisablehook = previous_hook
+            _unwatch_unraisable()
             if observer is not None:
                 observer.compile_finished(what, time.perf_counter() - start)
         if swallowed:
@@ -338,6 +337,40 @@ def _guarded_compile(disp: Any, compile_for_args: Any, parallel_of: Any) -> Any:
         return result
 
     return guarded
+
+
+def _watch_unraisable() -> list[BaseException]:
+    """From now until :func:`_unwatch_unraisable`, a KeyboardInterrupt (or any exception)
+    that a ctypes callback of numba's swallows on this thread is kept in the returned list
+    instead of printed as "Exception ignored"."""
+    global _hook_users, _hook_previous
+    kept: list[BaseException] = []
+    with _lock:
+        if _hook_users == 0:
+            _hook_previous = sys.unraisablehook
+            sys.unraisablehook = _keep_unraisable
+        _hook_users += 1
+        _swallowed[threading.get_ident()] = kept
+    return kept
+
+
+def _unwatch_unraisable() -> None:
+    global _hook_users
+    with _lock:
+        _swallowed.pop(threading.get_ident(), None)
+        _hook_users -= 1
+        if _hook_users == 0 and sys.unraisablehook is _keep_unraisable:
+            sys.unraisablehook = _hook_previous or sys.__unraisablehook__
+
+
+def _keep_unraisable(info: Any) -> None:
+    exc = info.exc_value
+    from_callback = "ctypes callback" in (info.err_msg or "")
+    kept = _swallowed.get(threading.get_ident())
+    if kept is not None and (isinstance(exc, KeyboardInterrupt) or from_callback):
+        kept.append(exc)
+        return
+    (_hook_previous or sys.__unraisablehook__)(info)
 
 
 def _in_cache(disp: Any, args: tuple[Any, ...]) -> bool:
@@ -356,8 +389,10 @@ def _in_cache(disp: Any, args: tuple[Any, ...]) -> bool:
 def _renew() -> None:
     """After an exception escaped a compile: every kernel gets new dispatchers (see the
     module docstring), and every kernel module's names are bound to them."""
+    global _renewing
     from numba.core.compiler_lock import global_compiler_lock
 
+    _renewing = True  # until every kernel has its new dispatchers
     with _lock, global_compiler_lock:
         old = {id(k.compiled): k for k in _kernels if k.compiled is not None}
         for kernel in _kernels:
@@ -366,6 +401,20 @@ def _renew() -> None:
             if isinstance(previous, ParallelKernel) and isinstance(kernel.compiled, ParallelKernel):
                 kernel.compiled.allowed = previous.allowed
         _rebind({key: k.compiled for key, k in old.items()})
+        _renewing = False
+
+
+def _current(disp: Any) -> Any:
+    """The callable that now stands for the kernel whose (old) dispatcher is ``disp``."""
+    for kernel in _kernels:
+        new = kernel.compiled
+        if isinstance(new, ParallelKernel):
+            for part in (new.parallel, new.serial):
+                if part.py_func.__qualname__ == disp.py_func.__qualname__:
+                    return part
+        elif new is not None and new.py_func is disp.py_func:
+            return new
+    return disp  # pragma: no cover - not a flightmix kernel
 
 
 def _rebind(renewed: dict[int, Any] | None = None) -> None:
