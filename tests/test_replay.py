@@ -426,6 +426,7 @@ def test_warmup_command_prints_each_variant(
     import flightmix.logs.replay as r
 
     monkeypatch.setattr(r, "warm_up", lambda: [("mix (one command)", 0.5), ("CSV formatter", 1.0)])
+    monkeypatch.setattr("flightmix.cli.warmup.warm_up_rest", lambda: [])
     assert main(["warmup"]) == 0
     out = capsys.readouterr().out
     assert "mix (one command)" in out and "total" in out and "1.500" in out

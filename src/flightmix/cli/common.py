@@ -275,7 +275,7 @@ class CompileNotes:
     #: Seconds between two updates of the line on a terminal.
     TICK_S = 0.25
 
-    def __init__(self, stream: TextIO, real: TextIO | None = None) -> None:
+    def __init__(self, stream: Any, real: Any = None) -> None:
         self.stream = stream
         self.real = real if real is not None else stream
         isatty = getattr(stream, "isatty", None)

@@ -20,6 +20,7 @@ import argparse
 import json
 import time
 from collections.abc import Callable
+from functools import partial
 from typing import Any
 
 #: A quad for the simulator's warm-up (the example airframe's figures).
@@ -70,9 +71,15 @@ def warm_up_all() -> list[tuple[str, float]]:
         done = warm_up()
     finally:
         jit.compile_parallel(False)
-    done.extend(_timed("simulator (hover of a quad)", _fly))
+    return done + warm_up_rest()
+
+
+def warm_up_rest() -> list[tuple[str, float]]:
+    """The kernels :func:`flightmix.logs.replay.warm_up` leaves out: the simulator and the
+    allocators; (variant, seconds) for each."""
+    done = _timed("simulator (hover of a quad)", _fly)
     for name in ("px4", "ardupilot", "betaflight"):
-        done.extend(_timed(f"allocator {name}", lambda n=name: _allocate(n)))
+        done.extend(_timed(f"allocator {name}", partial(_allocate, name)))
     return done
 
 
