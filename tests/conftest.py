@@ -12,6 +12,10 @@ import os
 
 from hypothesis import HealthCheck, settings
 
+# What a test prints on stderr must not depend on whether numba's cache was warm (the compile
+# notes are tested with the variable unset: tests/test_jit.py).
+os.environ.setdefault("FLIGHTMIX_COMPILE_NOTES", "0")
+
 _COMMON = {"deadline": None, "suppress_health_check": [HealthCheck.too_slow]}
 settings.register_profile("dev", derandomize=True, **_COMMON)
 settings.register_profile(

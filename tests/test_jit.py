@@ -201,8 +201,9 @@ def test_a_slow_compile_prints_one_line_and_a_fast_one_nothing(
 
     slow = jit.njit()(slow_square)
     fast = jit.njit()(fast_cube)
+    monkeypatch.delenv("FLIGHTMIX_COMPILE_NOTES", raising=False)  # conftest sets it to 0
     stream = _Stream(tty)
-    notes = CompileNotes(stream)  # type: ignore[arg-type]
+    notes = CompileNotes(stream)
     monkeypatch.setattr(CompileNotes, "DELAY_S", 0.2)
     monkeypatch.setattr(CompileNotes, "TICK_S", 0.05)
     original = notes.compile_started

@@ -267,7 +267,8 @@ class CompileNotes:
     nothing.
 
     ``stream``: where the progress goes (the command's stderr; text starting with ``\\r``
-    goes out at once); ``real``: the unheld stderr, for the plain line.
+    goes out at once); ``real``: the unheld stderr, for the plain line. With the environment
+    variable ``FLIGHTMIX_COMPILE_NOTES=0`` nothing is printed.
     """
 
     #: A compile shorter than this (seconds) prints nothing: loading from numba's cache.
@@ -283,6 +284,7 @@ class CompileNotes:
         self.done: list[str] = []  # "the batch mixer 3.1 s" on a terminal line
         self.line_open = False
         self.said = False  # the plain line was printed
+        self.quiet = os.environ.get("FLIGHTMIX_COMPILE_NOTES", "").strip() == "0"
         self._stop = threading.Event()
         self._watcher: threading.Thread | None = None
         self._lock = threading.Lock()
@@ -303,7 +305,7 @@ class CompileNotes:
         if self._watcher is not None:
             self._watcher.join()
             self._watcher = None
-        if self.tty and seconds >= self.DELAY_S:
+        if self.tty and seconds >= self.DELAY_S and not self.quiet:
             self.done.append(f"{what} {seconds:.1f} s")
             self._draw("")
 
@@ -315,8 +317,8 @@ class CompileNotes:
 
     # ------------------------------------------------------------------------------------
     def _watch(self, what: str, typical: float | None, start: float, stop: threading.Event) -> None:
-        if stop.wait(self.DELAY_S):
-            return  # loaded from the cache
+        if stop.wait(self.DELAY_S) or self.quiet:
+            return  # loaded from the cache, or not wanted
         about = f"about {typical:.0f} s on 2 cores" if typical else "a few seconds"
         if not self.tty:
             if not self.said:
