@@ -204,7 +204,6 @@ def test_a_slow_compile_prints_one_line_and_a_fast_one_nothing(
     monkeypatch.delenv("FLIGHTMIX_COMPILE_NOTES", raising=False)  # conftest sets it to 0
     stream = _Stream(tty)
     notes = CompileNotes(stream)
-    monkeypatch.setattr(CompileNotes, "DELAY_S", 0.2)
     monkeypatch.setattr(CompileNotes, "TICK_S", 0.05)
     original = notes.compile_started
 
@@ -216,8 +215,10 @@ def test_a_slow_compile_prints_one_line_and_a_fast_one_nothing(
     monkeypatch.setattr(notes, "compile_started", slower)
     previous = jit.set_compile_observer(notes)
     try:
+        notes.DELAY_S = 30.0  # however loaded the machine is
         assert fast(np.float64(2.0)) == 8.0
         assert stream.text == []  # a compile under DELAY_S: nothing
+        notes.DELAY_S = 0.2
         assert slow(3.0) == 9.0
         assert slow(4.0) == 16.0  # compiled already: not even a compile
         notes.finish()

@@ -67,7 +67,8 @@ INTERPRETED_CALLS = 1000
 HAVE_JIT = not os.environ.get("FLIGHTMIX_NO_JIT") and importlib.util.find_spec("numba") is not None
 
 #: Rows a process sends through the serial twin of a ``parallel=True`` kernel before the
-#: parallel code is compiled (7 to 10 s once after an install; it then pays for itself).
+#: parallel code is compiled (4 to 10 s, once after an install: numba caches it for the runs
+#: that follow, which then run on every core).
 PARALLEL_COMPILE_AFTER_ROWS = 50_000_000
 
 prange: Any = range

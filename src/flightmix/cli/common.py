@@ -285,26 +285,28 @@ class CompileNotes:
         self.line_open = False
         self.said = False  # the plain line was printed
         self.quiet = os.environ.get("FLIGHTMIX_COMPILE_NOTES", "").strip() == "0"
-        self._stop = threading.Event()
-        self._watcher: threading.Thread | None = None
+        # One watcher per compiling thread (a replay formats on one thread while it mixes on
+        # another): its stop event and thread.
+        self._watchers: dict[int, tuple[threading.Event, threading.Thread]] = {}
         self._lock = threading.Lock()
 
     def compile_started(self, what: str, typical_seconds: float | None) -> None:
-        """Start watching a compile of ``what``."""
-        self._stop = threading.Event()
+        """Start watching a compile of ``what`` (on the calling thread)."""
+        stop = threading.Event()
         start = time.perf_counter()
-        self._watcher = threading.Thread(
-            target=self._watch, args=(what, typical_seconds, start, self._stop),
+        watcher = threading.Thread(
+            target=self._watch, args=(what, typical_seconds, start, stop),
             name="flightmix-compile-notes", daemon=True,
         )  # fmt: skip
-        self._watcher.start()
+        self._watchers[threading.get_ident()] = (stop, watcher)
+        watcher.start()
 
     def compile_finished(self, what: str, seconds: float) -> None:
         """Stop watching; on a terminal, the line keeps what was compiled and in how long."""
-        self._stop.set()
-        if self._watcher is not None:
-            self._watcher.join()
-            self._watcher = None
+        stop, watcher = self._watchers.pop(threading.get_ident(), (None, None))
+        if stop is not None and watcher is not None:
+            stop.set()
+            watcher.join()
         if self.tty and seconds >= self.DELAY_S and not self.quiet:
             self.done.append(f"{what} {seconds:.1f} s")
             self._draw("")
