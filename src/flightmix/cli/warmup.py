@@ -121,7 +121,12 @@ def run(args: argparse.Namespace) -> int:
         data = {
             "jit": HAVE_JIT,
             "variants": [
-                {"name": n, "seconds": round(t, 4), "cached": t < CACHED_BELOW_S} for n, t in done
+                {
+                    "name": n,
+                    "seconds": round(t, 4),
+                    "cached": None if n == "load numba" else t < CACHED_BELOW_S,
+                }
+                for n, t in done
             ],
             "total_seconds": round(sum(t for _, t in done), 4),
         }
