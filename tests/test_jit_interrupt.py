@@ -2,9 +2,9 @@
 
 One child process with a fresh numba cache interrupts the first compile of each kernel family:
 the mixer, the CSV formatter of a replay, the simulator's physics, the firmware controller and
-the PX4 allocator. Half of the interrupts are raised where numba's C callbacks swallow them
+the PX4 allocator. Two of the five interrupts are raised where numba's C callbacks swallow them
 (the object-code hook of a library: before the fix the call raised "RuntimeError: no compiled
-object yet for <Library ...>" and the kernels stayed broken), half at the start of a nested
+object yet for <Library ...>", or the interrupt was lost), three at the start of a nested
 compile (a numba event listener). Each interrupted call must raise KeyboardInterrupt; the next
 call must work, and everything the process then computes (a batch mix, a replayed CSV, a
 simulated hover, an allocation) must equal, bit for bit, what the same code computes as plain
