@@ -39,6 +39,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from flightmix.errors import MixerError
+
 __all__ = ["eigen_jacobi_svd", "eigen_pinv", "invert_mixer"]
 
 _F32 = np.float32
@@ -142,10 +144,10 @@ def eigen_jacobi_svd(matrix: NDArray[np.floating]) -> tuple[F32Array, F32Array, 
     a = np.array(matrix, dtype=np.float32)
     n = a.shape[0]
     if a.shape != (n, n):
-        raise ValueError(f"expected a square matrix, got shape {a.shape}")
+        raise MixerError(f"expected a square matrix, got shape {a.shape}")
     scale = np.abs(a).max() if a.size else _ONE
     if not np.isfinite(scale):
-        raise ValueError("the matrix has a non-finite entry")
+        raise MixerError("the matrix has a non-finite entry")
     if scale == _ZERO:
         scale = _ONE
     w = a / scale
@@ -231,7 +233,7 @@ def eigen_pinv(
         The pseudo-inverse, shape (n, n), float32.
     """
     if np.shape(matrix) != (10, 10):
-        raise ValueError(f"expected a 10 x 10 matrix, got shape {np.shape(matrix)}")
+        raise MixerError(f"expected a 10 x 10 matrix, got shape {np.shape(matrix)}")
     u, s, v = eigen_jacobi_svd(matrix)
     r = _rank(s, _F32(threshold))
     n = s.size
