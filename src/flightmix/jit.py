@@ -310,7 +310,7 @@ def _guarded_compile(disp: Any, compile_for_args: Any, parallel_of: Any) -> Any:
             return compile_for_args(*args, **kws)
         if _renewing:  # a renewal was itself interrupted: finish it, then call the new kernel
             _renew()
-            return _current(disp)(*args, **kws)
+            return _current(disp)  # numba calls what its compile step returns
         wanted = parallel_of is None or _parallel_wanted or parallel_of.allowed
         if not wanted and not _in_cache(disp, args):
             raise _NotCached(what)

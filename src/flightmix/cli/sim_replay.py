@@ -220,32 +220,12 @@ class _OutputsCsv:
     def __init__(self, f: BinaryIO, source: str) -> None:
         from flightmix.logs.readers import CSV_BLOCK_BYTES, CsvReader
 
-        class Blocks(CsvReader):
-            def _read_header(self) -> tuple[str, list[str]]:
-                while True:
-                    cut = self._pending.find(b"\n")
-                    while cut < 0 and self._fill():
-                        cut = self._pending.find(b"\n")
-                        if cut < 0:
-                            self._line_not_too_long(len(self._pending), self._line + 1)
-                    if cut < 0:
-                        line_bytes, self._pending = self._pending, b""
-                    else:
-                        line_bytes, self._pending = (
-                            self._pending[: cut + 1],
-                            self._pending[cut + 1 :],
-                        )
-                    self._line += 1
-                    text = line_bytes.decode("utf-8", "replace").lstrip("\ufeff")
-                    if text.strip():
-                        return text.rstrip("\r\n"), [c.strip() for c in text.split(",")]
-                    if cut < 0:
-                        raise CommandFileError(
-                            f"{self.source}: empty file: expected a header line naming the "
-                            "columns (t_s, pwm_us_0, ...)"
-                        )
+        def outputs_header(line: str, source: str, lineno: int) -> list[str]:
+            return [c.strip() for c in line.split(",")]  # checked by the plan, named there
 
-        self._r = Blocks(f, source, engine=None, block_bytes=CSV_BLOCK_BYTES)
+        self._r = CsvReader(
+            f, source, engine=None, block_bytes=CSV_BLOCK_BYTES, parse_header=outputs_header
+        )
         self.source = source
         self.columns = self._r.columns
         self.header_line = self._r._header_line

@@ -18,7 +18,7 @@ import io
 import os
 import sys
 import warnings
-from collections.abc import Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from typing import Any, BinaryIO
 
 import numpy as np
@@ -262,9 +262,16 @@ class CsvReader(CommandReader):
     """A CSV command log read in blocks of whole lines (see the module docstring)."""
 
     def __init__(
-        self, stream: BinaryIO, source: str, *, engine: str | None, block_bytes: int
+        self,
+        stream: BinaryIO,
+        source: str,
+        *,
+        engine: str | None,
+        block_bytes: int,
+        parse_header: Callable[[str, str, int], list[str]] = header_columns,
     ) -> None:
         self.source = source
+        self._parse_header = parse_header  # (line, source, line number) -> column names
         self._stream = stream
         self._block_bytes = max(1024, block_bytes)
         if engine is None:
@@ -336,7 +343,7 @@ class CsvReader(CommandReader):
                     )
                 ) from None
             if line.strip():
-                return line.rstrip("\r\n"), header_columns(line, self.source, self._line)
+                return line.rstrip("\r\n"), self._parse_header(line, self.source, self._line)
             if cut < 0:
                 raise CommandFileError(
                     f"{self.source}: empty file: expected a header line naming the columns"
