@@ -24,6 +24,7 @@ import os
 import stat
 from collections.abc import Iterable, Iterator
 from types import TracebackType
+from typing import Self
 
 from flightmix.errors import FlightmixError, expect_type, located
 
@@ -126,7 +127,40 @@ def read_text(
     return source, text
 
 
-class LineStream:
+class _OpenFile:
+    """A regular file opened for reading (:func:`open_regular`), released by :meth:`close` or
+    at the end of a ``with`` block; ``source`` is its name."""
+
+    def __init__(self, path: str | os.PathLike[str], error_type: type[FlightmixError]) -> None:
+        expect_type(path, (str, os.PathLike), "path", "a file name (str or os.PathLike)")
+        self.source = os.fspath(path)
+        self._error_type = error_type
+        self._fd: int | None = open_regular(self.source, error_type)
+
+    def __enter__(self) -> Self:
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        self.close()
+
+    def close(self) -> None:
+        """Release the file (again: nothing)."""
+        if self._fd is not None:
+            os.close(self._fd)
+            self._fd = None
+
+    def _fileno(self) -> int:
+        if self._fd is None:
+            raise self._error_type(located(self.source, None, "cannot read: the file is closed"))
+        return self._fd
+
+
+class LineStream(_OpenFile):
     """The lines of a UTF-8 text file, read a block at a time: for log-like files of any size.
 
     Iterating yields ``(number, line)`` for every line, blank ones included (``number`` counts
@@ -180,32 +214,12 @@ class LineStream:
         max_line_bytes: int = MAX_LINE_BYTES,
         block_bytes: int = STREAM_BLOCK_BYTES,
     ) -> None:
-        expect_type(path, (str, os.PathLike), "path", "a file name (str or os.PathLike)")
-        self.source = os.fspath(path)
-        self._error_type = error_type
+        super().__init__(path, error_type)
         self._what = what
         self._max_line = max(1, max_line_bytes)
         self._block = max(1, block_bytes)
-        self._fd: int | None = open_regular(self.source, error_type)
         #: Bytes read from the file so far.
         self.bytes_read = 0
-
-    def __enter__(self) -> LineStream:
-        return self
-
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        self.close()
-
-    def close(self) -> None:
-        """Release the file (again: nothing)."""
-        if self._fd is not None:
-            os.close(self._fd)
-            self._fd = None
 
     def _read(self) -> bytes:
         if self._fd is None:
@@ -271,7 +285,7 @@ class LineStream:
             yield number + 1, self._line(pending, number + 1)
 
 
-class TextStream:
+class TextStream(_OpenFile):
     """A UTF-8 text file as a read-only file object whose :meth:`read` returns text a block at a
     time: for a parser that takes a stream (PyYAML), so the file is never held whole.
 
@@ -319,35 +333,16 @@ class TextStream:
     def __init__(self, path: str | os.PathLike[str], error_type: type[FlightmixError]) -> None:
         import codecs
 
-        expect_type(path, (str, os.PathLike), "path", "a file name (str or os.PathLike)")
-        self.source = self.name = os.fspath(path)
-        self._error_type = error_type
-        self._fd: int | None = open_regular(self.source, error_type)
+        super().__init__(path, error_type)
+        self.name = self.source
         try:
-            self.size = os.fstat(self._fd).st_size
+            self.size = os.fstat(self._fileno()).st_size
         except OSError as exc:  # pragma: no cover - fstat of an open regular file
             self.close()
             raise error_type(located(self.source, None, f"cannot read: {_reason(exc)}")) from None
         self._decoder = codecs.getincrementaldecoder("utf-8")()
         self.bytes_read = 0
         self.blank = True
-
-    def __enter__(self) -> TextStream:
-        return self
-
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        self.close()
-
-    def close(self) -> None:
-        """Release the file (again: nothing)."""
-        if self._fd is not None:
-            os.close(self._fd)
-            self._fd = None
 
     def read(self, size: int = -1) -> str:
         """The next text of at most ``size`` bytes of the file (a block for ``size < 0``);
