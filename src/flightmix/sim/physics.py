@@ -670,6 +670,11 @@ def _advance(
     return OK
 
 
+#: The steady rotor speed as plain Python (the same float64 operations, so the same bits):
+#: :func:`steady_omega` uses it, so that a command that only asks for a few steady speeds
+#: (the simulator's thrust table, the preflight check) does not load numba for them.
+_omega_ss_py = _omega_ss
+
 if _njit is not None:
     # error_model="numpy": a division by zero gives inf or NaN (caught as "not finite") instead
     # of the checks that cost a third of a physics step.
@@ -720,4 +725,4 @@ def servo_command_from_pwm(pwm_us: float) -> float:
 
 def steady_omega(rot: np.ndarray, i: int, volts: float) -> float:
     """Steady speed (rad/s) of rotor ``i`` of table ``rot`` at ``volts`` (the kernel's root)."""
-    return float(_omega_ss(rot, i, volts))
+    return float(_omega_ss_py(rot, i, volts))
