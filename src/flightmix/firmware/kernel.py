@@ -347,19 +347,27 @@ def _mix_row(
     """Mix the command ``u_in[n]`` into ``raw[n]`` and ``pwm[n]`` (:func:`_mix_block` of one
     row); returns its max_output (negative when it was not mixed, see :func:`mix_many`)."""
     peak = np.empty(u_in.shape[0], dtype=np.float32)
+    # One-element arrays by np.empty (not np.full: numba compiles each allocation routine per
+    # type, and np.full costs three of them more, about 0.5 s of a cold first run).
+    which_1 = np.empty(1, dtype=np.int8)
+    which_1[0] = which
+    armed_1 = np.empty(1, dtype=np.uint8)
+    armed_1[0] = 1 if is_armed else 0
+    batt_1 = np.empty(1, dtype=np.float32)
+    batt_1[0] = batt
     mix_block(
         u_in,
         n,
         1,
         mats,
         live_rows,
-        np.full(1, which, dtype=np.int8),
+        which_1,
         kinds,
         aux_values,
         icfg,
         fcfg,
-        np.full(1, 1 if is_armed else 0, dtype=np.uint8),
-        np.full(1, batt, dtype=np.float32),
+        armed_1,
+        batt_1,
         rho,
         raw,
         pwm,
@@ -491,7 +499,9 @@ if _njit is not None:
     )
     saturate_rows_compiled: Callable[..., None] = _njit(cache=True, nogil=True)(saturate_rows)
     mix_block: Callable[..., None] = _njit(cache=True, nogil=True)(_mix_block)
-    mix_row: Callable[..., np.float32] = _njit(cache=True, nogil=True)(_mix_row)
+    # Inlined (numba IR) into its callers: a separately compiled mix_row would be optimised
+    # again, with the whole mixing loop linked in, inside every caller (about 1 s cold).
+    mix_row: Callable[..., np.float32] = _njit(cache=True, nogil=True, inline="always")(_mix_row)
     mix_one_compiled: Callable[..., float] = _njit(cache=True, nogil=True, interpret_first=True)(
         mix_one
     )
