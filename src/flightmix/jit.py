@@ -87,15 +87,17 @@ class CompileObserver(Protocol):
 
 #: What each kernel is, for the compile notes: (module, function) -> (description, seconds
 #: it took from a cold cache on the 2-core machine, load average 1.3, 2026-12-23:
-#: benchmarks/bench_coldstart.py prints them).
+#: benchmarks/bench_coldstart.py prints them; the single mix and the physics measured again
+#: after mix_row was inlined, scaled by the CPU time saved: the physics now compiles the
+#: mixing loop itself, as a cold first sim no longer compiles the single mix before it).
 KERNEL_NOTES: dict[tuple[str, str], tuple[str, float | None]] = {
-    ("flightmix.firmware.kernel", "mix_one"): ("the single mix", 6.0),
+    ("flightmix.firmware.kernel", "mix_one"): ("the single mix", 4.0),
     ("flightmix.firmware.kernel", "mix_many"): ("the batch mixer", 5.0),
     ("flightmix.firmware.kernel", "mix_many_threads"): ("the batch mixer on all cores", 10.0),
     ("flightmix.firmware.kernel", "saturate_rows"): ("the output stage", None),
     ("flightmix.logs.csvformat", "_format_all_threads"): ("the CSV formatter on all cores", 4.3),
     ("flightmix.logs.csvformat", "_format_all_threads__serial"): ("the CSV formatter", 3.0),
-    ("flightmix.sim.physics", "control_cycle"): ("the simulator's physics", 8.0),
+    ("flightmix.sim.physics", "control_cycle"): ("the simulator's physics", 11.0),
     ("flightmix.sim.physics", "control_cycle_outputs"): ("the simulator's physics", None),
     ("flightmix.sim.physics", "_integrate"): ("the simulator's physics", None),
     ("flightmix.firmware.controller_kernel", "control_cycle"): ("the firmware controller", 1.5),

@@ -724,5 +724,6 @@ def servo_command_from_pwm(pwm_us: float) -> float:
 
 
 def steady_omega(rot: np.ndarray, i: int, volts: float) -> float:
-    """Steady speed (rad/s) of rotor ``i`` of table ``rot`` at ``volts`` (the kernel's root)."""
+    """Steady speed (rad/s) of rotor ``i`` of table ``rot`` at ``volts``: the kernel's root,
+    run as Python (the same bits; it does not load numba)."""
     return float(_omega_ss_py(rot, i, volts))
