@@ -1,9 +1,8 @@
-"""The board extra (issue 21, item 6): without pymavlink every ``board`` subcommand gives the
-one-line install hint (exit 2); an unknown name in a pushed file is the board having no such
-parameter (exit 1).
+"""The board extra (issue 21, item 6; issue 23, item 4): the MAVLink code is generated from our
+dialect and shipped, so the board link over UDP needs no pymavlink; an unknown name in a pushed
+file is the board having no such parameter (exit 1).
 
-The first tests hide pymavlink (they also run where it is not installed); the last one talks to
-the board emulator and needs it.
+The first tests hide pymavlink (they also run where it is not installed).
 """
 
 from __future__ import annotations
@@ -17,9 +16,11 @@ import pytest
 
 from flightmix import cli
 
+sys.path.insert(0, str(Path(__file__).parent))
+from board_emulator import BoardEmulator
+
 ROOT = Path(__file__).resolve().parents[2]
 QUAD_X = ROOT / "examples" / "params" / "quad_x.yaml"
-HINT = "flightmix: error: the board link needs pymavlink: pip install 'flightmix[board]'\n"
 
 
 @pytest.fixture
@@ -32,25 +33,25 @@ def no_pymavlink(monkeypatch: pytest.MonkeyPatch) -> None:
 
 
 @pytest.mark.parametrize(
-    "args",
+    "args, code",
     [
-        ["pull", "-o", "{tmp}/saved.yaml"],
-        ["push", str(QUAD_X)],
-        ["push", str(QUAD_X), "--write"],
-        ["push", str(QUAD_X), "--dry-run", "--json"],
-        ["diff", str(QUAD_X)],
-        ["diff", str(QUAD_X), "--json"],
+        (["pull", "-o", "{tmp}/saved.yaml"], 0),
+        (["push", str(QUAD_X)], 0),
+        (["push", str(QUAD_X), "--write"], 0),
+        (["push", str(QUAD_X), "--dry-run", "--json"], 0),
+        (["diff", str(QUAD_X)], 1),
+        (["diff", str(QUAD_X), "--json"], 1),
     ],
     ids=["pull", "push", "push-write", "push-dry-run", "diff", "diff-json"],
 )
-def test_every_subcommand_without_pymavlink_gives_the_install_hint(
-    no_pymavlink: None, args: list[str], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+def test_every_subcommand_over_udp_works_without_pymavlink(
+    no_pymavlink: None, args: list[str], code: int, tmp_path: Path
 ) -> None:
-    argv = ["board", *(a.format(tmp=tmp_path) for a in args), "--udp", "127.0.0.1:9"]
-    assert cli.main(argv) == 2
-    out, err = capsys.readouterr()
-    assert err == HINT and out == ""
-    assert not (tmp_path / "saved.yaml").exists()
+    with BoardEmulator() as emu:
+        port = f"127.0.0.1:{emu.address[1]}"
+        argv = ["board", *(a.format(tmp=tmp_path) for a in args), "--udp", port]
+        assert cli.main(argv) == code
+    assert "pymavlink" not in sys.modules or sys.modules["pymavlink"] is None
 
 
 def test_without_pymavlink_the_command_prints_no_traceback(tmp_path: Path) -> None:
@@ -66,26 +67,24 @@ def test_without_pymavlink_the_command_prints_no_traceback(tmp_path: Path) -> No
         "sys.meta_path.insert(0, _Block())\n"
     )
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(tmp_path), str(ROOT / "src")])}
+    port = ["--udp", "127.0.0.1:9", "--timeout", "0.2"]
     for sub in (["push", str(QUAD_X)], ["diff", str(QUAD_X)]):
         run = subprocess.run(
-            [sys.executable, "-m", "flightmix", "board", *sub, "--udp", "127.0.0.1:9"],
+            [sys.executable, "-m", "flightmix", "board", *sub, *port],
             capture_output=True,
             text=True,
             env=env,
             timeout=60,
         )
         assert run.returncode == 2, run.stderr
-        assert run.stderr == HINT
-        assert "Traceback" not in run.stderr
+        assert run.stderr == (
+            "flightmix: error: udp:127.0.0.1:9: no board answered (waited 0.2 s)\n"
+        )
 
 
 def test_unknown_name_is_a_parameter_the_board_does_not_have(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    pytest.importorskip("pymavlink")
-    sys.path.insert(0, str(Path(__file__).parent))
-    from board_emulator import BoardEmulator
-
     path = tmp_path / "unknown.yaml"
     path.write_text(
         "- {name: NO_SUCH_PARAM, type: 9, value: 1.0}\n"

@@ -1,11 +1,11 @@
 """MAVLink 1 framing for the ROSflight board (board-link.md sections 1-3), on pymavlink.
 
-pymavlink's ``common`` dialect (MAVLink 1.0) frames and checks every message; the parameter
-messages, HEARTBEAT and STATUSTEXT are common ones. The ROSflight-specific messages (ids 188-196)
-are defined here from the contract's table; id 192 means another message in ``common``, so those
-ids are decoded here before pymavlink sees them. Parameter values travel as their raw four bytes
-(an INT32 is bit-cast into the float field): they are read from, and written to, the payload
-directly, never through a host float.
+Every message is packed and parsed by the code pymavlink generates for the firmware's dialect
+(:mod:`flightmix.board._dialect`: ``rosflight.xml`` and the generated ``rosflight.py``), so the
+message ids, layouts and CRC_EXTRA bytes are the dialect's. The board speaks MAVLink 1 only: the
+generated parser also accepts MAVLink 2 frames, which are dropped here as the board drops them.
+Parameter values travel as their raw four bytes (an INT32 is bit-cast into the float field): they
+are read and written as the int32 of those bytes, never through a host float.
 """
 
 from __future__ import annotations
@@ -14,54 +14,30 @@ import struct
 from dataclasses import dataclass
 from typing import Any
 
-from pymavlink.dialects.v10 import common as mavcommon
-
+from flightmix.board._dialect import rosflight as dialect
 from flightmix.errors import ParamError
 
-# -- message ids, CRC_EXTRA and payload layouts (board-link.md section 3) -----------------------
-HEARTBEAT = 0
-PARAM_REQUEST_READ = 20
-PARAM_REQUEST_LIST = 21
-PARAM_VALUE = 22
-PARAM_SET = 23
-ROSFLIGHT_CMD = 188
-ROSFLIGHT_CMD_ACK = 189
-ROSFLIGHT_STATUS = 191
-ROSFLIGHT_VERSION = 192
-STATUSTEXT = 253
-
-#: ROSflight-specific messages decoded here: id -> (CRC_EXTRA, struct layout).
-_ROSFLIGHT: dict[int, tuple[int, struct.Struct]] = {
-    ROSFLIGHT_CMD: (249, struct.Struct("<B")),
-    ROSFLIGHT_CMD_ACK: (113, struct.Struct("<BB")),
-    ROSFLIGHT_STATUS: (12, struct.Struct("<HhhBBBBB")),
-    ROSFLIGHT_VERSION: (134, struct.Struct("<50s")),
-    196: (10, struct.Struct("<IIII")),
-}
-#: Telemetry ids in the ROSflight range that a parameter client only skips (id -> CRC_EXTRA).
-_SKIPPED = {
-    180: 90,
-    181: 67,
-    182: 218,
-    183: 206,
-    184: 169,
-    187: 60,
-    190: 181,
-    193: 1,
-    195: 65,
-    197: 221,
-    199: 48,
-}
+# -- message ids (the dialect's) ----------------------------------------------------------------
+HEARTBEAT: int = dialect.MAVLINK_MSG_ID_HEARTBEAT
+PARAM_REQUEST_READ: int = dialect.MAVLINK_MSG_ID_PARAM_REQUEST_READ
+PARAM_REQUEST_LIST: int = dialect.MAVLINK_MSG_ID_PARAM_REQUEST_LIST
+PARAM_VALUE: int = dialect.MAVLINK_MSG_ID_PARAM_VALUE
+PARAM_SET: int = dialect.MAVLINK_MSG_ID_PARAM_SET
+ROSFLIGHT_CMD: int = dialect.MAVLINK_MSG_ID_ROSFLIGHT_CMD
+ROSFLIGHT_CMD_ACK: int = dialect.MAVLINK_MSG_ID_ROSFLIGHT_CMD_ACK
+ROSFLIGHT_STATUS: int = dialect.MAVLINK_MSG_ID_ROSFLIGHT_STATUS
+ROSFLIGHT_VERSION: int = dialect.MAVLINK_MSG_ID_ROSFLIGHT_VERSION
+STATUSTEXT: int = dialect.MAVLINK_MSG_ID_STATUSTEXT
 
 #: MAV_PARAM_TYPE codes the board uses.
-TYPE_INT32 = 6
-TYPE_REAL32 = 9
+TYPE_INT32: int = dialect.MAV_PARAM_TYPE_INT32
+TYPE_REAL32: int = dialect.MAV_PARAM_TYPE_REAL32
 
 #: Component id of the board's messages (PARAM_VALUE comes from component 0).
-BOARD_COMPID = 250
+BOARD_COMPID: int = dialect.MAV_COMP_ID_ROSFLIGHT_FIRMWARE
 
 #: WRITE_PARAMS and the other ROSFLIGHT_CMD codes flightmix sends.
-CMD_WRITE_PARAMS = 6
+CMD_WRITE_PARAMS: int = dialect.ROSFLIGHT_CMD_WRITE_PARAMS
 
 
 @dataclass(frozen=True)
@@ -121,20 +97,29 @@ def name_field(name: str) -> bytes:
     return raw.ljust(16, b"\0")
 
 
-class _Raw(mavcommon.MAVLink_message):  # type: ignore[misc]
-    """A message given as its payload bytes, framed by pymavlink with its CRC_EXTRA."""
+def _bits_layout(message: type[dialect.MAVLink_message]) -> struct.Struct:
+    """The generated wire layout of ``message`` with each float read as the int32 of its bytes."""
+    layout: struct.Struct = message.unpacker
+    return struct.Struct(layout.format.replace("f", "i"))
 
-    def __init__(self, msgid: int, crc_extra: int, payload: bytes) -> None:
-        super().__init__(msgid, f"RAW_{msgid}")
-        self._raw_payload = payload
-        self._raw_crc_extra = crc_extra
 
-    def pack(self, mav: Any, force_mavlink1: bool = False) -> bytes:
-        packed: bytes = self._pack(mav, self._raw_crc_extra, self._raw_payload, force_mavlink1=True)
-        return packed
+class _ParamSetBits(dialect.MAVLink_param_set_message):
+    """The generated PARAM_SET, its ``param_value`` given as the int32 of the four bytes to send.
+
+    Same message, id, CRC_EXTRA and wire layout; only the float field is packed with ``i`` so a
+    bit pattern goes out unchanged (a host float would quiet signalling-NaN patterns, e.g. the
+    ints -8388607..-4194305; board-link.md section 5).
+    """
+
+    unpacker = _bits_layout(dialect.MAVLink_param_set_message)
+
+
+_PARAM_VALUE_BITS = _bits_layout(dialect.MAVLink_param_value_message)
 
 
 class _Sink:
+    """Where the generated :class:`MAVLink` object writes each packed frame."""
+
     def __init__(self) -> None:
         self.out = bytearray()
 
@@ -153,122 +138,70 @@ class Codec:
 
     def __init__(self, sysid: int = 255, compid: int = 190) -> None:
         self._sink = _Sink()
-        self._mav = _Parser(self._sink, srcSystem=sysid, srcComponent=compid)
+        self._mav = dialect.MAVLink(self._sink, srcSystem=sysid, srcComponent=compid)
         self._mav.robust_parsing = True
 
     # -- encoding -----------------------------------------------------------------------------
-    def _frame(self, msgid: int, crc_extra: int, payload: bytes) -> bytes:
-        self._mav.send(_Raw(msgid, crc_extra, payload))
+    def _frame(self, message: dialect.MAVLink_message) -> bytes:
+        self._mav.send(message)
         data = bytes(self._sink.out)
         self._sink.out.clear()
         return data
 
     def heartbeat(self) -> bytes:
         """A HEARTBEAT (all fields zero, as rosflight_io sends)."""
-        return self._frame(HEARTBEAT, 50, struct.pack("<IBBBBB", 0, 0, 0, 0, 0, 0))
+        return self._frame(dialect.MAVLink_heartbeat_message(0, 0, 0, 0, 0, 0))
 
     def request_list(self, target: int) -> bytes:
         """PARAM_REQUEST_LIST to system ``target``."""
-        return self._frame(PARAM_REQUEST_LIST, 159, struct.pack("<BB", target, 0))
+        return self._frame(self._mav.param_request_list_encode(target, 0))
 
     def request_read(self, target: int, index: int = -1, name: str = "") -> bytes:
         """PARAM_REQUEST_READ by ``index`` (>= 0) or by ``name`` (index -1)."""
-        return self._frame(
-            PARAM_REQUEST_READ, 214, struct.pack("<hBB16s", index, target, 0, name_field(name))
-        )
+        return self._frame(self._mav.param_request_read_encode(target, 0, name_field(name), index))
 
     def param_set(self, target: int, name: str, raw: bytes, type_code: int) -> bytes:
         """PARAM_SET of ``name`` to the raw four bytes ``raw`` with ``type_code``."""
-        return self._frame(
-            PARAM_SET, 168, raw + struct.pack("<BB16sB", target, 0, name_field(name), type_code)
-        )
+        bits = int.from_bytes(raw, "little", signed=True)
+        return self._frame(_ParamSetBits(target, 0, name_field(name), bits, type_code))
 
     def command(self, code: int) -> bytes:
         """ROSFLIGHT_CMD ``code``."""
-        return self._frame(ROSFLIGHT_CMD, 249, struct.pack("<B", code))
+        return self._frame(self._mav.rosflight_cmd_encode(code))
 
     # -- decoding -----------------------------------------------------------------------------
     def feed(self, data: bytes) -> list[Received]:
         """Every complete, valid MAVLink 1 message in ``data`` (plus what was buffered)."""
         out: list[Received] = []
-        msgs = self._mav.parse_buffer(data) or []
-        for m in msgs:
+        for m in self._mav.parse_buffer(data) or []:
             got = _received(m)
             if got is not None:
                 out.append(got)
         return out
 
 
-class _Parser(mavcommon.MAVLink):  # type: ignore[misc]
-    """pymavlink's parser with the ROSflight ids decoded from the contract's table."""
-
-    def decode(self, msgbuf: bytearray) -> Any:
-        if msgbuf[0] != mavcommon.PROTOCOL_MARKER_V1:
-            raise mavcommon.MAVError("MAVLink 2 frame: the board speaks MAVLink 1 only")
-        msgid = msgbuf[5]
-        if msgid in _ROSFLIGHT or msgid in _SKIPPED:
-            crc_extra = _ROSFLIGHT[msgid][0] if msgid in _ROSFLIGHT else _SKIPPED[msgid]
-            crc = mavcommon.x25crc(msgbuf[1:-2])
-            crc.accumulate(bytes([crc_extra]))
-            if crc.crc != struct.unpack("<H", msgbuf[-2:])[0]:
-                raise mavcommon.MAVError(f"bad CRC in message {msgid}")
-            return _RosflightMessage(msgbuf)
-        return super().decode(msgbuf)
-
-
-class _RosflightMessage:
-    """A ROSflight-specific message checked by :class:`_Parser` (header and payload bytes)."""
-
-    def __init__(self, msgbuf: bytearray) -> None:
-        self.msgbuf = bytes(msgbuf)
-
-
-def _received(m: Any) -> Received | None:
-    if isinstance(m, _RosflightMessage):
-        buf = m.msgbuf
-        _, _, seq, sysid, compid, msgid = buf[:6]
-        payload = buf[6:-2]
-        fields: dict[str, Any] = {"payload": payload}
-        if msgid in _ROSFLIGHT:
-            layout = _ROSFLIGHT[msgid][1]
-            values = layout.unpack(payload[: layout.size].ljust(layout.size, b"\0"))
-            fields.update(_named_fields(msgid, values))
-        return Received(msgid, sysid, compid, seq, fields)
-    if isinstance(m, mavcommon.MAVLink_bad_data | mavcommon.MAVLink_unknown):
+def _received(m: dialect.MAVLink_message) -> Received | None:
+    """``m`` as a :class:`Received`; ``None`` for bad data, unknown ids and MAVLink 2 frames."""
+    if isinstance(m, dialect.MAVLink_bad_data | dialect.MAVLink_unknown):
         return None
+    if m.get_msgbuf()[0] != dialect.PROTOCOL_MARKER_V1:
+        return None  # the board ignores MAVLink 2; so does flightmix
     header = m.get_header()
-    msgid = m.get_msgId()
     payload = bytes(m.get_payload() or b"")
-    fields = {"payload": payload}
-    if msgid == PARAM_VALUE:
-        raw = payload[:4].ljust(4, b"\0")
-        count, index = struct.unpack("<HH", payload[4:8].ljust(4, b"\0"))
-        name = payload[8:24].split(b"\0", 1)[0].decode("ascii", errors="replace")
-        type_code = payload[24] if len(payload) > 24 else 0
-        fields["param"] = ParamValue(name, index, count, type_code, raw)
-    elif msgid == STATUSTEXT:
-        fields["severity"] = payload[0] if payload else 0
-        fields["text"] = payload[1:51].split(b"\0", 1)[0].decode("ascii", errors="replace")
-    return Received(msgid, header.srcSystem, header.srcComponent, header.seq, fields)
-
-
-def _named_fields(msgid: int, values: tuple[Any, ...]) -> dict[str, Any]:
-    if msgid == ROSFLIGHT_CMD_ACK:
-        return {"command": values[0], "success": values[1]}
-    if msgid == ROSFLIGHT_STATUS:
-        keys = (
-            "rc_override",
-            "num_errors",
-            "loop_time_us",
-            "armed",
-            "failsafe",
-            "offboard",
-            "error_code",
-            "control_mode",
+    fields: dict[str, Any] = {name: getattr(m, name) for name in m.fieldnames}
+    fields["payload"] = payload
+    if m.get_msgId() == PARAM_VALUE:
+        size = _PARAM_VALUE_BITS.size
+        bits = dict(
+            zip(
+                m.ordered_fieldnames,
+                _PARAM_VALUE_BITS.unpack(payload[:size].ljust(size, b"\0")),
+                strict=True,
+            )
         )
-        return dict(zip(keys, values, strict=True))
-    if msgid == ROSFLIGHT_VERSION:
-        return {"version": values[0].split(b"\0", 1)[0].decode("ascii", errors="replace")}
-    if msgid == ROSFLIGHT_CMD:
-        return {"command": values[0]}
-    return {"values": values}
+        raw = int(bits["param_value"]).to_bytes(4, "little", signed=True)
+        name, index, count, type_code = (
+            fields[k] for k in ("param_id", "param_index", "param_count", "param_type")
+        )
+        fields["param"] = ParamValue(name, index, count, type_code, raw)
+    return Received(m.get_msgId(), header.srcSystem, header.srcComponent, header.seq, fields)
