@@ -1,6 +1,7 @@
 """The board extra (issue 21, item 6; issue 23, item 4): the MAVLink code is generated from our
-dialect and shipped, so the board link over UDP needs no pymavlink; an unknown name in a pushed
-file is the board having no such parameter (exit 1).
+dialect and shipped, so the board link over UDP needs no pymavlink; a serial port (pymavlink's
+mavutil) without it gives the one-line install hint (exit 2); an unknown name in a pushed file is
+the board having no such parameter (exit 1).
 
 The first tests hide pymavlink (they also run where it is not installed).
 """
@@ -21,6 +22,7 @@ from board_emulator import BoardEmulator
 
 ROOT = Path(__file__).resolve().parents[2]
 QUAD_X = ROOT / "examples" / "params" / "quad_x.yaml"
+HINT = "flightmix: error: serial ports need pymavlink: pip install 'flightmix[board]'\n"
 
 
 @pytest.fixture
@@ -54,6 +56,21 @@ def test_every_subcommand_over_udp_works_without_pymavlink(
     assert "pymavlink" not in sys.modules or sys.modules["pymavlink"] is None
 
 
+@pytest.mark.parametrize(
+    "args",
+    [["pull", "-o", "{tmp}/saved.yaml"], ["push", str(QUAD_X), "--write"], ["diff", str(QUAD_X)]],
+    ids=["pull", "push-write", "diff"],
+)
+def test_a_serial_port_without_pymavlink_gives_the_install_hint(
+    no_pymavlink: None, args: list[str], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    argv = ["board", *(a.format(tmp=tmp_path) for a in args), "--device", "/dev/ttyACM0"]
+    assert cli.main(argv) == 2
+    out, err = capsys.readouterr()
+    assert err == HINT and out == ""
+    assert not (tmp_path / "saved.yaml").exists()
+
+
 def test_without_pymavlink_the_command_prints_no_traceback(tmp_path: Path) -> None:
     """The installed command in a fresh interpreter where pymavlink cannot be imported."""
     blocker = tmp_path / "sitecustomize.py"
@@ -80,6 +97,14 @@ def test_without_pymavlink_the_command_prints_no_traceback(tmp_path: Path) -> No
         assert run.stderr == (
             "flightmix: error: udp:127.0.0.1:9: no board answered (waited 0.2 s)\n"
         )
+    run = subprocess.run(
+        [sys.executable, "-m", "flightmix", "board", "diff", str(QUAD_X), "--device", "/dev/tty0"],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=60,
+    )
+    assert (run.returncode, run.stderr, run.stdout) == (2, HINT, "")
 
 
 def test_unknown_name_is_a_parameter_the_board_does_not_have(

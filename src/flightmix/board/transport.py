@@ -1,16 +1,25 @@
-"""Byte transports to a board: a serial port (pyserial) or UDP (rosflight_sim's SIL, section 10).
+"""Byte transports to a board: a serial port (pymavlink's ``mavutil``) or UDP (rosflight_sim's
+SIL, section 10).
 
 Both give :meth:`Transport.send` (bytes out) and :meth:`Transport.receive` (bytes in, waiting at
 most ``timeout`` seconds; ``b""`` when nothing came). The SIL board sends to the address of the
 last datagram it received, so the UDP transport binds an ephemeral port on the same host and the
 link sends a HEARTBEAT first.
+
+The serial port is ``mavutil.mavserial`` used as a byte pipe (the link parses with our dialect,
+not with mavutil's). UDP is our own socket, because ``mavutil.mavudp`` cannot do what the link
+needs: it is IPv4 only, and it swallows every send error, a host name that does not resolve
+included, so a typo in ``--udp`` would look like a silent board instead of a one-line error; and
+importing ``mavutil`` costs about 0.6 s (it loads the ArduPilot dialect) that UDP would not need.
 """
 
 from __future__ import annotations
 
+import contextlib
+import io
 import select
 import socket
-from typing import Protocol
+from typing import Any, Protocol
 
 from flightmix.errors import BoardLinkError
 
@@ -84,36 +93,45 @@ class UdpTransport:
 
 
 class SerialTransport:
-    """A serial port (USB CDC or a telemetry UART) through pyserial."""
+    """A serial port (USB CDC or a telemetry UART): ``mavutil.mavserial`` over pyserial.
+
+    Raises :class:`BoardLinkError` with the install hint when pymavlink or pyserial is missing.
+    """
+
+    #: Most bytes taken from the port in one read.
+    READ_SIZE = 65536
 
     def __init__(self, device: str, baud: int) -> None:
-        import serial  # pyserial, the board extra
-
-        self.name = device
         try:
-            self._port = serial.Serial(device, baudrate=baud, timeout=0, write_timeout=2.0)
+            import serial
+            from pymavlink import mavutil
+        except ModuleNotFoundError as exc:
+            missing = (exc.name or "pymavlink").split(".")[0]
+            raise BoardLinkError(
+                f"serial ports need {missing}: pip install 'flightmix[board]'"
+            ) from None
+        self.name = device
+        self._errors = (serial.SerialException, OSError)
+        try:
+            self._port: Any = mavutil.mavserial(device, baud=baud)
         except (serial.SerialException, ValueError, OSError) as exc:
             raise BoardLinkError(f"{device}: cannot open the serial port: {exc}") from None
-        self._serial = serial
+        self._port.port.write_timeout = 2.0  # a stalled port fails instead of blocking forever
 
     def send(self, data: bytes) -> None:
-        try:
-            self._port.write(data)
-        except (self._serial.SerialException, OSError) as exc:
-            raise BoardLinkError(f"{self.name}: cannot write: {exc}") from None
+        # mavserial reports a failed write by printing to stdout and returning -1: keep stdout
+        # clean (it may be --json output) and say it in one line.
+        with contextlib.redirect_stdout(io.StringIO()):
+            written = self._port.write(data)
+        if written == -1:
+            raise BoardLinkError(f"{self.name}: cannot write to the serial port")
 
     def receive(self, timeout: float) -> bytes:
         try:
-            waiting = self._port.in_waiting
-            if not waiting:
-                self._port.timeout = max(timeout, 0.0)
-                first = self._port.read(1)
-                self._port.timeout = 0
-                if not first:
-                    return b""
-                return bytes(first) + bytes(self._port.read(self._port.in_waiting))
-            return bytes(self._port.read(waiting))
-        except (self._serial.SerialException, OSError) as exc:
+            if not self._port.select(max(timeout, 0.0)):
+                return b""
+            return bytes(self._port.recv(self.READ_SIZE))
+        except self._errors as exc:
             raise BoardLinkError(f"{self.name}: cannot read: {exc}") from None
 
     def close(self) -> None:
