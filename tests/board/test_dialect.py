@@ -8,6 +8,7 @@ frames, CRC_EXTRA per id) and the frames that code packed; the generated code mu
 from __future__ import annotations
 
 import struct
+import sys
 from collections.abc import Callable
 from pathlib import Path
 
@@ -129,3 +130,39 @@ def test_no_literal_crc_extra_or_private_pymavlink_api_in_the_board_code() -> No
         text = path.read_text(encoding="utf-8")
         for needle in ("._pack", "_pack(", "def decode(", "x25crc", "crc_extra ="):
             assert needle not in text, f"{path.name}: {needle}"
+
+
+def test_board_messages_decode_with_the_field_names_the_link_reads() -> None:
+    sys.path.insert(0, str(Path(__file__).parent))
+    from board_emulator import frame
+
+    codec = Codec()
+    said = b"Inverting selected mixing matrix...".ljust(50, b"\0")
+    stream = (
+        frame(1, 1, 250, 189, bytes([6, 1]))
+        + frame(2, 1, 250, 253, bytes([6]) + said)
+        + frame(3, 1, 250, 192, b"latest-0-ge8cf6a0f".ljust(50, b"\0"))
+        + frame(4, 1, 250, 181, bytes(36))  # telemetry: decoded, from the board's component
+    )
+    ack, text, version, imu = codec.feed(stream)
+    assert (ack.msgid, ack.fields["command"], ack.fields["success"]) == (189, 6, 1)
+    assert text.fields["text"] == "Inverting selected mixing matrix..."
+    assert text.fields["severity"] == 6
+    assert version.fields["version"] == "latest-0-ge8cf6a0f"
+    assert (imu.msgid, imu.sysid, imu.compid, imu.seq) == (181, 1, 250, 4)
+
+
+def test_a_valid_mavlink2_frame_is_dropped_as_the_board_drops_it() -> None:
+    pytest.importorskip("pymavlink")
+    from pymavlink.dialects.v20 import common as v2
+
+    out = bytearray()
+
+    class Sink:
+        def write(self, data: bytes) -> None:
+            out.extend(data)
+
+    v2.MAVLink(Sink(), srcSystem=1, srcComponent=0).param_request_list_send(1, 0)
+    assert out[0] == 0xFD
+    assert Codec().feed(bytes(out)) == []
+    assert len(Codec().feed(Codec(sysid=1).request_list(1))) == 1
