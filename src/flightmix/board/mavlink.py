@@ -29,9 +29,8 @@ ROSFLIGHT_STATUS: int = dialect.MAVLINK_MSG_ID_ROSFLIGHT_STATUS
 ROSFLIGHT_VERSION: int = dialect.MAVLINK_MSG_ID_ROSFLIGHT_VERSION
 STATUSTEXT: int = dialect.MAVLINK_MSG_ID_STATUSTEXT
 
-#: MAV_PARAM_TYPE codes the board uses.
+#: MAV_PARAM_TYPE of the INT32 parameters (every other parameter of the board is REAL32).
 TYPE_INT32: int = dialect.MAV_PARAM_TYPE_INT32
-TYPE_REAL32: int = dialect.MAV_PARAM_TYPE_REAL32
 
 #: Component id of the board's messages (PARAM_VALUE comes from component 0).
 BOARD_COMPID: int = dialect.MAV_COMP_ID_ROSFLIGHT_FIRMWARE
