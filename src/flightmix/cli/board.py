@@ -10,7 +10,7 @@
 Exit codes: 0 done and verified (push), nothing differs (diff); 1 some values differ on the board
 (each named), or the file holds names the board does not have or values it does not take; 2 bad
 input, an armed board, no board answering (one line naming the port and how long flightmix
-waited), or pymavlink missing (the one-line install hint, for every subcommand). Matrix entries
+waited), or pymavlink/pyserial missing for a serial port (the one-line install hint). Matrix entries
 the firmware computes itself at boot are compared within 1e-6 (:mod:`flightmix.board.derived`).
 """
 
@@ -33,7 +33,8 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         description=(
             "Talk to a ROSflight board directly over its MAVLink link (USB/UART serial, or UDP "
             "to a SIL board): pull every parameter, push a file with every value read back, or "
-            "show what a push would change. Needs the board extra: pip install 'flightmix[board]'."
+            "show what a push would change. A serial port needs the board extra: "
+            "pip install 'flightmix[board]'."
         ),
     )
     sub = parser.add_subparsers(dest="board_command", required=True, parser_class=type(parser))
@@ -97,7 +98,7 @@ def _need_board_extra() -> None:
     from flightmix.errors import BoardLinkError
 
     try:
-        for module in ("flightmix.board.link", "flightmix.board.push"):  # they import pymavlink
+        for module in ("flightmix.board.link", "flightmix.board.push"):
             importlib.import_module(module)
     except ModuleNotFoundError as exc:
         missing = (exc.name or "pymavlink").split(".")[0]
