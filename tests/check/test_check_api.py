@@ -1,4 +1,4 @@
-"""The check API: exports, the rule catalogue and the README, boards, hover, airframes."""
+"""The check API: exports, the rule catalogue and its page in docs/, boards, hover, airframes."""
 
 from __future__ import annotations
 
@@ -51,12 +51,9 @@ def test_rule_catalogue() -> None:
         assert rule.summary and "\n" not in rule.summary
 
 
-def test_readme_lists_every_rule_with_its_severity() -> None:
-    readme = (ROOT / "README.md").read_text(encoding="utf-8")
-    start = readme.index("## Preflight checks")
-    assert start < readme.index("## Layout")
-    section = readme[start : readme.index("## Layout")]
-    rows = dict(re.findall(r"^\| `([a-z0-9-]+)` \| (error|warning|info) \|", section, re.M))
+def test_docs_list_every_rule_with_its_severity() -> None:
+    page = (ROOT / "docs" / "check.md").read_text(encoding="utf-8")
+    rows = dict(re.findall(r"^\| `([a-z0-9-]+)` \| (error|warning|info) \|", page, re.M))
     assert rows == {rule_id: rule.severity.value for rule_id, rule in RULES.items()}
 
 
