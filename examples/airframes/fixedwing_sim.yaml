@@ -1,7 +1,7 @@
 # flightmix airframe file (docs/airframe-format.md). Body frame NED: x forward, y right, z down.
 # rosflight_sim's default fixed wing ("Anaconda", params/anaconda_dynamics.yaml at rosflight_sim
 # 68729f2): its mass, inertia, air density, propeller polynomials, motor and the Beard & McLain
-# coefficients it uses (rosflight-sim-model.md sections 3.1, 3.2, 3.7). For flightmix sim.
+# coefficients it uses (docs/firmware/simulator.md sections 3.1, 3.2, 3.7). For flightmix sim.
 flightmix_airframe: 1
 name: fixedwing-sim
 description: >

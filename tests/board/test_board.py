@@ -1,4 +1,4 @@
-"""flightmix.board against the board emulator on loopback UDP (board-link.md, edge cases)."""
+"""flightmix.board against the board emulator on loopback UDP (docs/firmware/board.md §9)."""
 
 from __future__ import annotations
 
@@ -49,7 +49,7 @@ def udp(emu: BoardEmulator) -> str:
 
 # -- codec ------------------------------------------------------------------------------------
 def test_int_bytes_travel_in_the_float_field_unchanged() -> None:
-    # -4194305 is a signalling-NaN pattern a float round trip would quiet (board-link.md 5)
+    # -4194305 is a signalling-NaN pattern a float round trip quiets (docs/firmware/board.md §5)
     for value in (6, -1, 921600, -4194305, 2143289343):
         raw = encode_value(value, 6)
         assert decode_value(raw, 6) == value

@@ -1,7 +1,7 @@
 """Helpers for the firmware-mixer tests: the firmware's own example data, loaded, never typed.
 
 ``tests/data/firmware_examples.jsonl`` holds one configuration per line (see
-``firmware-behaviour.md``): ``params`` applied on top of the defaults plus PRIMARY_MIXER =
+``docs/firmware/mixer.md``): ``params`` applied on top of the defaults plus PRIMARY_MIXER =
 ``primary`` and SECONDARY_MIXER = ``secondary``; ``battery`` null -> ``None``; ``rho`` null ->
 1.225; ``aux`` a list of ``{channel, type, value}``.
 

@@ -1,4 +1,4 @@
-"""Invariants the controller contract states (``firmware-controller.md`` §4-§11), for any input
+"""Invariants the controller contract states (docs/firmware/controller.md §4-§11), for any input
 (hypothesis, derandomised). Expected values are computed independently with numpy float32."""
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """The firmware-equivalent mixer against the cases printed by the real firmware, and its contract.
 
-Reference: firmware-behaviour.md, sections 1-4 and 11. Every expected number from the firmware is
+Reference: docs/firmware/mixer.md, sections 1-4 and 11. Every expected number from the firmware is
 loaded from tests/data (see conftest.py); the other expectations follow from the contract.
 """
 

@@ -2,7 +2,7 @@
 
 The firmware applies a fixed matrix, divides every motor output by the largest one when that
 exceeds 1, and clamps motors to ``[MOTOR_IDLE_THR, 1]`` (``ARM_SPIN_MOTORS = 1``) or ``[0, 1]``
-(reference ``firmware-behaviour.md`` section 4). This strategy runs
+(``docs/firmware/mixer.md`` section 4). This strategy runs
 :class:`flightmix.firmware.mixer.Mixer` itself, so its commands are the board's raw outputs bit
 for bit (:meth:`Mixer.mix` for one command, :meth:`Mixer.mix_batch` for many; both the same
 compiled float32 loop).

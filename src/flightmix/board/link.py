@@ -1,4 +1,4 @@
-"""The parameter protocol with a ROSflight board (board-link.md section 7), over a transport.
+"""The parameter protocol with a ROSflight board (docs/firmware/board.md §7), over a transport.
 
 :class:`BoardLink` learns the board's system id from its traffic, pulls every parameter
 (re-requesting missing indices until complete), sets values and confirms each one by its echo

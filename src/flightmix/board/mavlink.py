@@ -1,4 +1,4 @@
-"""MAVLink 1 framing for the ROSflight board (board-link.md sections 1-3), on pymavlink.
+"""MAVLink 1 framing for the ROSflight board (docs/firmware/board.md §1-3), on pymavlink.
 
 pymavlink's ``common`` dialect (MAVLink 1.0) frames and checks every message; the parameter
 messages, HEARTBEAT and STATUSTEXT are common ones. The ROSflight-specific messages (ids 188-196)
@@ -18,7 +18,7 @@ from pymavlink.dialects.v10 import common as mavcommon
 
 from flightmix.errors import ParamError
 
-# -- message ids, CRC_EXTRA and payload layouts (board-link.md section 3) -----------------------
+# -- message ids, CRC_EXTRA and payload layouts (docs/firmware/board.md §3) -----------------------
 HEARTBEAT = 0
 PARAM_REQUEST_READ = 20
 PARAM_REQUEST_LIST = 21

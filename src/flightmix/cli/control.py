@@ -6,7 +6,7 @@ firmware-equivalent RC / command manager / controller path.
     flightmix control --input cases.jsonl --output results.jsonl [--force] [--compare]
 
 Each input line is a case ``{"name", "params", "rho"?, "steps", "expected"?}``
-(``firmware-controller.md`` §13); each output line is ``{"name": ..., "outputs": [one record
+(docs/firmware/controller.md §13); each output line is ``{"name": ..., "outputs": [one record
 per step with every output key of §13]}``. With ``--compare``, cases that carry ``expected``
 records are compared (floats within 1e-5 relative or 1e-6 absolute) and the first difference of
 each failing case is printed. Exit codes: 0 ok; 1 ``--compare`` found a difference; 2 bad input

@@ -2,7 +2,7 @@
 
 Everything here works on plain arrays; :mod:`flightmix.design.design` puts it together.
 
-Notation (reference ``firmware-behaviour.md`` section 10). ``B`` is the 6 x n effectiveness
+Notation (``docs/firmware/mixer.md`` section 10). ``B`` is the 6 x n effectiveness
 matrix of an airframe (:func:`flightmix.model.airframe.effectiveness`): row ``k`` is the wrench
 component ``Fx, Fy, Fz`` (N) or ``Qx, Qy, Qz`` (N m), column ``j`` an actuator, per unit of that
 actuator's command (Omega^2 in rad^2/s^2 for a rotor, one unit of deflection for a servo).

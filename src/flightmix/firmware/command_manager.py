@@ -1,4 +1,4 @@
-"""The firmware's command manager (``CommandManager``), reference ``firmware-controller.md`` §5-§6.
+"""The firmware's command manager (``CommandManager``), ``docs/firmware/controller.md`` §5-§6.
 
 It builds the *combined* command the controller reads from the RC record (sticks), the offboard
 record (the companion computer's last OFFBOARD_CONTROL message), the override logic (switches,

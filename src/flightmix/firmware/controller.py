@@ -1,5 +1,5 @@
 """The firmware's ``Controller``: five PIDs, throttle scaling with ``max_thrust``, equilibrium
-torques (reference ``firmware-controller.md`` §7).
+torques (``docs/firmware/controller.md`` §7).
 
 :class:`Controller` holds the gains (cached at init and re-init), the dynamic PID state (never
 reset, §7.1) and the last output; :mod:`flightmix.firmware.controller_kernel` does the per-cycle

@@ -1,4 +1,4 @@
-"""Controller cases in the reference corpus format (``firmware-controller.md`` §13): read,
+"""Controller cases in the reference corpus format (docs/firmware/controller.md §13): read,
 replay through :class:`~flightmix.firmware.flight_controller.FlightController`, write, compare.
 
 A case file is JSON Lines; each line is one case::

@@ -1,7 +1,7 @@
 """The firmware's RC -> command manager -> controller path as one object: :class:`FlightController`.
 
 This is the public API of the firmware-equivalent controller (reference
-``firmware-controller.md``). One :meth:`FlightController.step` is one firmware loop iteration:
+``docs/firmware/controller.md``). One :meth:`FlightController.step` is one firmware loop iteration:
 
 * ``loop_order="firmware"`` (default): the controller runs first on the *previous* iteration's
   combined command, then the offboard message, the RC frame and the command manager are

@@ -1,6 +1,6 @@
 """What the board does with its own parameters when one is set over MAVLink (``PARAM_SET``).
 
-The single model of the board's side effects (board-link.md sections 6.3 and 6.3.1), used to
+The single model of the board's side effects (docs/firmware/board.md §6.3, §6.3.1), used to
 predict what loading a file does (:mod:`flightmix.params.diff`) and to order a push
 (:mod:`flightmix.board`):
 

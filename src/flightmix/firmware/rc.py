@@ -1,4 +1,4 @@
-"""The firmware's RC input handling (``RC``), reference ``firmware-controller.md`` §4.
+"""The firmware's RC input handling (``RC``), ``docs/firmware/controller.md`` §4.
 
 One received frame: channel normalisation, the lost-frame check, sticks and switches, and the
 stick / switch arming gesture (events only; the state machine acts on them).

@@ -1,6 +1,6 @@
 """THE motor and rotor model: voltage -> rotor speed -> thrust and torque, and its inverse.
 
-One steady-state model for every use in flightmix (reference ``firmware-behaviour.md``
+One steady-state model for every use in flightmix (``docs/firmware/mixer.md``
 sections 4, 5 and 10): the design's full scale ``Omega_max^2``, the check's maximum thrust and
 hover, the authority analysis (raw throttle back to rotor speed), and the constants the
 firmware-equivalent kernel computes with (:meth:`RotorModel.firmware_constants`).

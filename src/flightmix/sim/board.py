@@ -1,7 +1,7 @@
 """What the simulator needs from the firmware's RC / command manager / controller path.
 
 :class:`BoardController` is the interface the loop drives, once per board loop iteration, in
-the board's order (``firmware-controller.md`` section 2): the controller runs on the combined
+the board's order (``docs/firmware/controller.md`` section 2): the controller runs on the combined
 command of the previous iteration (the one-iteration command latency), then the received RC
 frame and offboard message are processed and the command manager muxes.
 

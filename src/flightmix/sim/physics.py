@@ -18,7 +18,7 @@ State vector ``x`` (float64, ``13 + n_rotors + n_surfaces``):
 Status vector ``st`` (float64, :data:`N_STATUS`): landed flag, largest ground impact speed
 (m/s), battery terminal voltage (V), battery current (A).
 
-Rotor model (reference ``firmware-behaviour.md`` section 10 and rosflight_sim section 2.2): the
+Rotor model (``docs/firmware/mixer.md`` section 10 and rosflight_sim section 2.2): the
 motor command ``c`` (the raw output, 0..1) gives ``V_in = c V_batt``; the steady rotor speed is
 the positive root of the one motor equation ``a Omega^2 + b Omega + c0 = V_in`` whose
 coefficients come from :func:`flightmix.design.maths.motor_coefficients` (the equation the mixer
