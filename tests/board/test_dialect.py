@@ -19,7 +19,7 @@ from flightmix.board._dialect import rosflight as dialect
 from flightmix.board.mavlink import Codec, encode_value
 
 #: id -> (name, CRC_EXTRA, payload length), from the hand-written tables of board/mavlink.py and
-#: the board emulator (board-link.md section 3).
+#: the board emulator (docs/firmware/board.md §3).
 BEFORE = {
     0: ("HEARTBEAT", 50, 9),
     20: ("PARAM_REQUEST_READ", 214, 20),

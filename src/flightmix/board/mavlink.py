@@ -1,4 +1,4 @@
-"""MAVLink 1 framing for the ROSflight board (board-link.md sections 1-3), on pymavlink.
+"""MAVLink 1 framing for the ROSflight board (docs/firmware/board.md §1-3), on pymavlink.
 
 Every message is packed and parsed by the code pymavlink generates for the firmware's dialect
 (:mod:`flightmix.board._dialect`: ``rosflight.xml`` and the generated ``rosflight.py``), so the
@@ -107,7 +107,7 @@ class _ParamSetBits(dialect.MAVLink_param_set_message):
 
     Same message, id, CRC_EXTRA and wire layout; only the float field is packed with ``i`` so a
     bit pattern goes out unchanged (a host float would quiet signalling-NaN patterns, e.g. the
-    ints -8388607..-4194305; board-link.md section 5).
+    ints -8388607..-4194305; docs/firmware/board.md §5).
     """
 
     unpacker = _bits_layout(dialect.MAVLink_param_set_message)
