@@ -36,7 +36,7 @@ def test_from_tables_with_a_motor_model_is_the_designed_board() -> None:
     af = load_airframe(Path(__file__).resolve().parents[2] / "examples/airframes/hex_x.yaml")
     design = design_mixer(af)
     board = Mixer(design.params)
-    model = RotorModel.from_values(design.params.float_value, 1.225)
+    model = RotorModel.from_params(design.params, 1.225)
     table = Mixer.from_tables(
         design.table,
         motor_model=model,

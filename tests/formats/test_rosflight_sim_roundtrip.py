@@ -67,7 +67,7 @@ def test_every_parameter_survives_the_round_trip(
         assert _close(after[key], value), (key, after[key], value)
     assert _close(after["CD"] * after["A_c"], before["CD"] * before["A_c"])
     # gravity is now stated: rosflight_sim's own default, in /** where dynamics and sensors see it
-    assert after["gravity"] == rs.SIM_GRAVITY
+    assert after["gravity"] == rs.ROSFLIGHT_SIM_GRAVITY
 
 
 def test_the_flightmix_file_holds_the_terms(
@@ -80,7 +80,7 @@ def test_the_flightmix_file_holds_the_terms(
     assert af.induced_drag_s_per_m == before["CD_induced"]
     assert af.ground_effect_n == tuple(before["ground_effect"])
     assert af.propeller_coefficient_floor == rs.SIM_COEFFICIENT_FLOOR
-    assert af.gravity_m_s2 == rs.SIM_GRAVITY
+    assert af.gravity_m_s2 == rs.ROSFLIGHT_SIM_GRAVITY
     assert not af.warnings
 
 

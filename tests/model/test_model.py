@@ -104,7 +104,7 @@ def test_every_user_of_the_motor_model_agrees() -> None:
     assert omega_for_voltage(prop, motor, rho, volts) == omega
     assert voltage_for_omega(prop, motor, rho, omega) == model.voltage(omega)
     assert full_scale([prop], [motor], rho, volts, 1).tolist() == [omega**2, 1.0]
-    assert motor_speed(volts, 0.12, 0.0104, 0.5, 0.254, 0.0072, rho) == omega
+    assert motor_speed(RotorModel(0.12, 0.0104, 0.5, 0.254, 0.0, 0.0072, rho), volts) == omega
     assert model.omega(motor.resistance_ohm * motor.no_load_current_a) == 0.0
     bank = MotorModel.of([model, model], volts)
     raw = np.array([[1.0, 0.5]])
@@ -113,7 +113,7 @@ def test_every_user_of_the_motor_model_agrees() -> None:
 
 def test_firmware_maximum_thrust_from_the_model() -> None:
     params = ParamSet.empty()
-    model = RotorModel.from_values(params.float_value, 1.225)
+    model = RotorModel.from_params(params, 1.225)
     want = model.thrust_gain * model.omega(params.float_value("BATT_VOLT_MAX")) ** 2
     assert max_thrust(params) == want * params.int_value("NUM_MOTORS")
 
@@ -124,7 +124,7 @@ def test_the_kernel_constants_come_from_the_one_model() -> None:
 
     design = design_mixer(af)
     mixer = Mixer(design.params)
-    c1, k0, kv = RotorModel.from_values(design.params.float_value, 1.0).firmware_constants()
+    c1, k0, kv = RotorModel.from_params(design.params, 1.0).firmware_constants()
     assert mixer._fcfg[k.F_MOTOR_C1] == np.float32(c1)
     assert mixer._fcfg[k.F_MOTOR_K0] == np.float32(k0)
     assert mixer._fcfg[k.F_MOTOR_KV] == np.float32(kv)

@@ -90,10 +90,10 @@ def test_converted_airframe_has_rosflight_sims_terms(shipped: Airframe, params: 
     assert shipped.induced_drag_s_per_m == params["CD_induced"]
     assert shipped.ground_effect_n == tuple(params["ground_effect"])
     assert shipped.propeller_coefficient_floor == rs.SIM_COEFFICIENT_FLOOR
-    assert shipped.gravity_m_s2 == rs.SIM_GRAVITY != GRAVITY  # the file sets none: 9.81
+    assert shipped.gravity_m_s2 == rs.ROSFLIGHT_SIM_GRAVITY != GRAVITY  # the file sets none: 9.81
     veh = vehicle_from_airframe(shipped)
     par = veh.params()
-    assert par[ph.P_G] == rs.SIM_GRAVITY
+    assert par[ph.P_G] == rs.ROSFLIGHT_SIM_GRAVITY
     assert par[ph.P_CD_INDUCED] == params["CD_induced"]
     assert list(par[ph.P_GE : ph.P_GE + 5]) == list(params["ground_effect"])
 

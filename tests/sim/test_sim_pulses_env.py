@@ -196,4 +196,4 @@ def test_cli_flags(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 2 and len(err) == 1
     assert "--field-altitude-m, --air-density" in err[0] and "not both" in err[0]
-    assert load_airframe(af_path).gravity_m_s2 == rs.SIM_GRAVITY
+    assert load_airframe(af_path).gravity_m_s2 == rs.ROSFLIGHT_SIM_GRAVITY

@@ -51,8 +51,9 @@ from flightmix.analysis.attainable import (
     zonotope_halfspaces,
 )
 from flightmix.errors import AuthorityError
-from flightmix.firmware.mixer import DEFAULT_RHO, Mixer
+from flightmix.firmware.mixer import Mixer
 from flightmix.firmware.tables import OutputType
+from flightmix.model.constants import DEFAULT_AIR_DENSITY, GRAVITY
 from flightmix.params.paramset import ParamSet
 
 Array = NDArray[np.float64]
@@ -60,8 +61,6 @@ Array = NDArray[np.float64]
 SAMPLES = 6000
 #: A wrench row is delivered when within this fraction of its span (float32 firmware: ~1e-7).
 DELIVERY_RTOL = 1e-5
-#: Standard gravity (m/s^2).
-GRAVITY = 9.80665
 #: Labels of the four controlled rows.
 ROWS: tuple[str, ...] = ("Fz", "Qx", "Qy", "Qz")
 #: The strategies told which motors failed (the others keep the intact vehicle's mix).
@@ -171,7 +170,8 @@ def vehicle_of_params(
     mixer = Mixer(params)
     plant, error = None, None
     try:
-        plant = plant_of_mixer(mixer, rho=DEFAULT_RHO if rho is None else rho, battery_v=battery_v)
+        air = DEFAULT_AIR_DENSITY if rho is None else rho
+        plant = plant_of_mixer(mixer, rho=air, battery_v=battery_v)
     except AuthorityError as exc:
         error = str(exc)
     resolved = SimpleNamespace(

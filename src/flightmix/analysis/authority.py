@@ -57,11 +57,11 @@ from numpy.typing import NDArray
 
 from flightmix.errors import AuthorityError
 from flightmix.firmware.canned import CUSTOM_MIXER_ID
-from flightmix.firmware.mixer import DEFAULT_RHO, Mixer
+from flightmix.firmware.mixer import Mixer
 from flightmix.firmware.schema import SCHEMA
 from flightmix.firmware.tables import OutputType
 from flightmix.model.airframe import Airframe, effectiveness
-from flightmix.model.constants import GRAVITY, TORQUE_AXIS_NAMES, WRENCH_AXES
+from flightmix.model.constants import DEFAULT_AIR_DENSITY, GRAVITY, TORQUE_AXIS_NAMES, WRENCH_AXES
 from flightmix.model.motor import MotorModel, RotorModel
 from flightmix.model.vehicle import Plant, plant_of_airframe, plant_of_table
 
@@ -106,7 +106,7 @@ _PRIMARY = 0x3
 
 
 def plant_of_mixer(
-    mixer: Mixer, *, rho: float = DEFAULT_RHO, battery_v: float | None = None
+    mixer: Mixer, *, rho: float = DEFAULT_AIR_DENSITY, battery_v: float | None = None
 ) -> Plant:
     """The plant a mixer was made for (no airframe known).
 
@@ -141,7 +141,7 @@ def plant_of_mixer(
     if physical:
         n_motors = sum(1 for t in table.output_types if t == OutputType.MOTOR)
         battery = p.float_value("BATT_VOLT_MAX") if battery_v is None else battery_v
-        one = RotorModel.from_values(p.float_value, rho)
+        one = RotorModel.from_params(p, rho)
         model = MotorModel.of([one] * n_motors, battery)
     return plant_of_table(table, reversed_rows=reversed_rows, motor_model=model)
 
@@ -227,7 +227,7 @@ def throttle_axis(mixer: Mixer) -> int:
 
 
 def hover_command(
-    mixer: Mixer, *, rho: float = DEFAULT_RHO, battery_v: float | None = None
+    mixer: Mixer, *, rho: float = DEFAULT_AIR_DENSITY, battery_v: float | None = None
 ) -> float:
     """The thrust command at which the motors average :data:`HOVER_THROTTLE` (raw output).
 
@@ -284,7 +284,7 @@ def authority(
     hover: float | None = None,
     hover_note: str | None = None,
     directions: int = 180,
-    rho: float = DEFAULT_RHO,
+    rho: float = DEFAULT_AIR_DENSITY,
     battery_v: float | None = None,
 ) -> Authority:
     """The torques ``mixer`` delivers exactly at hover thrust, in each plane of :data:`PLANES`.

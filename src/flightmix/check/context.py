@@ -38,8 +38,6 @@ from flightmix.model.constants import AXIS_LABELS, DEFAULT_AIR_DENSITY, GRAVITY,
 from flightmix.model.motor import RotorModel
 from flightmix.params.paramset import ParamSet
 
-#: Air density the firmware assumes without a barometer, kg/m^3.
-RHO = DEFAULT_AIR_DENSITY
 #: The throttle (0..1) taken as hover when no mass is known.
 NOMINAL_HOVER_THROTTLE = 0.5
 
@@ -205,7 +203,7 @@ def vehicle_kind(
 def max_thrust(params: ParamSet) -> float | None:
     """The firmware's maximum thrust T_max in newtons (reference section 5), or None when the
     motor parameters give none (zero or negative constants, or a thrust beyond float32)."""
-    model = RotorModel.from_values(lambda name: float(params.value(name)), RHO)
+    model = RotorModel.from_params(params, DEFAULT_AIR_DENSITY)
     n = int(params.value("NUM_MOTORS"))
     if not model.physical or model.ct <= 0:
         return None
@@ -215,13 +213,10 @@ def max_thrust(params: ParamSet) -> float | None:
     return thrust if math.isfinite(thrust) and abs(thrust) <= FLOAT32_MAX else None
 
 
-def motor_speed(
-    volts: float, r: float, kv: float, i0: float, d: float, cq: float, rho: float
-) -> float | None:
-    """Steady-state rotor speed (rad/s) at ``volts`` by the one motor model
+def motor_speed(model: RotorModel, volts: float) -> float | None:
+    """Steady-state rotor speed (rad/s) of ``model`` at ``volts``
     (:meth:`flightmix.model.motor.RotorModel.omega`); 0 below the no-load voltage; None if the
     constants are not physical."""
-    model = RotorModel(r, kv, i0, d, 0.0, cq, rho)
     return model.omega(volts) if model.physical else None
 
 
@@ -342,15 +337,8 @@ def rotor_thrusts(model: Airframe, outputs: NDArray[np.float64], volts: float) -
             continue
         prop = model.rotor_propeller(i)
         motor = model.rotor_motor(i)
-        omega = motor_speed(
-            float(outputs[rotor.output]) * volts,
-            motor.resistance_ohm,
-            motor.kv_v_s_per_rad,
-            motor.no_load_current_a,
-            prop.diameter_m,
-            prop.cq,
-            model.air_density,
-        )
+        rotor_model = RotorModel.of(prop, motor, model.air_density)
+        omega = motor_speed(rotor_model, float(outputs[rotor.output]) * volts)
         if omega is None:
             continue
         up = -float(rotor.axis[2]) / max(1e-12, float(np.linalg.norm(rotor.axis)))

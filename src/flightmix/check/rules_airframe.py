@@ -26,13 +26,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from flightmix.check.airframes import Actuator, ExpectedAirframe, from_airframe
-from flightmix.check.context import RHO, Context, input_label, motor_speed
+from flightmix.check.context import Context, input_label, motor_speed
 from flightmix.check.findings import Finding, make
-from flightmix.design.maths import omega_for_voltage
 from flightmix.errors import FlightmixError
 from flightmix.firmware.schema import mixer_param, output_type_param
 from flightmix.firmware.tables import OutputType
 from flightmix.model.airframe import Airframe, Spin
+from flightmix.model.motor import RotorModel
 
 #: Row-normalised gains closer than this (relative above 1) count as equal.
 TOLERANCE = 0.25
@@ -67,19 +67,11 @@ def _motor_full_scale(ctx: Context, air: ExpectedAirframe) -> float | None:
     None when they give no speed."""
     model = air.airframe
     if model is not None:
-        omega = omega_for_voltage(
-            model.propeller, model.motor, model.air_density, model.battery_max_v
+        omega = RotorModel.of(model.propeller, model.motor, model.air_density).omega(
+            model.battery_max_v
         )
     else:
-        found = motor_speed(
-            ctx.value("BATT_VOLT_MAX"),
-            ctx.value("MOTOR_RESISTANCE"),
-            ctx.value("MOTOR_KV"),
-            ctx.value("NO_LOAD_CURRENT"),
-            ctx.value("PROP_DIAMETER"),
-            ctx.value("PROP_CQ"),
-            RHO,
-        )
+        found = motor_speed(RotorModel.from_params(ctx.params), ctx.value("BATT_VOLT_MAX"))
         omega = 0.0 if found is None else found
     full = omega * omega
     return full if math.isfinite(full) and full > 0 else None
@@ -635,15 +627,9 @@ def motor_params_airframe(ctx: Context) -> Iterator[Finding]:
     if air is None or air.airframe is None or not ctx.use_motor_param or ctx.mixer is None:
         return
     model = air.airframe
-    pairs = {
-        "MOTOR_KV": model.motor.kv_v_s_per_rad,
-        "MOTOR_RESISTANCE": model.motor.resistance_ohm,
-        "NO_LOAD_CURRENT": model.motor.no_load_current_a,
-        "PROP_DIAMETER": model.propeller.diameter_m,
-        "PROP_CT": model.propeller.ct,
-        "PROP_CQ": model.propeller.cq,
-        "BATT_VOLT_MAX": model.battery_max_v,
-    }
+    wanted = RotorModel.of(model.propeller, model.motor, model.air_density).to_params()
+    # MOTOR_KV first: the most common slip (rpm/V for V s/rad) leads the message.
+    pairs = {"MOTOR_KV": wanted.pop("MOTOR_KV"), **wanted, "BATT_VOLT_MAX": model.battery_max_v}
     yield from _own_rotor_models(ctx, air, model)
     differ = []
     for name, want in pairs.items():
@@ -667,7 +653,7 @@ def _own_rotor_models(ctx: Context, air: ExpectedAirframe, model: Airframe) -> I
     """Rotors with their own motor or propeller: USE_MOTOR_PARAM = 1 converts every motor
     output with the one shared model, so their speed (and thrust) is not what the mixer asks."""
     rho, volts = model.air_density, model.battery_max_v
-    shared = omega_for_voltage(model.propeller, model.motor, rho, volts)
+    shared = RotorModel.of(model.propeller, model.motor, rho).omega(volts)
     for i, rotor in enumerate(model.rotors):
         prop, motor = model.rotor_propeller(i), model.rotor_motor(i)
         own = [
@@ -682,7 +668,7 @@ def _own_rotor_models(ctx: Context, air: ExpectedAirframe, model: Airframe) -> I
             continue
         a = air.actuator_at(rotor.output)
         label = a.label if a is not None else f"rotor {i + 1}"
-        speed = omega_for_voltage(prop, motor, rho, volts)
+        speed = RotorModel.of(prop, motor, rho).omega(volts)
         ratio = (speed / shared) ** 2 if shared > 0 else math.inf
         yield make(
             "motor-params-airframe",

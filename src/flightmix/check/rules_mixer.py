@@ -16,12 +16,13 @@ from flightmix.firmware.canned import CANNED_NAMES, CUSTOM_MIXER_ID, FIXED_WING_
 from flightmix.firmware.schema import (
     N_INPUTS,
     N_MIXER_OUTPUTS,
-    SCHEMA,
     mixer_param,
     output_type_param,
     pwm_rate_param,
 )
 from flightmix.firmware.selection import NO_SECONDARY_ID
+from flightmix.model.motor import RotorModel
+from flightmix.params.paramset import ParamSet
 
 Scale = Literal["throttle", "omega2"]
 _CANNED_IDS = f"0..{len(CANNED_NAMES) - 1}"
@@ -235,12 +236,10 @@ def motor_param_unset(ctx: Context) -> Iterator[Finding]:
 def thrust_gain(ctx: Context) -> float:
     """Thrust per Omega^2 (N s^2/rad^2) with the board's propeller parameters (firmware
     defaults where those are not physical)."""
-    ct = ctx.value("PROP_CT")
-    d = ctx.value("PROP_DIAMETER")
-    if not (ct > 0 and d > 0 and math.isfinite(ct * d)):
-        ct = float(SCHEMA["PROP_CT"].default)
-        d = float(SCHEMA["PROP_DIAMETER"].default)
-    return ct * 1.225 * d**4 / (4.0 * math.pi**2)
+    rotor = RotorModel.from_params(ctx.params)
+    if not (rotor.ct > 0 and rotor.diameter_m > 0 and math.isfinite(rotor.ct * rotor.diameter_m)):
+        rotor = RotorModel.from_params(ParamSet.empty())
+    return rotor.thrust_gain
 
 
 def matrix_scale(ctx: Context, matrix: NDArray[np.float64]) -> tuple[Scale, float, float] | None:

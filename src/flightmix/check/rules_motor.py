@@ -11,7 +11,7 @@ import numpy as np
 from flightmix.check.context import Context, rotor_thrusts
 from flightmix.check.findings import Finding, make
 from flightmix.firmware.schema import N_MIXER_OUTPUTS
-from flightmix.model.constants import GRAVITY
+from flightmix.model.constants import GRAVITY, MIN_MOTOR_KV
 
 #: A back-EMF constant above this (V s/rad) is a motor rated in rpm/V (>= 1 rpm/V is 9.5 V s/rad
 #: only for absurd motors; real ones are 0.002..0.1 V s/rad).
@@ -41,7 +41,7 @@ def motor_constants(ctx: Context) -> Iterator[Finding]:
             ["MOTOR_KV"],
             lines=lines,
         )
-    elif kv < 1e-7:
+    elif kv < MIN_MOTOR_KV:
         yield make(
             "motor-constants",
             f"MOTOR_KV = {kv:g}: below 1e-7 the firmware logs an error and every motor output is 0",
@@ -85,7 +85,7 @@ def motor_constants(ctx: Context) -> Iterator[Finding]:
                 lines=lines,
             )
     positive = all(ctx.value(n) > 0 for n in ("PROP_CT", "PROP_DIAMETER", "BATT_VOLT_MAX"))
-    if positive and kv >= 1e-7 and r > 0 and ctx.t_max is None:
+    if positive and kv >= MIN_MOTOR_KV and r > 0 and ctx.t_max is None:
         yield make(
             "motor-constants",
             f"BATT_VOLT_MAX = {ctx.value('BATT_VOLT_MAX'):g} V, MOTOR_KV = {kv:g}, "

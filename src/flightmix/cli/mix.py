@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING, Any
 
 from flightmix.cli.common import MIXER_HELP, one_line, print_json, report, resolve_params
 from flightmix.errors import EXIT_FOUND_ERROR, EXIT_OK, MixerError
+from flightmix.model.constants import DEFAULT_AIR_DENSITY
 
 if TYPE_CHECKING:  # pragma: no cover
     from flightmix.firmware.mixer import Mixer, MixOutput
@@ -69,7 +70,9 @@ def add_parser(subparsers: Any) -> None:
         metavar="VOLTS",
         help="battery voltage for USE_MOTOR_PARAM = 1 (default BATT_VOLT_MAX)",
     )
-    mix.add_argument("--rho", type=float, default=1.225, metavar="KG_PER_M3", help="air density")
+    mix.add_argument(
+        "--rho", type=float, default=DEFAULT_AIR_DENSITY, metavar="KG_PER_M3", help="air density"
+    )
     mix.add_argument(
         "--aux",
         action="append",
@@ -265,10 +268,9 @@ def full_thrust(mixer: Mixer) -> float | None:
     parameters give none."""
     from flightmix.firmware.controller import max_thrust
     from flightmix.firmware.f32 import round_f32
-    from flightmix.model.constants import DEFAULT_AIR_DENSITY
+    from flightmix.model.motor import ROTOR_PARAMS
 
-    names = ("MOTOR_RESISTANCE", "PROP_DIAMETER", "PROP_CQ", "PROP_CT", "MOTOR_KV",
-             "NO_LOAD_CURRENT", "BATT_VOLT_MAX", "NUM_MOTORS")  # fmt: skip
+    names = (*ROTOR_PARAMS, "BATT_VOLT_MAX", "NUM_MOTORS")
     thrust = max_thrust({n: mixer.params.value(n) for n in names}, round_f32(DEFAULT_AIR_DENSITY))
     return thrust if math.isfinite(thrust) and thrust > 0 else None
 

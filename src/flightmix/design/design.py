@@ -56,6 +56,7 @@ from flightmix.firmware.tables import MixerTable, OutputType
 from flightmix.model.airframe import Airframe, AirframeError, Motor, Propeller, effectiveness
 from flightmix.model.constants import AXIS_NAMES, GRAVITY
 from flightmix.model.constants import WRENCH_AXES as AXES
+from flightmix.model.motor import ROTOR_PARAMS, RotorModel
 from flightmix.params.paramset import ParamSet
 
 __all__ = [
@@ -78,16 +79,7 @@ TIMER_GROUPS: dict[str, tuple[tuple[int, ...], ...]] = {
     b.label: b.timer_groups for b in BOARDS.values()
 }
 #: The motor-model parameters the design writes, with the airframe value each one holds.
-MOTOR_PARAMS: tuple[str, ...] = (
-    "NUM_MOTORS",
-    "MOTOR_RESISTANCE",
-    "MOTOR_KV",
-    "NO_LOAD_CURRENT",
-    "PROP_DIAMETER",
-    "PROP_CT",
-    "PROP_CQ",
-    "BATT_VOLT_MAX",
-)
+MOTOR_PARAMS: tuple[str, ...] = ("NUM_MOTORS", *ROTOR_PARAMS, "BATT_VOLT_MAX")
 
 
 # -- the design ---------------------------------------------------------------------------------
@@ -557,12 +549,7 @@ def _params(
         values[output_type_param(i)] = int(table.output_types[i])
         values[pwm_rate_param(i)] = table.pwm_rate_hz[i]
     values["NUM_MOTORS"] = len(af.rotors)
-    values["MOTOR_RESISTANCE"] = af.motor.resistance_ohm
-    values["MOTOR_KV"] = af.motor.kv_v_s_per_rad
-    values["NO_LOAD_CURRENT"] = af.motor.no_load_current_a
-    values["PROP_DIAMETER"] = af.propeller.diameter_m
-    values["PROP_CT"] = af.propeller.ct
-    values["PROP_CQ"] = af.propeller.cq
+    values.update(RotorModel.of(af.propeller, af.motor, af.air_density).to_params())
     values["BATT_VOLT_MAX"] = af.battery_max_v
     values["FIXED_WING"] = fixed_wing
     values["RC_F_AXIS"] = rc_f_axis

@@ -19,6 +19,7 @@ from flightmix.firmware import controller_kernel as ck
 from flightmix.firmware.f32 import round_f32
 from flightmix.firmware.schema import ParamValue
 from flightmix.jit import HAVE_JIT
+from flightmix.model.motor import RotorModel
 
 #: Parameters whose change re-runs the controller init (reference §3, §7.6).
 REINIT_PARAMS: frozenset[str] = frozenset(
@@ -85,12 +86,9 @@ def max_thrust(params: Mapping[str, ParamValue], rho: float) -> float:
     >>> round(max_thrust(defaults, f32(1.225)), 3)
     292.279
     """
-    r = float(params["MOTOR_RESISTANCE"])
-    d = float(params["PROP_DIAMETER"])
-    cq = float(params["PROP_CQ"])
-    ct = float(params["PROP_CT"])
-    kv = float(params["MOTOR_KV"])
-    i0 = float(params["NO_LOAD_CURRENT"])
+    rotor = RotorModel.from_params(params, rho)  # the one mapping; the float32 root is the board's
+    r, d, cq, ct = rotor.resistance_ohm, rotor.diameter_m, rotor.cq, rotor.ct
+    kv, i0 = rotor.kv_v_s_per_rad, rotor.no_load_current_a
     v = float(params["BATT_VOLT_MAX"])
     n = int(params["NUM_MOTORS"])
     with np.errstate(all="ignore"):

@@ -59,6 +59,7 @@ from flightmix.firmware.rc import (
 )
 from flightmix.firmware.schema import SCHEMA, ParamValue, coerce_value, spec_of
 from flightmix.jit import HAVE_JIT
+from flightmix.model.constants import DEFAULT_AIR_DENSITY
 from flightmix.params.paramset import ParamSet
 
 __all__ = [
@@ -87,8 +88,6 @@ ERROR_NAMES: Mapping[int, str] = {
     ERROR_INVALID_FAILSAFE: "INVALID_FAILSAFE (FAILSAFE_THR outside [0, 1])",
     ERROR_TIME_GOING_BACKWARDS: "TIME_GOING_BACKWARDS",
 }
-#: Default air density (kg/m^3) the sensor module holds until a barometer updates it.
-DEFAULT_RHO = 1.225
 
 LoopOrder = Literal["firmware", "corpus"]
 
@@ -254,7 +253,7 @@ class FlightController:
         self,
         params: ParamSet | Mapping[str, object] | None = None,
         *,
-        rho: float = DEFAULT_RHO,
+        rho: float = DEFAULT_AIR_DENSITY,
         loop_order: LoopOrder = "firmware",
         state_machine: bool = True,
     ) -> None:

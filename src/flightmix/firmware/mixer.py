@@ -34,7 +34,7 @@ from flightmix.firmware.schema import (
     short,
 )
 from flightmix.firmware.tables import MixerTable, OutputType
-from flightmix.model.constants import DEFAULT_AIR_DENSITY, INPUT_LABELS
+from flightmix.model.constants import DEFAULT_AIR_DENSITY, INPUT_LABELS, MIN_MOTOR_KV
 from flightmix.model.motor import RotorModel
 from flightmix.params.paramset import ParamSet
 
@@ -45,8 +45,6 @@ OVERRIDE_NAMES: Mapping[str, int] = {
     "throttle": 0x002,
     "both": 0x003,
 }
-#: Default air density (kg/m^3) when no barometer updates it.
-DEFAULT_RHO = DEFAULT_AIR_DENSITY
 #: The firmware warns when the largest motor output before scaling exceeds this.
 OUTPUT_WARNING_LEVEL = 2.0
 
@@ -325,7 +323,7 @@ class Mixer:
                 )
         kq = params.float_value("MOTOR_KV")
         self._use_motor_param = use_motor_param and not params.int_value("FIXED_WING")
-        if self._use_motor_param and primary is not None and kq < 1e-7:
+        if self._use_motor_param and primary is not None and kq < MIN_MOTOR_KV:
             errors.append("MOTOR_KV is below 1e-7: every motor output is 0 (USE_MOTOR_PARAM = 1)")
         if primary is not None:
             warnings.extend(_header_warnings(params, primary))
@@ -412,16 +410,7 @@ class Mixer:
                 for b in range(N_MIXER_OUTPUTS):
                     values[mixer_param(prefix, a, b)] = float(table.matrix[a, b])
         if motor_model is not None:
-            values.update(
-                {
-                    "MOTOR_RESISTANCE": motor_model.resistance_ohm,
-                    "MOTOR_KV": motor_model.kv_v_s_per_rad,
-                    "NO_LOAD_CURRENT": motor_model.no_load_current_a,
-                    "PROP_DIAMETER": motor_model.diameter_m,
-                    "PROP_CT": motor_model.ct,
-                    "PROP_CQ": motor_model.cq,
-                }
-            )
+            values.update(motor_model.to_params())
         if battery_max_v is not None:
             values["BATT_VOLT_MAX"] = battery_max_v
         if idle is not None:
@@ -458,11 +447,11 @@ class Mixer:
         icfg[k.I_SPIN_WHEN_ARMED] = params.int_value("ARM_SPIN_MOTORS") != 0
         icfg[k.I_USE_MOTOR_PARAM] = params.int_value("USE_MOTOR_PARAM") != 0
         icfg[k.I_MIXING_ENABLED] = enabled
-        icfg[k.I_MOTOR_KQ_OK] = kq >= 1e-7
+        icfg[k.I_MOTOR_KQ_OK] = kq >= MIN_MOTOR_KV
         fcfg = np.zeros(k.N_FCFG, dtype=np.float32)
         fcfg[k.F_IDLE] = params.float_value("MOTOR_IDLE_THR")
         # The one motor model (flightmix.model.motor); the kernel multiplies in float32.
-        c1, k0, kv = RotorModel.from_values(params.float_value, DEFAULT_RHO).firmware_constants()
+        c1, k0, kv = RotorModel.from_params(params, DEFAULT_AIR_DENSITY).firmware_constants()
         with np.errstate(over="ignore"):  # extreme motor parameters: float32 inf, as the board
             fcfg[k.F_MOTOR_C1] = c1
             fcfg[k.F_MOTOR_K0] = k0
@@ -529,7 +518,7 @@ class Mixer:
         override: OverrideLike = 0,
         armed: bool = True,
         battery_voltage: float | None = None,
-        rho: float = DEFAULT_RHO,
+        rho: float = DEFAULT_AIR_DENSITY,
         aux: AuxLike | None = None,
     ) -> MixOutput:
         """Mix one command as the firmware does.
@@ -555,7 +544,8 @@ class Mixer:
         else:
             which = k.matrix_index(parse_override(override))
         batt = self._battery(battery_voltage)
-        r = rho if type(rho) is float and rho == DEFAULT_RHO else _finite(rho, "rho", positive=True)
+        standard = type(rho) is float and rho == DEFAULT_AIR_DENSITY
+        r = rho if standard else _finite(rho, "rho", positive=True)
         kinds, aux_values, types = self._default_channels if aux is None else self._channels(aux)
         raw = np.empty((1, N_OUTPUTS), dtype=np.float32)
         pwm = np.empty((1, N_OUTPUTS), dtype=np.int32)
@@ -608,7 +598,7 @@ class Mixer:
         pwm = np.empty((1, N_OUTPUTS), dtype=np.int32)
         k.mix_one_compiled(
             u, self._mats, self._live_rows, which, kinds, aux_values, self._icfg, self._fcfg,
-            True, self._default_battery, DEFAULT_RHO, raw, pwm,
+            True, self._default_battery, DEFAULT_AIR_DENSITY, raw, pwm,
         )  # fmt: skip
 
     def mix_batch(
@@ -618,7 +608,7 @@ class Mixer:
         override: OverrideLike | ArrayLike = 0,
         armed: bool | ArrayLike = True,
         battery_voltage: float | ArrayLike | None = None,
-        rho: float = DEFAULT_RHO,
+        rho: float = DEFAULT_AIR_DENSITY,
         aux: AuxLike | None = None,
         out: BatchOutput
         | tuple[NDArray[np.float32], NDArray[np.int32], NDArray[np.float32]]
@@ -759,7 +749,7 @@ class Mixer:
         override: OverrideLike | ArrayLike = 0,
         armed: bool | ArrayLike = True,
         battery_voltage: float | ArrayLike | None = None,
-        rho: float = DEFAULT_RHO,
+        rho: float = DEFAULT_AIR_DENSITY,
         aux: AuxLike | None = None,
     ) -> Iterator[tuple[int, BatchOutput]]:
         """Mix a very large batch ``chunk_rows`` rows at a time: yields ``(first row, part)``.

@@ -38,6 +38,7 @@ from flightmix.errors import FormatError, located
 from flightmix.formats.base import Read, Written, clean, fmt_float32
 from flightmix.model.airframe import Airframe, Motor, Propeller, Rotor, Surface
 from flightmix.model.constants import DEFAULT_AIR_DENSITY, GRAVITY
+from flightmix.model.motor import RotorModel
 
 __all__ = ["INVENTED_BATTERY_V", "full_thrust", "read", "write"]
 
@@ -334,8 +335,7 @@ def _rotor_model(
     C_T and C_Q solved for)."""
     values = _comment_model(text)
     if values is not None:
-        prop = Propeller(values["PROP_DIAMETER"], values["PROP_CT"], values["PROP_CQ"])
-        motor = Motor(values["MOTOR_RESISTANCE"], values["MOTOR_KV"], values["NO_LOAD_CURRENT"])
+        prop, motor = RotorModel.from_params(values).parts()
         volts = values["BATT_VOLT_MAX"] if battery_v is None else battery_v
         rho = values["air_density"]
         try:

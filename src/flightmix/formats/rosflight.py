@@ -24,23 +24,11 @@ import numpy as np
 
 from flightmix.errors import FormatError, located
 from flightmix.formats.base import NOMINAL_ARM_M, Read, Written
-from flightmix.model.airframe import Airframe, Motor, Propeller, Rotor, Surface
+from flightmix.model.airframe import Airframe, Rotor, Surface
+from flightmix.model.constants import DEFAULT_AIR_DENSITY
+from flightmix.model.motor import RotorModel
 
 __all__ = ["read", "write"]
-
-
-def _shared(params: Any) -> tuple[Propeller, Motor, float]:
-    prop = Propeller(
-        params.float_value("PROP_DIAMETER"),
-        params.float_value("PROP_CT"),
-        params.float_value("PROP_CQ"),
-    )
-    motor = Motor(
-        params.float_value("MOTOR_RESISTANCE"),
-        params.float_value("MOTOR_KV"),
-        params.float_value("NO_LOAD_CURRENT"),
-    )
-    return prop, motor, params.float_value("BATT_VOLT_MAX")
 
 
 def read(text: str, source: str, default_name: str) -> Read:
@@ -73,7 +61,9 @@ def read(text: str, source: str, default_name: str) -> Read:
                 f"PRIMARY_MIXER: {pid} is not a valid mixer: there is no airframe to read",
             )
         )
-    prop, motor, battery = _shared(params)
+    shared = RotorModel.from_params(params, DEFAULT_AIR_DENSITY)
+    prop, motor = shared.parts()
+    battery = params.float_value("BATT_VOLT_MAX")
     lost = [
         "mass: a parameter file has none (1.0 kg assumed)",
         "rotor heights (position along the thrust axis): a mixer does not depend on them",
@@ -125,16 +115,15 @@ def read(text: str, source: str, default_name: str) -> Read:
         )
     if physical:
         # M = S pinv(B S), S = diag(Omega_max^2 of motors, 1 of servos) (the design's weights):
-        # B = pinv(S^-1 M) S^-1, with the shared motor model at full battery (rho 1.225).
-        from flightmix.design.maths import omega_for_voltage
-
-        full = omega_for_voltage(prop, motor, 1.225, battery) ** 2
+        # B = pinv(S^-1 M) S^-1, with the shared motor model at full battery (standard rho).
+        full = shared.omega(battery) ** 2
         s = np.array([full if table.output_types[c] == OutputType.MOTOR else 1.0 for c in cols])
         m = np.asarray(table.matrix, dtype=np.float64)[:6, cols]  # input x output
         e = np.linalg.pinv((m / s).T) / s
         if any(table.output_types[c] == OutputType.SERVO for c in cols):
             lost.append(
-                "air density the mixer was designed for: not in the file (1.225 kg/m^3 "
+                "air density the mixer was designed for: not in the file "
+                f"({DEFAULT_AIR_DENSITY:g} kg/m^3 "
                 "assumed to weigh motors against servos)"
             )
     else:

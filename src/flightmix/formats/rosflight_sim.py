@@ -33,6 +33,7 @@ from flightmix.errors import FormatError, located
 from flightmix.formats.base import Read, Written, clean, fmt_float, lift_rotors
 from flightmix.formats.yamlparams import Located, number, yaml_root
 from flightmix.model.airframe import Airframe, Motor, Propeller, Rotor
+from flightmix.model.constants import DEFAULT_AIR_DENSITY, ROSFLIGHT_SIM_GRAVITY
 
 __all__ = ["INERTIA_KEYS", "read", "write"]
 
@@ -40,8 +41,6 @@ __all__ = ["INERTIA_KEYS", "read", "write"]
 INERTIA_KEYS = ("Jxx", "Jxy", "Jxz", "Jyy", "Jyz", "Jzz")
 #: Terms of the simulator that an airframe file does not hold (kept in ``Read.extras``).
 EXTRA_KEYS = ("CT_1", "CT_2", "CQ_1", "CQ_2", "CD", "A_c", "CD_induced", "ground_effect")
-#: rosflight_sim's gravity when ``gravity`` is not set (its dynamics node's default), m/s^2.
-SIM_GRAVITY = 9.81
 #: rosflight_sim replaces a C_T(J) or C_Q(J) at or below 0 by this.
 SIM_COEFFICIENT_FLOOR = 1e-4
 _REQUIRED = (
@@ -174,8 +173,8 @@ def read(text: str, source: str, default_name: str) -> Read:
     if "rho" in params:
         rho = num("rho", positive=True)
     else:
-        rho = 1.225
-        warnings.append(f"{source}: rho: missing; 1.225 kg/m^3 assumed")
+        rho = DEFAULT_AIR_DENSITY
+        warnings.append(f"{source}: rho: missing; {DEFAULT_AIR_DENSITY:g} kg/m^3 assumed")
     if "mass" in params:
         mass = num("mass", positive=True)
     else:
@@ -233,7 +232,7 @@ def read(text: str, source: str, default_name: str) -> Read:
         )
     ground = extras.get("ground_effect")
     ground_effect = None if ground is None or not any(ground) else tuple(ground)
-    gravity = num("gravity", positive=True) if "gravity" in params else SIM_GRAVITY
+    gravity = num("gravity", positive=True) if "gravity" in params else ROSFLIGHT_SIM_GRAVITY
     if "rotor_positions" in params:
         warnings.append(
             f"{located(source, params['rotor_positions'].line, 'rotor_positions')}: ignored, as "

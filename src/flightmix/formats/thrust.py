@@ -71,9 +71,8 @@ def betaflight_curve(thrust_linear: float) -> Curve:
 
 def rosflight_curve(path: str) -> Curve:
     """The firmware motor model's thrust fraction, from an airframe file or a parameter file."""
-    from flightmix.design.maths import omega_for_voltage
     from flightmix.formats.convert import read_as
-    from flightmix.model.airframe import Motor, Propeller
+    from flightmix.model.motor import RotorModel
     from flightmix.textio import read_text
 
     source, text = read_text(path, FormatError)
@@ -82,24 +81,14 @@ def rosflight_curve(path: str) -> Curve:
         from flightmix.params import loads_params
 
         p = loads_params(text, source)
-        prop = Propeller(
-            p.float_value("PROP_DIAMETER"), p.float_value("PROP_CT"), p.float_value("PROP_CQ")
-        )
-        motor = Motor(
-            p.float_value("MOTOR_RESISTANCE"),
-            p.float_value("MOTOR_KV"),
-            p.float_value("NO_LOAD_CURRENT"),
-        )
-        volts, rho = p.float_value("BATT_VOLT_MAX"), 1.225
+        rotor, volts = RotorModel.from_params(p), p.float_value("BATT_VOLT_MAX")
     else:
         af = read.airframe.checked()
-        prop, motor, volts, rho = af.propeller, af.motor, af.battery_max_v, af.air_density
-    full = omega_for_voltage(prop, motor, rho, volts) ** 2
+        rotor, volts = RotorModel.of(af.propeller, af.motor, af.air_density), af.battery_max_v
+    full = rotor.omega(volts) ** 2
 
     def curve(u: NDArray[np.float64]) -> NDArray[np.float64]:
-        return np.array(
-            [omega_for_voltage(prop, motor, rho, float(x) * volts) ** 2 / full for x in u]
-        )
+        return np.array([rotor.omega(float(x) * volts) ** 2 / full for x in u])
 
     return curve
 

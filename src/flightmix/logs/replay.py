@@ -24,10 +24,11 @@ from numpy.typing import NDArray
 
 from flightmix import jit
 from flightmix.commands import CommandLog
-from flightmix.firmware.mixer import DEFAULT_RHO, OUTPUT_WARNING_LEVEL, AuxLike, Mixer
+from flightmix.firmware.mixer import OUTPUT_WARNING_LEVEL, AuxLike, Mixer
 from flightmix.firmware.schema import N_OUTPUTS
 from flightmix.logs.readers import CHUNK_ROWS, CSV_BLOCK_BYTES, open_commands
 from flightmix.logs.writers import OutputWriter, open_outputs
+from flightmix.model.constants import DEFAULT_AIR_DENSITY
 
 ReplayProgress = Callable[[int, "float | None"], None]
 """Called after each chunk with (rows done, fraction of the input read or None if unknown)."""
@@ -54,7 +55,7 @@ def replay(
     override: int | str = 0,
     armed: bool = True,
     battery_voltage: float | None = None,
-    rho: float = DEFAULT_RHO,
+    rho: float = DEFAULT_AIR_DENSITY,
     aux: AuxLike | None = None,
     force: bool = False,
     progress: ReplayProgress | None = None,

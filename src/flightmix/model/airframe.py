@@ -27,7 +27,7 @@ from flightmix.errors import AirframeError as AirframeError  # re-exported (old 
 from flightmix.errors import located
 from flightmix.firmware.schema import N_MIXER_OUTPUTS, SCHEMA
 from flightmix.model import motor as rotor_model
-from flightmix.model.constants import DEFAULT_AIR_DENSITY, GRAVITY, WRENCH_AXES
+from flightmix.model.constants import DEFAULT_AIR_DENSITY, GRAVITY, MIN_MOTOR_KV, WRENCH_AXES
 
 Spin = Literal["CCW", "CW"]
 Vector = tuple[float, float, float]
@@ -35,8 +35,6 @@ _T = TypeVar("_T")
 
 #: An axis whose norm differs from 1 by more than this is normalised with a warning.
 UNIT_TOLERANCE = 1e-6
-#: The firmware outputs 0 on every motor when MOTOR_KV is below this (section 4).
-MIN_MOTOR_KV = 1e-7
 #: A rotor farther than this from the CG (m), or a propeller larger than this (m), is refused:
 #: no aircraft a ROSflight board flies is that large, and a length typed in millimetres or
 #: centimetres (or a diameter in inches) as metres is (a 225 mm arm given as 225).

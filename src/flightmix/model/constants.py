@@ -12,8 +12,14 @@ from __future__ import annotations
 
 #: Standard gravity, m/s^2.
 GRAVITY = 9.80665
-#: Air density the firmware assumes when no barometer updates it, kg/m^3.
+#: Gravity rosflight_sim's dynamics node pulls with when its ``gravity`` is not set, m/s^2.
+ROSFLIGHT_SIM_GRAVITY = 9.81
+#: Air density the firmware assumes when no barometer updates it (the standard sea-level
+#: density), kg/m^3.
 DEFAULT_AIR_DENSITY = 1.225
+#: The firmware treats the motor model as off (every motor output 0) when MOTOR_KV is below
+#: this, V s/rad.
+MIN_MOTOR_KV = 1e-7
 
 #: Labels of the ten mixer inputs, in order.
 INPUT_LABELS: tuple[str, ...] = ("Fx", "Fy", "Fz", "Qx", "Qy", "Qz", "u6", "u7", "u8", "u9")

@@ -14,30 +14,95 @@ thrust ``T = kT Omega^2`` with ``kT = C_T rho D^4 / (4 pi^2)`` (N s^2/rad^2) and
 ``Q = kQ Omega^2`` with ``kQ = C_Q rho D^5 / (4 pi^2)`` (N m s^2/rad^2). The firmware inverts it
 the other way: a mixer output ``Omega^2`` becomes the throttle ``V / battery_v``.
 
+The one entry point from a parameter set is :meth:`RotorModel.from_params` (and back,
+:meth:`RotorModel.to_params`); the one solver for the rotor speed is :func:`steady_speed`.
+
 >>> m = RotorModel(0.12, 0.0104, 0.5, 0.254, 0.11, 0.0072)
 >>> round(m.omega(16.8), 2), round(m.voltage(m.omega(16.8)), 12)
 (1219.74, 16.8)
+>>> RotorModel.from_params(m.to_params()) == m
+True
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any, Protocol, overload, runtime_checkable
 
 import numpy as np
 from numpy.typing import NDArray
 
-from flightmix.model.constants import DEFAULT_AIR_DENSITY
+from flightmix.model.constants import DEFAULT_AIR_DENSITY, MIN_MOTOR_KV
 
 if TYPE_CHECKING:  # pragma: no cover
     from flightmix.model.airframe import Motor, Propeller
 
-#: The firmware treats the motor model as off when MOTOR_KV is below this (section 4).
-MIN_MOTOR_KV = 1e-7
+__all__ = [
+    "ROTOR_PARAMS",
+    "MotorModel",
+    "RotorModel",
+    "drag_coefficient",
+    "steady_speed",
+    "thrust_gain",
+    "torque_gain",
+]
+
+#: The firmware parameters of the rotor model, in the order of :class:`RotorModel`'s fields.
+ROTOR_PARAMS: tuple[str, ...] = (
+    "MOTOR_RESISTANCE",
+    "MOTOR_KV",
+    "NO_LOAD_CURRENT",
+    "PROP_DIAMETER",
+    "PROP_CT",
+    "PROP_CQ",
+)
 
 _FOUR_PI2 = 4.0 * math.pi**2
+
+
+@runtime_checkable
+class FloatParams(Protocol):
+    """A parameter set that gives a parameter's value as a float (e.g.
+    :class:`flightmix.params.paramset.ParamSet`)."""
+
+    def float_value(self, name: str) -> float:
+        """The value of parameter ``name`` (the set's, else the firmware default)."""
+        ...
+
+
+#: Where :meth:`RotorModel.from_params` reads the parameters: a parameter set, or values by
+#: name (int or float).
+ParamSource = FloatParams | Mapping[str, float]
+
+
+@overload
+def steady_speed(a: float, b: float, load_v: float) -> float: ...
+@overload
+def steady_speed(
+    a: NDArray[np.float64], b: NDArray[np.float64], load_v: NDArray[np.float64]
+) -> NDArray[np.float64]: ...
+def steady_speed(
+    a: float | NDArray[np.float64],
+    b: float | NDArray[np.float64],
+    load_v: float | NDArray[np.float64],
+) -> float | NDArray[np.float64]:
+    """The positive root ``Omega`` (rad/s) of ``a Omega^2 + b Omega = load_v``: the steady rotor
+    speed of the motor equation (``load_v = V - c``, V), for floats or numpy arrays alike.
+
+    The one solver for the rotor speed (the firmware-equivalent float32 controller and the
+    compiled simulator keep their own arithmetic, see :mod:`flightmix.firmware.controller` and
+    :mod:`flightmix.sim.physics`). ``a`` must not be 0 (the caller takes ``load_v / b``).
+
+    >>> steady_speed(1.0, 2.0, 3.0)
+    1.0
+    """
+    arrays = any(isinstance(x, np.ndarray) for x in (a, b, load_v))
+    # Floats keep Python's float semantics (a negative discriminant raises ValueError).
+    sqrt: Callable[[Any], Any] = np.sqrt if arrays else math.sqrt
+    root: float | NDArray[np.float64] = (-b + sqrt(b * b + 4.0 * a * load_v)) / (2.0 * a)
+    return root
 
 
 def thrust_gain(ct: float, rho: float, diameter_m: float) -> float:
@@ -95,18 +160,42 @@ class RotorModel:
         )
 
     @classmethod
-    def from_values(cls, value: Callable[[str], float], rho: float) -> RotorModel:
-        """The firmware's model from its parameters: ``value(name)`` gives MOTOR_RESISTANCE,
-        MOTOR_KV, NO_LOAD_CURRENT, PROP_DIAMETER, PROP_CT, PROP_CQ (e.g.
-        ``ParamSet.float_value``)."""
-        return cls(
-            value("MOTOR_RESISTANCE"),
-            value("MOTOR_KV"),
-            value("NO_LOAD_CURRENT"),
-            value("PROP_DIAMETER"),
-            value("PROP_CT"),
-            value("PROP_CQ"),
-            rho,
+    def from_params(cls, params: ParamSource, rho: float = DEFAULT_AIR_DENSITY) -> RotorModel:
+        """The firmware's model from its parameters :data:`ROTOR_PARAMS` (MOTOR_RESISTANCE,
+        MOTOR_KV, NO_LOAD_CURRENT, PROP_DIAMETER, PROP_CT, PROP_CQ) in air of density ``rho``
+        (kg/m^3). ``params`` is a parameter set (``float_value``) or values by name."""
+        if isinstance(params, FloatParams):  # a ParamSet is a Mapping too: its defaults count
+            values = [params.float_value(name) for name in ROTOR_PARAMS]
+        else:
+            values = [float(params[name]) for name in ROTOR_PARAMS]
+        resistance, kv, no_load, diameter, ct, cq = values
+        return cls(resistance, kv, no_load, diameter, ct, cq, rho)
+
+    def to_params(self) -> dict[str, float]:
+        """The parameters :data:`ROTOR_PARAMS` that give this model (air density is none of
+        them: the firmware's sensors hold it)."""
+        return dict(
+            zip(
+                ROTOR_PARAMS,
+                (
+                    self.resistance_ohm,
+                    self.kv_v_s_per_rad,
+                    self.no_load_current_a,
+                    self.diameter_m,
+                    self.ct,
+                    self.cq,
+                ),
+                strict=True,
+            )
+        )
+
+    def parts(self) -> tuple[Propeller, Motor]:
+        """The airframe's propeller and motor of this model (no polynomial coefficients)."""
+        from flightmix.model.airframe import Motor, Propeller
+
+        return (
+            Propeller(self.diameter_m, self.ct, self.cq),
+            Motor(self.resistance_ohm, self.kv_v_s_per_rad, self.no_load_current_a),
         )
 
     # -- coefficients ---------------------------------------------------------------------------
@@ -155,7 +244,7 @@ class RotorModel:
             return 0.0
         if a == 0.0:
             return (volts - c) / b if b > 0 else 0.0
-        return (-b + math.sqrt(b * b + 4.0 * a * (volts - c))) / (2.0 * a)
+        return steady_speed(a, b, volts - c)
 
     def thrust(self, omega: float) -> float:
         """Thrust (N) at ``omega`` (rad/s)."""
@@ -190,10 +279,6 @@ class MotorModel:
         v = np.asarray(raw, dtype=np.float64) * self.battery_v - self.c
         v = np.maximum(v, 0.0)
         a = np.where(self.a > 0, self.a, 1.0)
-        w = np.where(
-            self.a > 0,
-            (-self.b + np.sqrt(self.b**2 + 4.0 * a * v)) / (2.0 * a),
-            v / np.where(self.b > 0, self.b, 1.0),
-        )
+        w = np.where(self.a > 0, steady_speed(a, self.b, v), v / np.where(self.b > 0, self.b, 1.0))
         out: NDArray[np.float64] = w**2
         return out

@@ -22,9 +22,9 @@ from flightmix.analysis.authority import (
 )
 from flightmix.errors import ArgumentTypeError, MixerError
 from flightmix.firmware.canned import FIXED_WING_IDS, canned_id
-from flightmix.firmware.mixer import DEFAULT_RHO, Mixer
+from flightmix.firmware.mixer import Mixer
 from flightmix.model.airframe import Airframe, AirframeError
-from flightmix.model.constants import GRAVITY
+from flightmix.model.constants import DEFAULT_AIR_DENSITY, GRAVITY
 from flightmix.model.vehicle import Plant, plant_of_airframe
 from flightmix.params import load_params
 from flightmix.params.paramset import ParamSet
@@ -70,7 +70,7 @@ class PlotSource:
     plant: Plant | None
     hover: float | None = None
     hover_note: str | None = None
-    rho: float = DEFAULT_RHO
+    rho: float = DEFAULT_AIR_DENSITY
     battery_v: float | None = None
     mixer_error: str | None = None
 

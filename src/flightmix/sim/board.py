@@ -13,6 +13,8 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from typing import Any, Protocol
 
+from flightmix.model.constants import DEFAULT_AIR_DENSITY
+
 
 class BoardController(Protocol):
     """One board's RC input, command manager, controller and arming state."""
@@ -114,7 +116,9 @@ class FirmwareBoard:
         return out.u, out.override
 
 
-def board_controller(params: Mapping[str, float], rho: float = 1.225) -> BoardController:
+def board_controller(
+    params: Mapping[str, float], rho: float = DEFAULT_AIR_DENSITY
+) -> BoardController:
     """The board's controller path for the parameter values ``params`` (name -> value) and the
     air density ``rho`` (kg/m^3) its sensors report."""
     return FirmwareBoard(params, rho)

@@ -39,6 +39,7 @@ from types import MappingProxyType
 from typing import Any
 
 from flightmix.errors import ScenarioError
+from flightmix.model.constants import DEFAULT_AIR_DENSITY
 
 EVENT_KINDS: tuple[str, ...] = (
     "arm",
@@ -211,7 +212,7 @@ def air_density_at(altitude_m: float) -> float:
     (1.225, 1.07)
     """
     ratio = (1.0 - 2.25577e-5 * float(altitude_m)) ** 5.25588
-    return float(1.225 * ratio**0.8097)
+    return float(DEFAULT_AIR_DENSITY * ratio**0.8097)
 
 
 def offboard_angle(t_s: float, roll: float, pitch: float, yaw_rate: float) -> Event:
