@@ -33,7 +33,6 @@ from typing import Any
 
 import numpy as np
 
-from flightmix.design.maths import omega_for_voltage
 from flightmix.errors import FormatError, located
 from flightmix.formats.base import Read, Written, clean, fmt_float32
 from flightmix.model.airframe import Airframe, Motor, Propeller, Rotor, Surface
@@ -318,7 +317,7 @@ def _comment_model(text: str) -> dict[str, float] | None:
 def full_thrust(prop: Propeller, motor: Motor, rho: float, volts: float) -> float:
     """Thrust (N) of one rotor at full command: ``kT Omega_max^2`` at ``volts``
     (flightmix's rotor model, :mod:`flightmix.model.motor`): PX4's ``CA_ROTORn_CT``."""
-    omega = omega_for_voltage(prop, motor, rho, volts)
+    omega = RotorModel.of(prop, motor, rho).omega(volts)
     return prop.thrust_gain(rho) * omega * omega
 
 
@@ -561,7 +560,7 @@ def write(airframe: Airframe, extras: Mapping[str, Any]) -> Written:
         k = airframe.rotors.index(r)
         prop = airframe.rotor_propeller(k)
         motor = airframe.rotor_motor(k)
-        omega = omega_for_voltage(prop, motor, rho, airframe.battery_max_v)
+        omega = RotorModel.of(prop, motor, rho).omega(airframe.battery_max_v)
         ct = prop.thrust_gain(rho) * omega * omega
         km = r.spin_sign * prop.cq * prop.diameter_m / prop.ct
         params += [
