@@ -203,7 +203,7 @@ def test_one_solver_for_floats_and_arrays() -> None:
 
 # -- every physical constant once ---------------------------------------------------------------
 #: Values that are physical constants or firmware limits: written only in model/constants.py.
-CONSTANTS = (1.225, 9.80665, 9.81)
+CONSTANTS = (1.225, 9.80665, 9.81, 0.0254)
 #: The motor-model limit MIN_MOTOR_KV (1e-7 is also a plain float tolerance elsewhere: it counts
 #: on a line about K_V).
 KV_LIMIT = 1e-7

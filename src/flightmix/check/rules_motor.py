@@ -11,7 +11,7 @@ import numpy as np
 from flightmix.check.context import Context, rotor_thrusts
 from flightmix.check.findings import Finding, make
 from flightmix.firmware.schema import N_MIXER_OUTPUTS
-from flightmix.model.constants import GRAVITY, MIN_MOTOR_KV
+from flightmix.model.constants import GRAVITY, INCH_M, MIN_MOTOR_KV
 
 #: A back-EMF constant above this (V s/rad) is a motor rated in rpm/V (>= 1 rpm/V is 9.5 V s/rad
 #: only for absurd motors; real ones are 0.002..0.1 V s/rad).
@@ -51,7 +51,7 @@ def motor_constants(ctx: Context) -> Iterator[Finding]:
         )
     d = ctx.value("PROP_DIAMETER")
     if d > DIAMETER_INCHES_ABOVE:
-        unit, metres = ("inches", d * 0.0254) if d <= 40 else ("millimetres", d / 1000.0)
+        unit, metres = ("inches", d * INCH_M) if d <= 40 else ("millimetres", d / 1000.0)
         yield make(
             "prop-diameter-units",
             f"PROP_DIAMETER = {d:g} looks like {unit}, but the firmware wants metres: thrust "

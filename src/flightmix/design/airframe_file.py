@@ -53,7 +53,7 @@ from flightmix.model.airframe import (
     Surface,
     field_line,
 )
-from flightmix.model.constants import DEFAULT_AIR_DENSITY
+from flightmix.model.constants import DEFAULT_AIR_DENSITY, INCH_M
 from flightmix.textio import close_matches, read_text
 from flightmix.yamlnodes import compose, describe, node_line
 
@@ -138,7 +138,6 @@ MAX_NAME_CHARS = 100
 MAX_ACTUATORS = 64
 
 _FLOAT_RE = re.compile(r"[-+]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?")
-_INCH = 0.0254
 
 
 # -- entry points -------------------------------------------------------------------------------
@@ -529,7 +528,7 @@ def _propeller(m: _Map) -> Propeller:
     if m.has("diameter_m") and m.has("diameter_in"):
         raise m.error("diameter_in", "give diameter_m or diameter_in, not both")
     if m.has("diameter_in"):
-        diameter = m.positive("diameter_in", "propeller diameter, inches") * _INCH
+        diameter = m.positive("diameter_in", "propeller diameter, inches") * INCH_M
     else:
         diameter = m.number("diameter_m", "propeller diameter, m")
     polys = {

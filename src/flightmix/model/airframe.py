@@ -27,7 +27,13 @@ from flightmix.errors import AirframeError as AirframeError  # re-exported (old 
 from flightmix.errors import located
 from flightmix.firmware.schema import N_MIXER_OUTPUTS, SCHEMA
 from flightmix.model import motor as rotor_model
-from flightmix.model.constants import DEFAULT_AIR_DENSITY, GRAVITY, MIN_MOTOR_KV, WRENCH_AXES
+from flightmix.model.constants import (
+    DEFAULT_AIR_DENSITY,
+    GRAVITY,
+    INCH_M,
+    MIN_MOTOR_KV,
+    WRENCH_AXES,
+)
 
 Spin = Literal["CCW", "CW"]
 Vector = tuple[float, float, float]
@@ -44,7 +50,6 @@ MAX_PROPELLER_DIAMETER_M = 3.0
 #: accepted, with a warning naming the field.
 LARGE_ROTOR_DISTANCE_M = 3.0
 LARGE_PROPELLER_DIAMETER_M = 1.0
-_INCH_M = 0.0254
 #: Heights (m) where a ground-effect polynomial still pushing gets a warning.
 GROUND_EFFECT_FAR_M = (5.0, 20.0, 100.0)
 
@@ -626,9 +631,9 @@ class Airframe:
         if d <= LARGE_PROPELLER_DIAMETER_M:
             return
         field_path, shown, typed = f"{path}.diameter_m", f"{d:g} m", d
-        units = {"millimetres": 1e-3, "centimetres": 1e-2, "inches": _INCH_M}
+        units = {"millimetres": 1e-3, "centimetres": 1e-2, "inches": INCH_M}
         if f"{path}.diameter_in" in self.lines:
-            typed = d / _INCH_M
+            typed = d / INCH_M
             field_path, shown = f"{path}.diameter_in", f"{typed:g} in ({d:.3g} m)"
             del units["inches"]
         elif path == "propeller" and "prop_diameter" in self.lines:

@@ -17,6 +17,8 @@ ROSFLIGHT_SIM_GRAVITY = 9.81
 #: Air density the firmware assumes when no barometer updates it (the standard sea-level
 #: density), kg/m^3.
 DEFAULT_AIR_DENSITY = 1.225
+#: One inch, m (propeller diameters are sold in inches).
+INCH_M = 0.0254
 #: The firmware treats the motor model as off (every motor output 0) when MOTOR_KV is below
 #: this, V s/rad.
 MIN_MOTOR_KV = 1e-7
