@@ -11,7 +11,7 @@ import numpy as np
 from flightmix.check.context import Context, rotor_thrusts
 from flightmix.check.findings import Finding, make
 from flightmix.firmware.schema import N_MIXER_OUTPUTS
-from flightmix.model.constants import GRAVITY
+from flightmix.model.constants import GRAVITY, INCH_M, MIN_MOTOR_KV
 
 #: A back-EMF constant above this (V s/rad) is a motor rated in rpm/V (>= 1 rpm/V is 9.5 V s/rad
 #: only for absurd motors; real ones are 0.002..0.1 V s/rad).
@@ -41,7 +41,7 @@ def motor_constants(ctx: Context) -> Iterator[Finding]:
             ["MOTOR_KV"],
             lines=lines,
         )
-    elif kv < 1e-7:
+    elif kv < MIN_MOTOR_KV:
         yield make(
             "motor-constants",
             f"MOTOR_KV = {kv:g}: below 1e-7 the firmware logs an error and every motor output is 0",
@@ -51,7 +51,7 @@ def motor_constants(ctx: Context) -> Iterator[Finding]:
         )
     d = ctx.value("PROP_DIAMETER")
     if d > DIAMETER_INCHES_ABOVE:
-        unit, metres = ("inches", d * 0.0254) if d <= 40 else ("millimetres", d / 1000.0)
+        unit, metres = ("inches", d * INCH_M) if d <= 40 else ("millimetres", d / 1000.0)
         yield make(
             "prop-diameter-units",
             f"PROP_DIAMETER = {d:g} looks like {unit}, but the firmware wants metres: thrust "
@@ -85,7 +85,7 @@ def motor_constants(ctx: Context) -> Iterator[Finding]:
                 lines=lines,
             )
     positive = all(ctx.value(n) > 0 for n in ("PROP_CT", "PROP_DIAMETER", "BATT_VOLT_MAX"))
-    if positive and kv >= 1e-7 and r > 0 and ctx.t_max is None:
+    if positive and kv >= MIN_MOTOR_KV and r > 0 and ctx.t_max is None:
         yield make(
             "motor-constants",
             f"BATT_VOLT_MAX = {ctx.value('BATT_VOLT_MAX'):g} V, MOTOR_KV = {kv:g}, "

@@ -33,11 +33,11 @@ from typing import Any
 
 import numpy as np
 
-from flightmix.design.maths import omega_for_voltage
 from flightmix.errors import FormatError, located
 from flightmix.formats.base import Read, Written, clean, fmt_float32
 from flightmix.model.airframe import Airframe, Motor, Propeller, Rotor, Surface
 from flightmix.model.constants import DEFAULT_AIR_DENSITY, GRAVITY
+from flightmix.model.motor import RotorModel
 
 __all__ = ["INVENTED_BATTERY_V", "full_thrust", "read", "write"]
 
@@ -317,7 +317,7 @@ def _comment_model(text: str) -> dict[str, float] | None:
 def full_thrust(prop: Propeller, motor: Motor, rho: float, volts: float) -> float:
     """Thrust (N) of one rotor at full command: ``kT Omega_max^2`` at ``volts``
     (flightmix's rotor model, :mod:`flightmix.model.motor`): PX4's ``CA_ROTORn_CT``."""
-    omega = omega_for_voltage(prop, motor, rho, volts)
+    omega = RotorModel.of(prop, motor, rho).omega(volts)
     return prop.thrust_gain(rho) * omega * omega
 
 
@@ -334,8 +334,7 @@ def _rotor_model(
     C_T and C_Q solved for)."""
     values = _comment_model(text)
     if values is not None:
-        prop = Propeller(values["PROP_DIAMETER"], values["PROP_CT"], values["PROP_CQ"])
-        motor = Motor(values["MOTOR_RESISTANCE"], values["MOTOR_KV"], values["NO_LOAD_CURRENT"])
+        prop, motor = RotorModel.from_params(values).parts()
         volts = values["BATT_VOLT_MAX"] if battery_v is None else battery_v
         rho = values["air_density"]
         try:
@@ -561,7 +560,7 @@ def write(airframe: Airframe, extras: Mapping[str, Any]) -> Written:
         k = airframe.rotors.index(r)
         prop = airframe.rotor_propeller(k)
         motor = airframe.rotor_motor(k)
-        omega = omega_for_voltage(prop, motor, rho, airframe.battery_max_v)
+        omega = RotorModel.of(prop, motor, rho).omega(airframe.battery_max_v)
         ct = prop.thrust_gain(rho) * omega * omega
         km = r.spin_sign * prop.cq * prop.diameter_m / prop.ct
         params += [
