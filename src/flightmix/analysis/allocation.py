@@ -1,11 +1,15 @@
-"""How much of a multirotor's attainable set each allocation strategy uses, and hover after a
-motor failure.
+"""How much of a multirotor's attainable set each allocation strategy uses, its torque
+authority, and hover after a motor failure.
 
 :func:`vehicle_of_source` turns what ``flightmix plot`` / ``authority`` names (a canned mixer,
 a parameter file, an airframe file) into a :class:`Vehicle`: the motor columns of its
 effectiveness, their real bounds and the firmware mixer it flies with. :func:`analyse` then
 computes, at one collective command ``Fz``:
 
+- the torque authority: what the vehicle's firmware mixer delivers exactly about each axis
+  (:func:`flightmix.analysis.authority.authority`, the one authority computation; its
+  definition is that function's :class:`~flightmix.analysis.authority.Authority`), the figure
+  ``design`` and ``plot --authority`` report for the same vehicle at the same thrust;
 - the attainable torque set at that thrust (exact polytope: volume, axis limits);
 - for each strategy, the *fraction* of that set it delivers exactly (the thrust and all three
   torques produced as commanded, within :data:`DELIVERY_RTOL` of each row's span). For the
@@ -50,9 +54,11 @@ from flightmix.analysis.attainable import (
     torque_slice,
     zonotope_halfspaces,
 )
+from flightmix.analysis.authority import Authority, authority
 from flightmix.errors import AuthorityError
 from flightmix.firmware.mixer import DEFAULT_RHO, Mixer
 from flightmix.firmware.tables import OutputType
+from flightmix.model.vehicle import Plant
 from flightmix.params.paramset import ParamSet
 
 Array = NDArray[np.float64]
@@ -91,6 +97,10 @@ class Vehicle:
         ``"normalised"`` or ``"N"`` (then torques in N m).
     mass_kg
         The airframe's mass, when known.
+    plant
+        How all of the board's outputs act on the vehicle (for the torque authority).
+    rho, battery_v
+        Air density (kg/m^3) and battery voltage (V; ``None``: BATT_VOLT_MAX) to mix with.
     """
 
     name: str
@@ -102,6 +112,9 @@ class Vehicle:
     to_actuator: Callable[[NDArray[np.floating]], Array] | None
     units: str
     mass_kg: float | None = None
+    plant: Plant | None = None
+    rho: float = DEFAULT_RHO
+    battery_v: float | None = None
 
     @property
     def max_fz(self) -> float:
@@ -148,7 +161,8 @@ def vehicle_of_source(src: Any) -> Vehicle:
         lo, hi = np.full(n, idle), np.ones(n)
         units = "normalised"
     mass = -src.hover / GRAVITY if src.kind == "airframe" and src.hover else None
-    return Vehicle(src.name, b, lo, hi, columns, src.mixer, to_actuator, units, mass)
+    return Vehicle(src.name, b, lo, hi, columns, src.mixer, to_actuator, units, mass,
+                   plant, src.rho, src.battery_v)  # fmt: skip
 
 
 def vehicle_of_params(
@@ -175,7 +189,14 @@ def vehicle_of_params(
     except AuthorityError as exc:
         error = str(exc)
     resolved = SimpleNamespace(
-        name=name, mixer=mixer, plant=plant, mixer_error=error, hover=None, kind="params"
+        name=name,
+        mixer=mixer,
+        plant=plant,
+        mixer_error=error,
+        hover=None,
+        kind="params",
+        rho=DEFAULT_RHO if rho is None else rho,
+        battery_v=battery_v,
     )
     return vehicle_of_source(resolved)
 
@@ -219,8 +240,15 @@ class Hover:
 
 
 @dataclass(frozen=True, eq=False)
-class AuthorityResult:
-    """The analysis of one vehicle at one collective (see :func:`analyse`)."""
+class AllocationStudy:
+    """The analysis of one vehicle at one collective (see :func:`analyse`).
+
+    ``authority`` is the vehicle's torque authority (the one result type of
+    :mod:`flightmix.analysis.authority`: what its firmware mixer delivers exactly about each
+    axis at this thrust); ``axis_limits`` and ``volume`` describe the attainable set (what the
+    best allocation could reach with the same motors), which is larger for any vehicle with
+    more motors than controlled axes.
+    """
 
     vehicle: Vehicle
     failed: tuple[int, ...]
@@ -236,6 +264,7 @@ class AuthorityResult:
     #: Per strategy, (3, K, 2): how far it delivers exactly along K directions in each of the
     #: planes (Qx, Qy), (Qx, Qz), (Qy, Qz) (bisection); "attainable": the exact ray limits.
     sections: dict[str, Array] = field(default_factory=dict)
+    authority: Authority | None = None
 
     def thrust_fraction(self) -> float:
         """``fz`` as a fraction of the full collective of the intact vehicle."""
@@ -258,6 +287,15 @@ class AuthorityResult:
             "lost": list(self.hover.lost),
             "verdict": self.hover.verdict(),
         }
+        if self.authority is not None:
+            a = self.authority
+            out["authority"] = {
+                "feasible": a.feasible,
+                "axis_limits": {
+                    name: [-float(a.axis_limits[k, 0]), float(a.axis_limits[k, 1])]
+                    for k, name in enumerate(ROWS[1:])
+                },
+            }
         out["attainable"] = {
             "volume": self.volume,
             "axis_limits": {
@@ -293,14 +331,15 @@ class AuthorityResult:
             f"  motors: {', '.join(rotor(c) for c in v.columns)}"
             + (f"; failed: {', '.join(rotor(f) for f in self.failed)}" if self.failed else ""),
             f"  rank of (Fz, Qx, Qy, Qz) rows: {self.rank} of 4",
-            f"  attainable torque set at this thrust ({tu}): volume {self.volume:.4g}{volume_unit}",
         ]
-        for k, name in enumerate(("roll Qx", "pitch Qy", "yaw Qz")):
-            lo, hi = self.axis_limits[k]
-            shown = [
-                f"{sign}{abs(x):.4g}" if abs(x) > 0 else "0" for sign, x in (("-", lo), ("+", hi))
-            ]
-            lines.append(f"    {name:9s} {shown[0]} .. {shown[1]}{limit_unit}")
+        if self.authority is not None:
+            lines.append(f"  torque authority: what the firmware mixer delivers exactly ({tu}):")
+            lines += _limit_lines(self.authority.axis_limits, limit_unit)
+        lines.append(
+            f"  attainable torque set at this thrust ({tu}): volume {self.volume:.4g}{volume_unit}"
+            + (" (the best allocation's reach)" if self.authority is not None else "")
+        )
+        lines += _limit_lines(self.axis_limits, limit_unit)
         lines.append("  fraction of it delivered exactly (thrust and torques as commanded):")
         for name, f in self.fractions.items():
             bar = "#" * round(20 * f)
@@ -309,6 +348,16 @@ class AuthorityResult:
         for w in self.warnings:
             lines.append(f"  warning: {w}")
         return "\n".join(lines)
+
+
+def _limit_lines(limits: Array, unit: str) -> list[str]:
+    """``    roll Qx   -2.293 .. +2.293 N m`` lines of axis limits (3, 2)."""
+    lines = []
+    for k, name in enumerate(("roll Qx", "pitch Qy", "yaw Qz")):
+        lo, hi = limits[k]
+        shown = [f"{sign}{abs(x):.4g}" if abs(x) > 0 else "0" for sign, x in (("-", lo), ("+", hi))]
+        lines.append(f"    {name:9s} {shown[0]} .. {shown[1]}{unit}")
+    return lines
 
 
 def _tolerance(w4: Array, lo: Array, hi: Array) -> Array:
@@ -336,7 +385,7 @@ def analyse(
     strategies: Sequence[str] = STRATEGY_NAMES,
     samples: int = SAMPLES,
     keep_points: int = 0,
-) -> AuthorityResult:
+) -> AllocationStudy:
     """Authority of ``vehicle`` at collective ``fz`` with the ``failed`` outputs stopped.
 
     Parameters
@@ -398,6 +447,7 @@ def analyse(
             if feasible and lim <= 1e-9 * size:
                 lost.append(f"{sign}{'thrust' if k == 0 else name}")
     hover = Hover(bool(feasible), bool(feasible and index > 0), float(index), tuple(lost))
+    fw_authority = firmware_authority(vehicle, fz, failed=failed)
 
     fractions: dict[str, float] = {}
     points: dict[str, Array] = {}
@@ -405,8 +455,8 @@ def analyse(
         warnings.append("no torque is attainable at this thrust: every fraction is 0")
         for name in strategies:
             fractions[name] = 0.0
-        return AuthorityResult(vehicle, tuple(failed), fz, r, 0.0, limits, hover, fractions,
-                               tuple(warnings))  # fmt: skip
+        return AllocationStudy(vehicle, tuple(failed), fz, r, 0.0, limits, hover, fractions,
+                               tuple(warnings), authority=fw_authority)  # fmt: skip
     pts = sample_polytope(sl.halfspaces, sl.vertices, samples, seed=20150901)
     sections: dict[str, Array] = {}
     reach = _plane_reach(sl.halfspaces) if keep_points else np.zeros((3, 0))
@@ -433,8 +483,22 @@ def analyse(
             "firmware, ardupilot and betaflight keep the intact vehicle's mix (they do not "
             "reconfigure after a failure); px4 and optimal are told which motors failed"
         )
-    return AuthorityResult(vehicle, tuple(failed), fz, r, volume, limits, hover, fractions,
-                           tuple(warnings), sl.vertices, points, sections)  # fmt: skip
+    return AllocationStudy(vehicle, tuple(failed), fz, r, volume, limits, hover, fractions,
+                           tuple(warnings), sl.vertices, points, sections,
+                           fw_authority)  # fmt: skip
+
+
+def firmware_authority(
+    vehicle: Vehicle, fz: float, *, failed: Sequence[int] = ()
+) -> Authority | None:
+    """The torque authority of ``vehicle`` at collective ``fz`` with the ``failed`` outputs
+    stopped: :func:`flightmix.analysis.authority.authority` of its firmware mixer (which keeps
+    the intact vehicle's mix) acting on its plant. ``None`` when the vehicle has no plant."""
+    if vehicle.plant is None:
+        return None
+    plant = vehicle.plant.with_failed(list(failed)) if failed else vehicle.plant
+    return authority(vehicle.mixer, plant, hover=fz, hover_note=f"Fz = {fz:.4g}",
+                     directions=4, rho=vehicle.rho, battery_v=vehicle.battery_v)  # fmt: skip
 
 
 def allocator_for(name: str, vehicle: Vehicle, dead: NDArray[np.bool_]) -> Allocator:

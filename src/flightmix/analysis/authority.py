@@ -1,6 +1,32 @@
 """Torque authority: the roll, pitch and yaw torques a mixer delivers exactly at hover thrust.
 
-Computed here once; :mod:`flightmix.plot` draws it (formerly ``flightmix.plot.authority``).
+Computed here once (:func:`authority`, result :class:`Authority`); ``flightmix plot
+--authority`` draws it and ``flightmix authority`` reports it (with the attainable set beside
+it, :mod:`flightmix.analysis.allocation`); ``flightmix design`` reports the same figures for
+the mixer it designs (:func:`axis_authority`: the same definition in closed form along the
+designed mixer's columns, without running the firmware; a test holds the two equal).
+
+What "authority" means
+----------------------
+The torque about one axis (roll Qx, pitch Qy, yaw Qz, each sign) that the vehicle's *firmware
+mixer* delivers exactly, counted from hover:
+
+- held fixed: the thrust command (the hover thrust below), the other two torques (commanded 0),
+  and every force the vehicle gets (unchanged from hover within the tolerance);
+- at the hover thrust: an airframe's weight ``m g`` (or the thrust a command names,
+  ``flightmix authority --thrust-*``); without an airframe, the command at which the motors
+  average :data:`HOVER_THROTTLE` raw throttle;
+- within the firmware's limits: motors between ``MOTOR_IDLE_THR`` (when armed motors spin,
+  ``ARM_SPIN_MOTORS = 1``; else 0) and full throttle, servos within ``[-1, 1]``; a command the
+  firmware would scale down or clamp (saturation, yaw cut) is not delivered.
+
+This is the figure a user means: what the vehicle can do in flight with the mixer on its board.
+The *attainable set* (:func:`flightmix.analysis.attainable.torque_slice`) is larger for any
+vehicle with more motors than controlled axes: it is what the best possible allocation could
+reach with the same motors. A hexacopter X at its weight, say: the pseudo-inverse moves each
+rotor in proportion to its arm, so the two side rotors (largest roll arm) reach full throttle
+and idle first, at +-3.24 N m of roll, while the four others still have room; an optimal
+allocator goes on with those, to +-4.86 N m. ``flightmix authority`` prints both, labelled.
 
 How it is computed
 ------------------
@@ -176,7 +202,8 @@ class AuthorityPlane:
 
 @dataclass(frozen=True, eq=False)
 class Authority:
-    """Where a mixer can go in torque at hover thrust (see the module docstring).
+    """The torque authority of a vehicle: where its firmware mixer can go in torque at hover
+    thrust, delivered exactly (definition: the module docstring, "What authority means").
 
     Attributes
     ----------
@@ -464,7 +491,11 @@ def axis_limit_text(a: Authority, names: Sequence[str] = AXIS_NAMES) -> list[str
 class AxisAuthority:
     """The torque the airframe can add about one axis (N m) before an actuator leaves its range
     (a motor below idle or above full throttle, a servo beyond +-1); ``None`` for an axis it does
-    not control. ``limits`` names the actuator that runs out first on each side."""
+    not control. ``limits`` names the actuator that runs out first on each side.
+
+    The design's view of :class:`Authority` (the same definition, module docstring): along
+    the designed mixer's column for that axis, so the figures equal ``Authority.axis_limits``
+    of the same mixer at the same hover thrust."""
 
     axis: str
     negative_nm: float | None

@@ -58,13 +58,15 @@ def add_parser(subparsers: Any) -> None:
     """Add the ``authority`` subcommand to ``subparsers`` (an argparse subparsers action)."""
     p = subparsers.add_parser(
         "authority",
-        help="the attainable thrust/torque set, how much of it each allocation strategy "
-        "delivers, and hover after a motor failure",
+        help="the torque authority, the attainable thrust/torque set, how much of it each "
+        "allocation strategy delivers, and hover after a motor failure",
         description=(
-            "Exact attainable set of a multirotor (canned mixer, parameter file or airframe "
-            "file), the fraction of its torques each allocation strategy delivers exactly at "
-            "one thrust, and whether hover is controllable (Du-Quan-Cai ACAI), optionally "
-            "with failed motors."
+            "The torque authority of a multirotor (canned mixer, parameter file or airframe "
+            "file: what its firmware mixer delivers exactly about each axis at one thrust, "
+            "the figures design and plot --authority report), its exact attainable set (what "
+            "the best allocation could reach), the fraction of it each allocation strategy "
+            "delivers exactly, and whether hover is controllable (Du-Quan-Cai ACAI), "
+            "optionally with failed motors."
         ),
     )
     p.add_argument("target", metavar="TARGET", help="canned mixer, parameter file or airframe")

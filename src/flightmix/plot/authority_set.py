@@ -104,7 +104,7 @@ def stretch_of(extent: tuple[float, float]) -> float:
 
 def render_attainable(result: Any) -> Any:
     """A matplotlib Figure of ``result`` (an :class:`~flightmix.analysis.allocation.
-    AuthorityResult` computed with ``keep_points``).
+    AllocationStudy` computed with ``keep_points``).
 
     Strategies whose section outlines coincide are drawn as one dashed line in their colours
     in turn, so each stays visible, and share one legend entry (``firmware = px4``). A section
