@@ -178,11 +178,22 @@ def vehicle_of_params(
     ``rho`` (kg/m^3, default the standard 1.225) and ``battery_v`` (V, default BATT_VOLT_MAX)
     are the air density and battery voltage of the motor model of a ``USE_MOTOR_PARAM = 1``
     mixer (the bounds in rotor speed squared are those of raw ``[idle, 1]`` at that voltage)."""
+    return vehicle_of_mixer(Mixer(params), name, rho=rho, battery_v=battery_v)
+
+
+def vehicle_of_mixer(
+    mixer: Mixer,
+    name: str = "parameters",
+    *,
+    rho: float | None = None,
+    battery_v: float | None = None,
+) -> Vehicle:
+    """The :class:`Vehicle` of a firmware-equivalent mixer already built from a parameter set
+    (:func:`vehicle_of_params` without building it again)."""
     from types import SimpleNamespace
 
     from flightmix.analysis.authority import plant_of_mixer
 
-    mixer = Mixer(params)
     plant, error = None, None
     try:
         plant = plant_of_mixer(mixer, rho=DEFAULT_RHO if rho is None else rho, battery_v=battery_v)

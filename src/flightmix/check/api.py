@@ -37,6 +37,7 @@ from flightmix.errors import EXIT_FOUND_ERROR, EXIT_OK, ParamError, expect_type
 from flightmix.firmware.boards import DEFAULT_BOARD, Board
 from flightmix.firmware.boards import board as get_board
 from flightmix.firmware.canned import CUSTOM_MIXER_ID
+from flightmix.firmware.mixer import Mixer
 from flightmix.firmware.schema import SCHEMA, ParamValue, coerce_value, output_type_param
 from flightmix.model.airframe import Airframe
 from flightmix.params.paramset import ParamSet
@@ -140,6 +141,7 @@ def check_params(
     board: str | Board = DEFAULT_BOARD,
     airframe: AirframeLike | None = None,
     present: Iterable[str] | None = None,
+    mixer: Mixer | None = None,
 ) -> list[Finding]:
     """Run every rule on a parameter set, as the board would hold it after loading it.
 
@@ -158,6 +160,9 @@ def check_params(
         Every name the parameter file gives, including entries rosflight_io would skip
         (default: those of ``params``); ``primary-missing`` says when PRIMARY_MIXER is given
         but skipped.
+    mixer
+        The firmware-equivalent mixer the caller already built from ``params``; used (not
+        built again) when the board holds ``params`` as given.
 
     Returns
     -------
@@ -173,7 +178,9 @@ def check_params(
     given = frozenset(pset) if present is None else frozenset(present)
     # Extreme values (a 3e38 gain) overflow float32 on the way; the rules report them.
     with np.errstate(all="ignore"):
-        ctx = build_context(pset, board_, expected, frozenset(pset), given - frozenset(pset))
+        held = mixer if mixer is not None and mixer.params == pset else None
+        ctx = build_context(pset, board_, expected, frozenset(pset), given - frozenset(pset),
+                            mixer=held)  # fmt: skip
         for rule in RULE_FUNCTIONS:
             findings.extend(_as_held(f, ctx) for f in rule(ctx))
     return sort_findings(findings)

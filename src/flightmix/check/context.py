@@ -231,13 +231,15 @@ def build_context(
     airframe: ExpectedAirframe | None,
     present: frozenset[str] | None = None,
     skipped: frozenset[str] = frozenset(),
+    mixer: Mixer | None = None,
 ) -> Context:
     """Initialise the firmware-equivalent mixer from ``params`` and derive what the rules need.
 
     ``params`` must hold only board parameters with valid header codes (the caller reports and
     removes the others). ``present`` are the names the file gives (default: those of ``params``).
+    ``mixer``: the one already built from ``params``, if any (then not built again).
     """
-    mixer = Mixer(params)
+    mixer = Mixer(params) if mixer is None else mixer
     primary_id = params.int_value("PRIMARY_MIXER")
     secondary_id = params.int_value("SECONDARY_MIXER")
     use_mp = params.int_value("USE_MOTOR_PARAM") != 0

@@ -193,12 +193,16 @@ def run(args: argparse.Namespace) -> int:
         "airframe_file": args.airframe,
         "params": args.params,
     }
-    refusal = _preflight(args, params, airframe, scenario, names)
+    if many:
+        refusal = _preflight(args, params, airframe, scenario, names)
+        return _monte_carlo(args, params, airframe, scenario, names) if refusal is None else refusal
+    from flightmix.firmware.mixer import Mixer
+
+    mixer = Mixer(params)  # the one mixer of the run: checked, then flown
+    refusal = _preflight(args, params, airframe, scenario, names, mixer)
     if refusal is not None:
         return refusal
-    if many:
-        return _monte_carlo(args, params, airframe, scenario, names)
-    return _one_flight(args, params, airframe, scenario, sensors, names)
+    return _one_flight(args, mixer, airframe, scenario, sensors, names)
 
 
 def _scenario(args: argparse.Namespace) -> Any:
@@ -256,13 +260,18 @@ def _gyro_bias(args: argparse.Namespace) -> tuple[float, float, float]:
 
 
 def _preflight(
-    args: argparse.Namespace, params: Any, airframe: Any, scenario: Any, names: dict[str, Any]
+    args: argparse.Namespace,
+    params: Any,
+    airframe: Any,
+    scenario: Any,
+    names: dict[str, Any],
+    mixer: Any = None,
 ) -> int | None:
     """Refuse (exit 2, the findings listed) or ground (exit 1) before flying; None: fly."""
     from flightmix.cli.common import dumps_json
     from flightmix.sim.preflight import preflight
 
-    pre = preflight(params, airframe, scenario)
+    pre = preflight(params, airframe, scenario, mixer=mixer)
     for f in pre.warnings:
         print(f"flightmix: warning: preflight check: {f.rule}: {f.text()}", file=sys.stderr)
     if pre.errors and not args.no_check:
@@ -298,7 +307,7 @@ def _preflight(
 
 def _one_flight(
     args: argparse.Namespace,
-    params: Any,
+    mixer: Any,
     airframe: Any,
     scenario: Any,
     sensors: Any,
@@ -326,7 +335,7 @@ def _one_flight(
         )
         names = {**names, "seed": args.seed, "variant": args.variant}
     result = simulate(
-        params,
+        mixer,
         airframe,
         scenario,
         rate_hz=args.rate_hz,

@@ -4,7 +4,8 @@
 other name (:data:`flightmix.alloc.strategies.STRATEGY_NAMES`) drives the motors instead:
 
 - The strategy is built from the *intact* vehicle the mixer was made for
-  (:func:`flightmix.analysis.allocation.vehicle_of_params`): the effectiveness of the motor
+  (:func:`flightmix.analysis.allocation.vehicle_of_mixer`, from the run's own firmware
+  mixer, not built again): the effectiveness of the motor
   columns and their bounds in the mixer's own units (raw throttle ``[idle, 1]`` for a
   normalised mixer; for ``USE_MOTOR_PARAM = 1`` rotor speed squared between idle and full
   throttle through the board's motor model at BATT_VOLT_MAX and the air density the sim's mixer
@@ -37,7 +38,7 @@ from flightmix.alloc.base import Allocator
 from flightmix.alloc.strategies import STRATEGY_NAMES
 from flightmix.errors import AuthorityError, SimError
 from flightmix.firmware import kernel as fk
-from flightmix.params.paramset import ParamSet
+from flightmix.firmware.mixer import Mixer
 
 #: The names ``simulate(allocator=...)`` and ``flightmix sim --allocator`` take.
 ALLOCATOR_NAMES: tuple[str, ...] = STRATEGY_NAMES
@@ -62,8 +63,9 @@ class MotorAllocator:
     ----------
     name
         A strategy name other than ``firmware``.
-    params
-        The board's parameters (the primary mixer and, for a physical one, the motor model).
+    mixer
+        The firmware-equivalent mixer of the board's parameters (its primary mixer and, for a
+        physical one, the motor model), as the simulation built it.
     rho
         Air density (kg/m^3) of the board's motor model (the one the sim's mixer uses).
 
@@ -73,14 +75,14 @@ class MotorAllocator:
         The mixer has no multirotor vehicle to allocate on (fixed wing, invalid mixer, ...).
     """
 
-    def __init__(self, name: str, params: ParamSet, rho: float) -> None:
-        from flightmix.analysis.allocation import vehicle_of_params
+    def __init__(self, name: str, mixer: Mixer, rho: float) -> None:
+        from flightmix.analysis.allocation import vehicle_of_mixer
 
         self.name = check_allocator_name(name)
         if name == FIRMWARE:
             raise SimError("allocator: firmware is the board's own mix, not a MotorAllocator")
         try:
-            self.vehicle = vehicle_of_params(params, name="the mixer", rho=rho)
+            self.vehicle = vehicle_of_mixer(mixer, name="the mixer", rho=rho)
         except AuthorityError as exc:
             raise SimError(f"allocator {name}: {exc}") from None
         self.channels = np.array(self.vehicle.columns, dtype=np.int64)

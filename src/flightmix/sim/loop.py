@@ -279,7 +279,7 @@ def _rotor_warnings(mixer: Mixer, airframe: Airframe) -> list[str]:
 
 
 def simulate(
-    params: ParamSet | Mapping[str, object] | None,
+    params: ParamSet | Mapping[str, object] | Mixer | None,
     airframe: Airframe,
     scenario: Scenario,
     *,
@@ -300,7 +300,8 @@ def simulate(
     ----------
     params
         The board's parameters (a :class:`~flightmix.ParamSet` or a mapping; missing ones take
-        the firmware defaults).
+        the firmware defaults), or the :class:`~flightmix.Mixer` already built from them (the
+        run then uses it and builds none: the mixer is built once per run).
     airframe
         The vehicle; it must give ``inertia_kg_m2``.
     scenario
@@ -356,9 +357,9 @@ def simulate(
         raise SimError(f"substeps: expected an integer 1..64, got {substeps!r}")
     check_allocator_name(allocator)
     sensors = sensors or SensorModel()
-    pset = _param_values(params)
+    mixer = params if isinstance(params, Mixer) else Mixer(_param_values(params))
+    pset = mixer.params
     values = _as_float_map_full(pset)
-    mixer = Mixer(pset)
     veh = vehicle if vehicle is not None else vehicle_from_airframe(airframe)
     sensed_batt = scenario.firmware_battery_v
     sensed_rho: float | None = None
@@ -366,7 +367,7 @@ def simulate(
         sensed_rho = scenario.sensed_air_density(airframe.air_density)
     board = board_controller(values, airframe.air_density if sensed_rho is None else sensed_rho)
     rho_mixer = veh.rho if sensed_rho is None else sensed_rho
-    motors = None if allocator == FIRMWARE else MotorAllocator(allocator, pset, rho_mixer)
+    motors = None if allocator == FIRMWARE else MotorAllocator(allocator, mixer, rho_mixer)
     warnings = list(mixer.init_warnings) + _rotor_warnings(mixer, airframe.checked())
     lifts = any(r.axis[2] < -0.5 for r in airframe.rotors)
     if scenario.start == "trimmed-glide" and airframe.aero is None:
@@ -494,7 +495,7 @@ def simulate(
                     mixer = Mixer(pset)
                     mats, live, kinds, aux_values, icfg, fcfg = mixer.kernel_inputs()
                     if motors is not None:  # the new mixer's vehicle, told of stopped motors
-                        motors = MotorAllocator(allocator, pset, rho_mixer)
+                        motors = MotorAllocator(allocator, mixer, rho_mixer)
                         for i in range(n):
                             if health[i] == 0.0:
                                 motors.set_thrust(int(rotors[i, ph.R_OUT]), 0.0)

@@ -16,6 +16,7 @@ from flightmix.check.findings import Finding, Severity
 from flightmix.design import Airframe
 from flightmix.design.maths import GRAVITY
 from flightmix.errors import ScenarioError
+from flightmix.firmware.mixer import Mixer
 from flightmix.params.paramset import ParamSet
 from flightmix.sim import physics as ph
 from flightmix.sim.scenario import BUILTIN, Scenario, builtin_scenario
@@ -99,9 +100,14 @@ class Preflight:
 
 
 def preflight(
-    params: ParamSet | Mapping[str, object], airframe: Airframe, scenario: Scenario
+    params: ParamSet | Mapping[str, object],
+    airframe: Airframe,
+    scenario: Scenario,
+    *,
+    mixer: Mixer | None = None,
 ) -> Preflight:
-    """Check ``params`` on ``airframe`` for ``scenario``.
+    """Check ``params`` on ``airframe`` for ``scenario`` (``mixer``: the firmware-equivalent
+    mixer already built from ``params``, used instead of building another).
 
     Raises
     ------
@@ -109,7 +115,7 @@ def preflight(
         The scenario is for another kind of vehicle (:func:`check_scenario_fits`).
     """
     check_scenario_fits(scenario, airframe)
-    findings = check_params(params, airframe=airframe)
+    findings = check_params(params, airframe=airframe, mixer=mixer)
     lift = None
     if lift_rotors(airframe) and scenario.vehicle == "multirotor":
         lift = lift_criterion(vehicle_from_airframe(airframe), airframe.mass_kg)
