@@ -44,8 +44,21 @@ ALLOWED: dict[str, set[str]] = {
     # The simulator runs check's rules before flying (check imports nothing of sim).
     "sim": {*UTIL, "firmware", "params", "design", "check", "model", "analysis", "alloc"},
     "board": {*UTIL, "firmware", "params", "check", "model"},
+    # The input resolver (a name or file -> a vehicle source), below plot and the CLI.
+    "resolve": {*UTIL, "firmware", "params", "model", "analysis", "design"},
     # Pictures: may read everything of the core, never the CLI.
-    "plot": {*UTIL, "firmware", "params", "design", "check", "model", "analysis", "alloc", "sim"},
+    "plot": {
+        *UTIL,
+        "firmware",
+        "params",
+        "design",
+        "check",
+        "model",
+        "analysis",
+        "alloc",
+        "sim",
+        "resolve",
+    },
     # The shell: may import everything.
     "cli": {"*"},
     "__main__": {"cli"},

@@ -2,7 +2,8 @@
 authority, and hover after a motor failure.
 
 :func:`vehicle_of_source` turns what ``flightmix plot`` / ``authority`` names (a canned mixer,
-a parameter file, an airframe file) into a :class:`Vehicle`: the motor columns of its
+a parameter file, an airframe file; resolved by :func:`flightmix.resolve.load_source`)
+into a :class:`Vehicle`: the motor columns of its
 effectiveness, their real bounds and the firmware mixer it flies with. :func:`analyse` then
 computes, at one collective command ``Fz``:
 
@@ -55,6 +56,7 @@ from flightmix.analysis.attainable import (
     zonotope_halfspaces,
 )
 from flightmix.analysis.authority import Authority, authority
+from flightmix.analysis.source import VehicleSource
 from flightmix.errors import AuthorityError
 from flightmix.firmware.mixer import DEFAULT_RHO, Mixer
 from flightmix.firmware.tables import OutputType
@@ -123,8 +125,8 @@ class Vehicle:
         return float(np.sum(np.minimum(w[0] * self.upper, w[0] * self.lower)))
 
 
-def vehicle_of_source(src: Any) -> Vehicle:
-    """The :class:`Vehicle` of a resolved :class:`flightmix.plot.source.PlotSource`.
+def vehicle_of_source(src: VehicleSource) -> Vehicle:
+    """The :class:`Vehicle` of a resolved source (:func:`flightmix.resolve.load_source`).
 
     Raises
     ------
@@ -190,25 +192,16 @@ def vehicle_of_mixer(
 ) -> Vehicle:
     """The :class:`Vehicle` of a firmware-equivalent mixer already built from a parameter set
     (:func:`vehicle_of_params` without building it again)."""
-    from types import SimpleNamespace
-
     from flightmix.analysis.authority import plant_of_mixer
 
+    air = DEFAULT_RHO if rho is None else rho
     plant, error = None, None
     try:
-        plant = plant_of_mixer(mixer, rho=DEFAULT_RHO if rho is None else rho, battery_v=battery_v)
+        plant = plant_of_mixer(mixer, rho=air, battery_v=battery_v)
     except AuthorityError as exc:
         error = str(exc)
-    resolved = SimpleNamespace(
-        name=name,
-        mixer=mixer,
-        plant=plant,
-        mixer_error=error,
-        hover=None,
-        kind="params",
-        rho=DEFAULT_RHO if rho is None else rho,
-        battery_v=battery_v,
-    )
+    resolved = VehicleSource("params", name, mixer, plant, rho=air, battery_v=battery_v,
+                             mixer_error=error, params=mixer.params)  # fmt: skip
     return vehicle_of_source(resolved)
 
 

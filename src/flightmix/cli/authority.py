@@ -91,7 +91,7 @@ def add_parser(subparsers: Any) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run ``flightmix authority`` with parsed ``args``; returns the exit code."""
     from flightmix.analysis.allocation import analyse, collective_for, vehicle_of_source
-    from flightmix.plot.source import load_source
+    from flightmix.resolve import load_source
 
     if args.plot is not None:
         from flightmix.plot.authority_set import check_output
@@ -99,8 +99,10 @@ def run(args: argparse.Namespace) -> int:
         check_output(args.plot, force=args.force)
     source = load_source(args.target)
     vehicle = vehicle_of_source(source)
-    # the rotors' names as the picture and every command give them: "lift_fr", "rotor0"
-    rotor_names = {r.output: r.label.split(" (out ")[0] for r in source.layout.rotors}
+    # the rotors' names as the picture and every command give them: "lift_fr", else "rotor0"
+    af = source.airframe
+    rotors = af.rotors if af is not None else ()
+    rotor_names = {r.output: r.name or f"rotor{i}" for i, r in enumerate(rotors)}
     fz = collective_for(
         vehicle, thrust_fraction=args.thrust_fraction, thrust_n=args.thrust_n,
         mass_kg=args.mass_kg,
