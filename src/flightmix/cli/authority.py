@@ -58,13 +58,15 @@ def add_parser(subparsers: Any) -> None:
     """Add the ``authority`` subcommand to ``subparsers`` (an argparse subparsers action)."""
     p = subparsers.add_parser(
         "authority",
-        help="the attainable thrust/torque set, how much of it each allocation strategy "
-        "delivers, and hover after a motor failure",
+        help="the torque authority, the attainable thrust/torque set, how much of it each "
+        "allocation strategy delivers, and hover after a motor failure",
         description=(
-            "Exact attainable set of a multirotor (canned mixer, parameter file or airframe "
-            "file), the fraction of its torques each allocation strategy delivers exactly at "
-            "one thrust, and whether hover is controllable (Du-Quan-Cai ACAI), optionally "
-            "with failed motors."
+            "The torque authority of a multirotor (canned mixer, parameter file or airframe "
+            "file: what its firmware mixer delivers exactly about each axis at one thrust, "
+            "the figures design and plot --authority report), its exact attainable set (what "
+            "the best allocation could reach), the fraction of it each allocation strategy "
+            "delivers exactly, and whether hover is controllable (Du-Quan-Cai ACAI), "
+            "optionally with failed motors."
         ),
     )
     p.add_argument("target", metavar="TARGET", help="canned mixer, parameter file or airframe")
@@ -89,7 +91,7 @@ def add_parser(subparsers: Any) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run ``flightmix authority`` with parsed ``args``; returns the exit code."""
     from flightmix.analysis.allocation import analyse, collective_for, vehicle_of_source
-    from flightmix.plot.source import load_source
+    from flightmix.resolve import load_source
 
     if args.plot is not None:
         from flightmix.plot.authority_set import check_output
@@ -97,8 +99,10 @@ def run(args: argparse.Namespace) -> int:
         check_output(args.plot, force=args.force)
     source = load_source(args.target)
     vehicle = vehicle_of_source(source)
-    # the rotors' names as the picture and every command give them: "lift_fr", "rotor0"
-    rotor_names = {r.output: r.label.split(" (out ")[0] for r in source.layout.rotors}
+    # the rotors' names as the picture and every command give them: "lift_fr", else "rotor0"
+    af = source.airframe
+    rotors = af.rotors if af is not None else ()
+    rotor_names = {r.output: r.name or f"rotor{i}" for i, r in enumerate(rotors)}
     fz = collective_for(
         vehicle, thrust_fraction=args.thrust_fraction, thrust_n=args.thrust_n,
         mass_kg=args.mass_kg,
