@@ -21,13 +21,9 @@ import timeit
 import numpy as np
 
 from flightmix.alloc.strategies import STRATEGY_NAMES, strategy
-from flightmix.analysis.attainable import (
-    sample_polytope,
-    thrust_torque_rows,
-    torque_slice,
-    zonotope_halfspaces,
-)
+from flightmix.analysis.attainable import sample_polytope, torque_slice, zonotope_halfspaces
 from flightmix.firmware.canned import canned_mixer
+from flightmix.model.effectiveness import thrust_torque_rows
 
 
 def rows_of(name: str) -> np.ndarray:

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from flightmix import Mixer
-from flightmix.commands import OUTPUT_COLUMNS, read_commands, write_outputs
 from flightmix.errors import CommandFileError, FlightmixError
+from flightmix.logs.commands import OUTPUT_COLUMNS, read_commands, write_outputs
 
 
 def _write(tmp_path: Path, text: str) -> Path:

@@ -209,7 +209,7 @@ def test_command_logs_that_never_end_are_refused(
         assert "not a regular file" in err
     assert sorted(os.listdir(tmp_path)) == ["fifo.csv"]
     with pytest.raises(CommandFileError, match="not a regular file"):
-        flightmix.commands.read_commands(fifo)  # type: ignore[attr-defined]
+        flightmix.logs.commands.read_commands(fifo)  # type: ignore[attr-defined]
 
 
 def test_plot_names_files_it_cannot_draw_in_text(

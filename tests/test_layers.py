@@ -1,58 +1,51 @@
-"""The package map of the README, kept true: which flightmix package may import which.
+"""The layers of flightmix, kept true: which unit may import which.
 
-Every ``import`` of every module is read with :mod:`ast` (also imports inside functions, which
-still make a dependency). A *unit* is a top-level package or module of flightmix (``firmware``,
-``errors``, ...); ``<top>`` is ``flightmix/__init__.py`` itself.
+Every ``import`` of every module is read with :mod:`ast` (also imports inside functions and under
+``TYPE_CHECKING``, which still make a dependency). A *unit* is a top-level package or module of
+flightmix (``firmware``, ``errors``, ...); ``<top>`` is ``flightmix/__init__.py`` itself.
 
-Adjust :data:`ALLOWED` when a layer lands (the ``model`` branch adds ``model``, ``analysis`` and
-``alloc``; their rows are here already, so they are checked as soon as they exist).
+:data:`LAYERS` lists the layers bottom up. A unit may import the units of every lower layer and
+never a unit of a higher one. Inside a layer its units are independent of each other, unless the
+layer is ``ordered``: then a unit may also import the units listed before it in that layer (a
+one-way order). There is no exception list: a new dependency that breaks the order means moving
+code to the layer it belongs to, not allowing it here.
 """
 
 from __future__ import annotations
 
 import ast
+from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
 
-SRC = Path(__file__).resolve().parents[1] / "src" / "flightmix"
+ROOT = Path(__file__).resolve().parents[1]
+SRC = ROOT / "src" / "flightmix"
 
-#: The "core": everything that is neither a shell (plot, cli) nor the top-level re-exports.
-UTIL = {"errors", "textio", "yamlnodes", "atomic", "jit"}
-#: unit -> the flightmix units it may import (itself always allowed); a dotted entry such as
-#: ``firmware.schema`` allows that module (and its submodules) only.
-ALLOWED: dict[str, set[str]] = {
-    "errors": set(),
-    "textio": {"errors"},
-    "yamlnodes": {"errors", "textio"},
-    "atomic": {"errors"},
-    "jit": set(),
-    # The value layer: nothing of flightmix but the errors and the firmware's constants/schema.
-    "model": {"errors", "constants", "firmware.schema", "firmware.names"},
-    # The firmware-equivalent mixer: parameter sets are its input (params.paramset).
-    "firmware": {*UTIL, "params", "model"},
-    "params": {*UTIL, "firmware", "model"},
-    # The allocators use the attainable set's geometry (which imports nothing of alloc).
-    "alloc": {*UTIL, "model", "firmware", "params", "analysis.attainable"},
-    "analysis": {*UTIL, "model", "firmware", "params", "alloc"},
-    # The exact CSV reader (commands) and the chunked readers and writers (logs) are one layer.
-    "commands": {*UTIL, "firmware", "model", "logs"},
-    "logs": {*UTIL, "firmware", "model", "commands"},
-    "design": {*UTIL, "firmware", "params", "model", "analysis", "alloc"},
-    "check": {*UTIL, "firmware", "params", "design", "model", "analysis", "alloc"},
-    "formats": {*UTIL, "firmware", "params", "design", "model", "analysis", "alloc"},
-    # The simulator runs check's rules before flying (check imports nothing of sim).
-    "sim": {*UTIL, "firmware", "params", "design", "check", "model", "analysis", "alloc"},
-    "board": {*UTIL, "firmware", "params", "check", "model"},
-    # Pictures: may read everything of the core, never the CLI.
-    "plot": {*UTIL, "firmware", "params", "design", "check", "model", "analysis", "alloc", "sim"},
-    # The shell: may import everything.
-    "cli": {"*"},
-    "__main__": {"cli"},
-    # The public re-exports of flightmix/__init__.py: the core, not the shells.
-    "<top>": {*UTIL, "firmware", "params", "design", "check", "model", "analysis", "alloc", "sim"},
-}
-#: Third-party packages allowed only in these modules (plus ``*`` for anywhere).
+
+@dataclass(frozen=True)
+class Layer:
+    """One layer: its name and its units, in their order."""
+
+    name: str
+    units: tuple[str, ...]
+    #: Whether a unit may import the units listed before it in this layer.
+    ordered: bool = False
+
+
+#: The layers, bottom up.
+LAYERS: tuple[Layer, ...] = (
+    Layer("utilities", ("errors", "textio", "yamlnodes", "atomic", "jit"), ordered=True),
+    Layer("parameters", ("params",)),
+    Layer("model", ("model",)),
+    Layer("firmware", ("firmware",)),
+    Layer("allocation and analysis", ("alloc", "analysis"), ordered=True),
+    Layer("tools", ("design", "check", "formats", "sim", "logs", "board"), ordered=True),
+    Layer("public names", ("<top>",)),
+    Layer("pictures", ("plot",)),
+    Layer("shells", ("cli", "__main__"), ordered=True),
+)
+#: Third-party packages allowed only in these modules.
 EXTERNAL_ONLY_IN: dict[str, set[str]] = {
     # The drawing modules of plot.
     "matplotlib": {
@@ -63,8 +56,26 @@ EXTERNAL_ONLY_IN: dict[str, set[str]] = {
     # Loaded once, for every compiled kernel.
     "numba": {"flightmix.jit"},
 }
-#: Units nothing in the core may import.
+#: Units nothing of the core may import: they sit above every other layer.
 SHELLS = {"plot", "cli", "__main__"}
+
+
+def _position(unit: str) -> tuple[int, int]:
+    """(layer index, index inside the layer) of ``unit``."""
+    for i, layer in enumerate(LAYERS):
+        if unit in layer.units:
+            return i, layer.units.index(unit)
+    raise KeyError(unit)
+
+
+def may_import(unit: str, target: str) -> bool:
+    """Whether ``unit`` may import ``target`` (both units of :data:`LAYERS`)."""
+    if unit == target:
+        return True
+    (layer, place), (target_layer, target_place) = _position(unit), _position(target)
+    if target_layer != layer:
+        return target_layer < layer
+    return LAYERS[layer].ordered and target_place < place
 
 
 def _module_name(path: Path) -> str:
@@ -98,35 +109,76 @@ def _imports(path: Path) -> list[tuple[int, str]]:
 FILES = sorted(SRC.rglob("*.py"))
 
 
-def test_every_unit_has_a_rule() -> None:
+def _unit_graph() -> dict[str, set[str]]:
+    """unit -> the other units it imports."""
+    graph: dict[str, set[str]] = {}
+    for path in FILES:
+        unit = _unit(_module_name(path))
+        targets = graph.setdefault(unit, set())
+        for _, imported in _imports(path):
+            if imported.split(".")[0] == "flightmix" and _unit(imported) != unit:
+                targets.add(_unit(imported))
+    return graph
+
+
+def _a_cycle(graph: dict[str, set[str]]) -> list[str]:
+    """One cycle of ``graph`` as a path ``[a, b, ..., a]``, or ``[]`` when it has none."""
+    state: dict[str, int] = {}  # 1: on the current path, 2: done
+    path: list[str] = []
+
+    def visit(node: str) -> list[str]:
+        state[node] = 1
+        path.append(node)
+        for nxt in sorted(graph.get(node, ())):
+            if state.get(nxt) == 1:
+                return [*path[path.index(nxt) :], nxt]
+            if nxt not in state and (found := visit(nxt)):
+                return found
+        path.pop()
+        state[node] = 2
+        return []
+
+    for node in sorted(graph):
+        if node not in state and (found := visit(node)):
+            return found
+    return []
+
+
+def test_every_unit_is_in_exactly_one_layer() -> None:
+    listed = [u for layer in LAYERS for u in layer.units]
+    assert len(listed) == len(set(listed)), "a unit is listed twice"
     units = {_unit(_module_name(p)) for p in FILES}
-    assert units - set(ALLOWED) == set(), "add a row to ALLOWED (and a line to the README map)"
+    assert units - set(listed) == set(), "add the unit to LAYERS"
+    assert set(listed) - units == set(), "LAYERS names a unit that does not exist"
 
 
 @pytest.mark.parametrize("path", FILES, ids=lambda p: _module_name(p))
 def test_import_directions(path: Path) -> None:
     module = _module_name(path)
     unit = _unit(module)
-    allowed = ALLOWED[unit]
     wrong = []
     for line, imported in _imports(path):
         top = imported.split(".")[0]
         if top == "flightmix":
             target = _unit(imported)
-            if target == unit or "*" in allowed:
-                continue
-            dotted = imported.removeprefix("flightmix.")
-            ok = target in allowed or any(
-                dotted == a or dotted.startswith(a + ".") for a in allowed
-            )
-            if not ok:
+            if not may_import(unit, target):
                 wrong.append(f"line {line}: imports {imported} ({unit} may not import {target})")
         elif top in EXTERNAL_ONLY_IN and module not in EXTERNAL_ONLY_IN[top]:
             wrong.append(f"line {line}: imports {top} (only in {sorted(EXTERNAL_ONLY_IN[top])})")
     assert wrong == [], f"{module}: " + "; ".join(wrong)
 
 
-def test_no_core_rule_allows_a_shell() -> None:
-    for unit, allowed in ALLOWED.items():
-        if unit not in SHELLS:
-            assert not allowed & SHELLS, unit
+def test_the_unit_import_graph_has_no_cycle() -> None:
+    assert _a_cycle(_unit_graph()) == []
+
+
+def test_the_cycle_finder_finds_a_cycle() -> None:
+    assert _a_cycle({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": set()}) == ["a", "b", "c", "a"]
+    assert _a_cycle({"a": {"b"}, "b": set()}) == []
+
+
+def test_the_shells_are_the_top_layers() -> None:
+    shell_layers = {_position(u)[0] for u in SHELLS}
+    core_layers = {_position(u)[0] for layer in LAYERS for u in layer.units if u not in SHELLS}
+    assert min(shell_layers) > max(core_layers)
+    assert all(set(LAYERS[i].units) <= SHELLS for i in shell_layers)

@@ -10,11 +10,11 @@ import pytest
 
 import flightmix
 from flightmix import ParamSet
-from flightmix.firmware.schema import MAX_NAME_LENGTH, SCHEMA
+from flightmix.params.schema import MAX_NAME_LENGTH, SCHEMA
 
 DOCTEST_MODULES = [
     "flightmix.errors",
-    "flightmix.firmware.schema",
+    "flightmix.params.schema",
     "flightmix.firmware.tables",
     "flightmix.firmware.canned",
     "flightmix.firmware.mixer",

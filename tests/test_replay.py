@@ -18,8 +18,8 @@ import pytest
 
 from flightmix import Mixer
 from flightmix.cli import main
-from flightmix.commands import OUTPUT_COLUMNS, read_commands
 from flightmix.errors import CommandFileError, MixerError, OutputExistsError
+from flightmix.logs.commands import OUTPUT_COLUMNS, read_commands
 from flightmix.logs.csvformat import RowFormatter, python_row
 from flightmix.logs.readers import open_commands
 from flightmix.logs.replay import replay

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from flightmix.alloc.strategies import strategy
-from flightmix.analysis.attainable import thrust_torque_rows
 from flightmix.firmware.canned import canned_mixer
+from flightmix.model.effectiveness import thrust_torque_rows
 
 
 def canned_w(name: str) -> np.ndarray:

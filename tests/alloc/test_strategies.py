@@ -8,14 +8,10 @@ import pytest
 from flightmix.alloc.base import pinv_mixer
 from flightmix.alloc.firmware import FirmwareAllocator
 from flightmix.alloc.strategies import STRATEGY_NAMES, strategy
-from flightmix.analysis.attainable import (
-    sample_polytope,
-    thrust_torque_rows,
-    torque_slice,
-    zonotope_halfspaces,
-)
+from flightmix.analysis.attainable import sample_polytope, torque_slice, zonotope_halfspaces
 from flightmix.errors import AllocationError
 from flightmix.firmware.canned import canned_mixer
+from flightmix.model.effectiveness import thrust_torque_rows
 
 R = 0.7071  # the canned tables' arm factor
 

@@ -10,14 +10,13 @@ from flightmix.analysis.attainable import (
     acai,
     polytope_vertices,
     polytope_volume,
-    rank,
     ray_limit,
-    thrust_torque_rows,
     torque_slice,
     zonotope_halfspaces,
     zonotope_volume,
 )
 from flightmix.firmware.canned import canned_mixer
+from flightmix.model.effectiveness import rank, thrust_torque_rows
 
 GRAVITY_PAPER = 9.8  # Du, Quan, Cai use g = 9.8 m/s^2
 

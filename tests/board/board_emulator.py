@@ -36,7 +36,7 @@ from typing import Any
 import numpy as np
 
 from flightmix.firmware.canned import canned_mixer
-from flightmix.firmware.schema import SCHEMA
+from flightmix.params.schema import SCHEMA
 
 CRC_EXTRA = {
     0: 50,

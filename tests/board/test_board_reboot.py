@@ -23,9 +23,9 @@ from flightmix.board.link import BoardLink, LinkTimeouts
 from flightmix.board.push import push_params
 from flightmix.board.transport import UdpTransport
 from flightmix.firmware.canned import canned_mixer
-from flightmix.firmware.schema import SCHEMA
 from flightmix.params import dumps_params, load_params
 from flightmix.params.paramset import ParamSet
+from flightmix.params.schema import SCHEMA
 
 sys.path.insert(0, str(Path(__file__).parent))
 from board_emulator import BoardEmulator

@@ -10,8 +10,8 @@ import pytest
 
 import flightmix
 from flightmix.design import DesignError
-from flightmix.firmware.schema import SCHEMA, to_float32
 from flightmix.params import load_params
+from flightmix.params.schema import SCHEMA, to_float32
 
 SAVED = Path(__file__).resolve().parents[1] / "data" / "example-saved-params-vtail.yaml"
 MOTOR_PARAMS = [

@@ -264,7 +264,7 @@ def test_monte_carlo_short_no_crash_where_defaults_crash() -> None:
 
 def load_params_defaults() -> dict[str, float]:
     """The firmware's default PID gains (the schema)."""
-    from flightmix.firmware.schema import SCHEMA
+    from flightmix.params.schema import SCHEMA
 
     return {
         n: float(s.default) for n, s in SCHEMA.items() if n.startswith("PID_") and n != "PID_TAU"

@@ -13,10 +13,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from flightmix.errors import OutputExistsError, ParamError, ParamFileError
-from flightmix.firmware.schema import INT32_MAX, INT32_MIN, SCHEMA
 from flightmix.params import dumps_params, load_params, loads_params, save_params
 from flightmix.params.paramfile import real32_text
 from flightmix.params.paramset import ParamSet
+from flightmix.params.schema import INT32_MAX, INT32_MIN, SCHEMA
 
 DATA = pathlib.Path(__file__).parent.parent / "data"
 EXAMPLE = DATA / "example-saved-params-vtail.yaml"

@@ -402,7 +402,7 @@ def test_monte_carlo_is_reproducible(quad: Airframe) -> None:
     a = monte_carlo(params, quad, sc, 4, workers=1, seed=3)
     b = monte_carlo(params, quad, sc, 4, workers=2, seed=3)
     assert a == b and a.fraction == 1.0
-    from flightmix.firmware.schema import SCHEMA
+    from flightmix.params.schema import SCHEMA
 
     firmware_gains = {n: s.default for n, s in SCHEMA.items() if n.startswith("PID_")}
     soft = monte_carlo(_params(quad).updated(firmware_gains), quad, sc, 4, workers=1, seed=3)

@@ -15,9 +15,10 @@ actuator commands inside the bounds, and reports the wrench they deliver (``B @ 
 >>> np.allclose(out.delivered, [-0.5, 0.1, 0.0, 0.0])
 True
 
-The multirotor strategies control the rows ``Fz, Qx, Qy, Qz`` (:data:`THRUST_TORQUE_ROWS`);
-wanted side forces are ignored (a flat multirotor has none), and the delivered wrench reports
-what the commands make on every row of ``B``. Columns whose bounds are equal (a stopped rotor)
+The multirotor strategies control the rows ``Fz, Qx, Qy, Qz``
+(:data:`flightmix.model.effectiveness.THRUST_TORQUE_ROWS`); wanted side forces are ignored (a flat
+multirotor has none), and the delivered wrench reports what the commands make on every row of
+``B``. Columns whose bounds are equal (a stopped rotor)
 are held at that value.
 """
 
@@ -30,8 +31,8 @@ from typing import ClassVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from flightmix.analysis.attainable import thrust_torque_rows
 from flightmix.errors import AllocationError
+from flightmix.model.effectiveness import thrust_torque_rows
 
 __all__ = ["Allocation", "AllocationError", "Allocator", "pinv_mixer"]
 

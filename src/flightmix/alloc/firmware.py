@@ -25,8 +25,8 @@ from numpy.typing import ArrayLike, NDArray
 from flightmix.alloc.base import Allocation, AllocationError, Allocator, pinv_mixer
 from flightmix.firmware.kernel import matrix_index
 from flightmix.firmware.mixer import Mixer
-from flightmix.firmware.schema import FLOAT32_MAX, N_OUTPUTS
 from flightmix.params.paramset import ParamSet
+from flightmix.params.schema import FLOAT32_MAX, N_OUTPUTS
 
 Array = NDArray[np.float64]
 #: Use the primary mixer's rows for every input (no offboard stream: the default).

@@ -6,7 +6,7 @@ over zonotope facets as in Petersen and Bodson's survey "Constrained quadratic p
 techniques for control allocation", IEEE TCST 14(1), 2006, section II). Our own code.
 
 The attainable set of the ``Fz, Qx, Qy, Qz`` rows is a zonotope around the centre ``c`` (all
-actuators mid-range). Its facets are precomputed once (:func:`flightmix.analysis.attainable.
+actuators mid-range). Its facets are precomputed once (:func:`flightmix.model.effectiveness.
 facet_normals`); each facet fixes every generator not parallel to it at a bound (the sign of
 its normal component) and leaves the generators that span it free. A point ``z`` (relative to
 the centre) has gauge ``t = max_j (a_j . z) / b_j``: it is attainable iff ``t <= 1``. Its
@@ -34,7 +34,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from flightmix.alloc.base import Allocation, AllocationError, Allocator
-from flightmix.analysis.attainable import facet_normals
+from flightmix.model.effectiveness import facet_normals
 
 Array = NDArray[np.float64]
 #: A generator counts as parallel to a facet when its normal component is below this fraction

@@ -43,16 +43,15 @@ from flightmix.analysis.attainable import (
     linear_region,
     polytope_vertices,
     polytope_volume,
-    rank,
     ray_limit,
     sample_polytope,
-    thrust_torque_rows,
     torque_slice,
     zonotope_halfspaces,
 )
 from flightmix.errors import AuthorityError
 from flightmix.firmware.mixer import DEFAULT_RHO, Mixer
 from flightmix.firmware.tables import OutputType
+from flightmix.model.effectiveness import rank, thrust_torque_rows
 from flightmix.params.paramset import ParamSet
 
 Array = NDArray[np.float64]

@@ -58,12 +58,12 @@ from numpy.typing import NDArray
 from flightmix.errors import AuthorityError
 from flightmix.firmware.canned import CUSTOM_MIXER_ID
 from flightmix.firmware.mixer import DEFAULT_RHO, Mixer
-from flightmix.firmware.schema import SCHEMA
 from flightmix.firmware.tables import OutputType
 from flightmix.model.airframe import Airframe, effectiveness
 from flightmix.model.constants import GRAVITY, TORQUE_AXIS_NAMES, WRENCH_AXES
 from flightmix.model.motor import MotorModel, RotorModel
 from flightmix.model.vehicle import Plant, plant_of_airframe, plant_of_table
+from flightmix.params.schema import SCHEMA
 
 #: Standard gravity (m/s^2), for the hover thrust of an airframe.
 G = GRAVITY

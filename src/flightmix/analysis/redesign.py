@@ -4,7 +4,7 @@
 normalised), reads the vehicle back from them (:func:`flightmix.analysis.allocation.
 vehicle_of_source`: the effectiveness in the mixer's own units and the motors' real bounds) and
 replaces the motor columns of the ``Fz, Qx, Qy, Qz`` rows of the matrix by another inverse
-(:mod:`flightmix.alloc.inverse`). Everything else in the file is kept.
+(:mod:`flightmix.analysis.inverse`). Everything else in the file is kept.
 
 :func:`failed_airframe` is an airframe without its failed rotors, for the designs of
 :mod:`flightmix.design.degraded` (what ``flightmix design --failed`` makes) and the checks of
@@ -19,14 +19,10 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from flightmix.alloc.inverse import degraded_inverse, linear_volume, max_authority_inverse
-from flightmix.analysis.attainable import (
-    acai,
-    thrust_torque_rows,
-    torque_slice,
-    zonotope_halfspaces,
-)
+from flightmix.analysis.attainable import acai, torque_slice, zonotope_halfspaces
+from flightmix.analysis.inverse import degraded_inverse, linear_volume, max_authority_inverse
 from flightmix.errors import AllocationError, AuthorityError
+from flightmix.model.effectiveness import thrust_torque_rows
 from flightmix.params.paramset import ParamSet
 
 if TYPE_CHECKING:  # pragma: no cover

@@ -18,7 +18,7 @@ with the value flightmix computes; a board value within :data:`TOLERANCE` of it 
 board derived, not a change. Everything else the boot rewrites (the header of a canned primary,
 the fixed-wing tables, a copy of custom values) is copied exactly and compared exactly.
 
->>> from flightmix.firmware.schema import SCHEMA
+>>> from flightmix.params.schema import SCHEMA
 >>> state = {n: s.default for n, s in SCHEMA.items()} | {"PRIMARY_MIXER": 2}
 >>> d = boot_derived(state)
 >>> len(d), d["PRI_MIXER_2_0"].selector, d["SEC_MIXER_2_0"].mixer_id
@@ -33,7 +33,7 @@ from typing import Any
 
 from flightmix.firmware.canned import CUSTOM_MIXER_ID, FIRMWARE_NAMES, FIXED_WING_IDS, canned_mixer
 from flightmix.firmware.param_effects import REINIT_PARAMS, same_value, secondary_valid
-from flightmix.firmware.schema import N_INPUTS, N_MIXER_OUTPUTS, ParamValue, mixer_param
+from flightmix.params.schema import N_INPUTS, N_MIXER_OUTPUTS, ParamValue, mixer_param
 
 __all__ = [
     "TOLERANCE",

@@ -2,7 +2,7 @@
 
 :func:`push_params`: pull the board, refuse while it is armed, name every parameter of the file
 the board does not have or would not take (another type), plan the sets with
-:func:`flightmix.params.diff.plan_load` (only what differs, in an order that survives the board's
+:func:`flightmix.firmware.param_diff.plan_load` (only changes, in an order that survives the board's
 side effects), send them group by group (mixer selection one at a time, then header and primary
 entries, secondary entries, the rest, ``SYS_ID`` last), confirm every set by its echo or by
 reading it back, re-pull everything and compare every value of the file, repair what differs,
@@ -32,8 +32,14 @@ from flightmix.board.derived import (
 from flightmix.board.link import BoardLink, BoardParams, Progress
 from flightmix.board.mavlink import CMD_WRITE_PARAMS, decode_value, encode_value
 from flightmix.errors import BoardRefusedError
+from flightmix.firmware.param_diff import (
+    ParamDiff,
+    diff_params,
+    format_value,
+    plan_load,
+    push_order,
+)
 from flightmix.firmware.param_effects import verified_equal
-from flightmix.params.diff import ParamDiff, diff_params, format_value, plan_load, push_order
 from flightmix.params.paramset import ParamSet
 
 #: Rounds of "re-pull, compare, set again" after the first pass.

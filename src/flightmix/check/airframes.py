@@ -22,9 +22,9 @@ from numpy.typing import NDArray
 from flightmix.check.scan import CheckInputError
 from flightmix.errors import FlightmixError, MixerError
 from flightmix.firmware.canned import CANNED_NAMES, LAYOUTS, canned_id, canned_mixer
-from flightmix.firmware.names import mixer_name_hint
-from flightmix.firmware.schema import N_MIXER_OUTPUTS
 from flightmix.model.airframe import Airframe, effectiveness
+from flightmix.params.names import mixer_name_hint
+from flightmix.params.schema import N_MIXER_OUTPUTS
 from flightmix.textio import stat_refusal
 
 ActuatorKind = Literal["motor", "servo"]

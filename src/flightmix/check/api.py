@@ -37,9 +37,9 @@ from flightmix.errors import EXIT_FOUND_ERROR, EXIT_OK, ParamError, expect_type
 from flightmix.firmware.boards import DEFAULT_BOARD, Board
 from flightmix.firmware.boards import board as get_board
 from flightmix.firmware.canned import CUSTOM_MIXER_ID
-from flightmix.firmware.schema import SCHEMA, ParamValue, coerce_value, output_type_param
 from flightmix.model.airframe import Airframe
 from flightmix.params.paramset import ParamSet
+from flightmix.params.schema import SCHEMA, ParamValue, coerce_value, output_type_param
 
 RuleFunction = Callable[[Context], Iterable[Finding]]
 AirframeLike = str | os.PathLike[str] | Airframe | ExpectedAirframe

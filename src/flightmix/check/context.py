@@ -31,12 +31,12 @@ from flightmix.check.airframes import ExpectedAirframe
 from flightmix.firmware.boards import Board
 from flightmix.firmware.canned import CANNED_NAMES, CUSTOM_MIXER_ID, FIXED_WING_IDS
 from flightmix.firmware.mixer import Mixer
-from flightmix.firmware.schema import FLOAT32_MAX, N_MIXER_OUTPUTS
 from flightmix.firmware.tables import OutputType
 from flightmix.model.airframe import Airframe
 from flightmix.model.constants import AXIS_LABELS, DEFAULT_AIR_DENSITY, GRAVITY, INPUT_LABELS
 from flightmix.model.motor import RotorModel
 from flightmix.params.paramset import ParamSet
+from flightmix.params.schema import FLOAT32_MAX, N_MIXER_OUTPUTS
 
 #: Air density the firmware assumes without a barometer, kg/m^3.
 RHO = DEFAULT_AIR_DENSITY

@@ -120,8 +120,8 @@ def declare(
     from flightmix.check.airframes import from_airframe
     from flightmix.design.design import design_mixer
     from flightmix.errors import FlightmixError
-    from flightmix.firmware.schema import N_MIXER_OUTPUTS, mixer_param
     from flightmix.model.constants import WRENCH_AXES
+    from flightmix.params.schema import N_MIXER_OUTPUTS, mixer_param
 
     failed = tuple(sorted(set(failed)))
     give_up = tuple(dict.fromkeys(give_up))

@@ -30,9 +30,9 @@ from flightmix.check.context import RHO, Context, input_label, motor_speed
 from flightmix.check.findings import Finding, make
 from flightmix.design.maths import omega_for_voltage
 from flightmix.errors import FlightmixError
-from flightmix.firmware.schema import mixer_param, output_type_param
 from flightmix.firmware.tables import OutputType
 from flightmix.model.airframe import Airframe, Spin
+from flightmix.params.schema import mixer_param, output_type_param
 
 #: Row-normalised gains closer than this (relative above 1) count as equal.
 TOLERANCE = 0.25

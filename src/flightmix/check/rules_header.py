@@ -13,14 +13,14 @@ from flightmix.check.context import Context
 from flightmix.check.findings import Finding, compact_names, compact_numbers, make
 from flightmix.firmware.boards import PWM_MAX_HZ, rate_kind
 from flightmix.firmware.canned import CUSTOM_MIXER_ID
-from flightmix.firmware.schema import (
+from flightmix.firmware.tables import OutputType
+from flightmix.params.schema import (
     N_INPUTS,
     N_MIXER_OUTPUTS,
     mixer_param,
     output_type_param,
     pwm_rate_param,
 )
-from flightmix.firmware.tables import OutputType
 
 #: Highest rate (Hz) a servo is driven at: digital servos accept up to about 333 Hz.
 SERVO_MAX_HZ = 330.0

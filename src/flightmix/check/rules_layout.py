@@ -21,8 +21,8 @@ from flightmix.analysis.layout import column_rotors, spin_breaks
 from flightmix.check.context import Context
 from flightmix.check.findings import Finding, make
 from flightmix.firmware.canned import CANNED_NAMES, LAYOUTS, canned_mixer
-from flightmix.firmware.schema import mixer_param
 from flightmix.firmware.tables import OutputType
+from flightmix.params.schema import mixer_param
 
 #: Rows compared: Fz, Qx, Qy, Qz.
 _ROWS = (2, 3, 4, 5)

@@ -20,7 +20,7 @@ from flightmix.check.context import Context, input_label
 from flightmix.check.findings import Finding, make
 from flightmix.firmware.canned import CUSTOM_MIXER_ID
 from flightmix.firmware.mixer import OUTPUT_WARNING_LEVEL
-from flightmix.firmware.schema import mixer_param
+from flightmix.params.schema import mixer_param
 
 #: Condition number (rows normalised) above which axes count as nearly dependent.
 CONDITION_LIMIT = 10.0

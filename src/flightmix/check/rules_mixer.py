@@ -13,7 +13,8 @@ from numpy.typing import NDArray
 from flightmix.check.context import Context, input_label
 from flightmix.check.findings import Finding, make
 from flightmix.firmware.canned import CANNED_NAMES, CUSTOM_MIXER_ID, FIXED_WING_IDS, canned_mixer
-from flightmix.firmware.schema import (
+from flightmix.firmware.selection import NO_SECONDARY_ID
+from flightmix.params.schema import (
     N_INPUTS,
     N_MIXER_OUTPUTS,
     SCHEMA,
@@ -21,7 +22,6 @@ from flightmix.firmware.schema import (
     output_type_param,
     pwm_rate_param,
 )
-from flightmix.firmware.selection import NO_SECONDARY_ID
 
 Scale = Literal["throttle", "omega2"]
 _CANNED_IDS = f"0..{len(CANNED_NAMES) - 1}"

@@ -10,8 +10,8 @@ import numpy as np
 
 from flightmix.check.context import Context, rotor_thrusts
 from flightmix.check.findings import Finding, make
-from flightmix.firmware.schema import N_MIXER_OUTPUTS
 from flightmix.model.constants import GRAVITY
+from flightmix.params.schema import N_MIXER_OUTPUTS
 
 #: A back-EMF constant above this (V s/rad) is a motor rated in rpm/V (>= 1 rpm/V is 9.5 V s/rad
 #: only for absurd motors; real ones are 0.002..0.1 V s/rad).

@@ -30,13 +30,13 @@ from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 from flightmix.check.findings import Finding, make
 from flightmix.errors import CheckInputError as CheckInputError  # re-exported (old import path)
 from flightmix.errors import expect_type, located
-from flightmix.firmware.schema import (
+from flightmix.params.grammar import Entry, compose_entries, read_entry
+from flightmix.params.paramset import ParamSet
+from flightmix.params.schema import (
     MAX_NAME_LENGTH,
     SCHEMA,
     ParamValue,
 )
-from flightmix.params.grammar import Entry, compose_entries, read_entry
-from flightmix.params.paramset import ParamSet
 from flightmix.textio import clip, close_matches, read_text
 from flightmix.yamlnodes import describe, node_line
 

@@ -18,7 +18,7 @@ from typing import Any
 
 from flightmix.cli.common import dumps_json
 from flightmix.firmware.boards import BOARDS, DEFAULT_BOARD
-from flightmix.firmware.names import CANNED_NAMES
+from flightmix.params.names import CANNED_NAMES
 
 
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:

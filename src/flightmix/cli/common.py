@@ -18,7 +18,7 @@ from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any, NoReturn, TextIO
 
 from flightmix.errors import EXIT_BAD_INPUT, MixerError, ParamError, one_line
-from flightmix.firmware.names import CANNED_NAMES, CUSTOM_MIXER_ID
+from flightmix.params.names import CANNED_NAMES, CUSTOM_MIXER_ID
 
 if TYPE_CHECKING:  # pragma: no cover
     from flightmix.firmware.tables import MixerTable

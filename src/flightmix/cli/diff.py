@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING, Any
 from flightmix.errors import EXIT_FOUND_ERROR, EXIT_OK
 
 if TYPE_CHECKING:
-    from flightmix.params.diff import ParamDiff
+    from flightmix.firmware.param_diff import ParamDiff
 
 EXIT_SAME = EXIT_OK
 EXIT_DIFFERENT = EXIT_FOUND_ERROR
@@ -42,8 +42,8 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``flightmix diff``; returns the exit code."""
+    from flightmix.firmware.param_diff import diff_params
     from flightmix.params import load_params
-    from flightmix.params.diff import diff_params
 
     board = load_params(args.board)
     file = load_params(args.file)
@@ -60,7 +60,7 @@ def run(args: argparse.Namespace) -> int:
 
 def render_diff(result: ParamDiff, what: str) -> str:
     """The human form of a diff: a table of the changes, then the mixer summary."""
-    from flightmix.params.diff import format_value
+    from flightmix.firmware.param_diff import format_value
 
     n = len(result.changes)
     if not n:

@@ -254,7 +254,7 @@ def _motor_thrust_up(mixer: Mixer, override: int | str) -> bool:
 
 def _in_newtons(mixer: Mixer) -> bool:
     """The mixer takes newtons: a custom primary with USE_MOTOR_PARAM = 1 on a multirotor."""
-    from flightmix.firmware.names import CUSTOM_MIXER_ID
+    from flightmix.params.names import CUSTOM_MIXER_ID
 
     return mixer.uses_motor_model and mixer.params.int_value("PRIMARY_MIXER") == CUSTOM_MIXER_ID
 

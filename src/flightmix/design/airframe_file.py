@@ -38,7 +38,6 @@ import yaml
 from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 
 from flightmix.errors import located
-from flightmix.firmware.schema import N_MIXER_OUTPUTS, short
 from flightmix.model.airframe import (
     AERO_COEFFICIENTS,
     FORMAT_VERSION,
@@ -54,6 +53,7 @@ from flightmix.model.airframe import (
     field_line,
 )
 from flightmix.model.constants import DEFAULT_AIR_DENSITY
+from flightmix.params.schema import N_MIXER_OUTPUTS, short
 from flightmix.textio import close_matches, read_text
 from flightmix.yamlnodes import compose, describe, node_line
 

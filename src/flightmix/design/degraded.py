@@ -221,7 +221,7 @@ def _with_mixer(base: Design, params: ParamSet) -> Design:
     from flightmix.analysis.authority import axis_authority
     from flightmix.design import maths
     from flightmix.design.design import _hover  # the pipeline's own hover, for this matrix
-    from flightmix.firmware.schema import mixer_param
+    from flightmix.params.schema import mixer_param
 
     af = base.airframe
     mixer = np.array(base.mixer, dtype=np.float64)

@@ -42,7 +42,13 @@ from flightmix.firmware.boards import BOARDS, DEFAULT_BOARD, Board
 from flightmix.firmware.boards import board as board_named
 from flightmix.firmware.canned import CUSTOM_MIXER_ID
 from flightmix.firmware.mixer import Mixer
-from flightmix.firmware.schema import (
+from flightmix.firmware.selection import DEFAULT_FAILSAFE_THROTTLE, NO_SECONDARY_ID
+from flightmix.firmware.tables import MixerTable, OutputType
+from flightmix.model.airframe import Airframe, AirframeError, Motor, Propeller, effectiveness
+from flightmix.model.constants import AXIS_NAMES, GRAVITY
+from flightmix.model.constants import WRENCH_AXES as AXES
+from flightmix.params.paramset import ParamSet
+from flightmix.params.schema import (
     N_INPUTS,
     N_MIXER_OUTPUTS,
     SCHEMA,
@@ -51,12 +57,6 @@ from flightmix.firmware.schema import (
     pwm_rate_param,
     to_float32,
 )
-from flightmix.firmware.selection import DEFAULT_FAILSAFE_THROTTLE, NO_SECONDARY_ID
-from flightmix.firmware.tables import MixerTable, OutputType
-from flightmix.model.airframe import Airframe, AirframeError, Motor, Propeller, effectiveness
-from flightmix.model.constants import AXIS_NAMES, GRAVITY
-from flightmix.model.constants import WRENCH_AXES as AXES
-from flightmix.params.paramset import ParamSet
 
 __all__ = [
     "Authority",

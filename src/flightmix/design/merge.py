@@ -18,16 +18,16 @@ from numpy.typing import NDArray
 from flightmix.design.design import FAILSAFE_OF_HOVER, Design, DesignError
 from flightmix.firmware.canned import CANNED_NAMES, CUSTOM_MIXER_ID, canned_mixer
 from flightmix.firmware.mixer import Mixer
-from flightmix.firmware.schema import (
+from flightmix.firmware.selection import NO_SECONDARY_ID
+from flightmix.firmware.tables import OutputType
+from flightmix.params.paramset import ParamSet
+from flightmix.params.schema import (
     N_INPUTS,
     N_MIXER_OUTPUTS,
     mixer_param,
     output_type_param,
     pwm_rate_param,
 )
-from flightmix.firmware.selection import NO_SECONDARY_ID
-from flightmix.firmware.tables import OutputType
-from flightmix.params.paramset import ParamSet
 
 __all__ = ["merged_into"]
 

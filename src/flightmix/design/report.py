@@ -17,10 +17,10 @@ from numpy.typing import NDArray
 from flightmix.analysis.authority import AxisAuthority
 from flightmix.design.gains import gains_json, gains_section
 from flightmix.design.maths import Controllability
-from flightmix.firmware.schema import N_MIXER_OUTPUTS
 from flightmix.firmware.tables import MixerTable, format_matrix
 from flightmix.model.constants import AXIS_NAMES, GRAVITY, INPUT_LABELS
 from flightmix.model.constants import WRENCH_AXES as AXES
+from flightmix.params.schema import N_MIXER_OUTPUTS
 
 if TYPE_CHECKING:  # pragma: no cover
     from flightmix.design.design import Design

@@ -25,14 +25,14 @@ from numpy.typing import NDArray
 
 from flightmix.errors import MixerError
 from flightmix.firmware.inversion import invert_mixer
-from flightmix.firmware.names import (  # re-exported: the names are defined there
+from flightmix.firmware.tables import MixerTable, OutputType
+from flightmix.params.names import (  # re-exported: the names are defined there
     CANNED_NAMES as CANNED_NAMES,
 )
-from flightmix.firmware.names import CUSTOM_MIXER_ID as CUSTOM_MIXER_ID
-from flightmix.firmware.names import FIRMWARE_NAMES as FIRMWARE_NAMES
-from flightmix.firmware.names import FIXED_WING_IDS as FIXED_WING_IDS
-from flightmix.firmware.names import mixer_name_hint
-from flightmix.firmware.tables import MixerTable, OutputType
+from flightmix.params.names import CUSTOM_MIXER_ID as CUSTOM_MIXER_ID
+from flightmix.params.names import FIRMWARE_NAMES as FIRMWARE_NAMES
+from flightmix.params.names import FIXED_WING_IDS as FIXED_WING_IDS
+from flightmix.params.names import mixer_name_hint
 
 M, S, A = OutputType.MOTOR, OutputType.SERVO, OutputType.AUX
 

@@ -22,7 +22,7 @@ from flightmix.firmware.rc import (
     SWITCH_THR_OVERRIDE,
     RCInput,
 )
-from flightmix.firmware.schema import ParamValue
+from flightmix.params.schema import ParamValue
 
 N_CHANNELS = 10
 #: Default channel types of every record (§5.1).

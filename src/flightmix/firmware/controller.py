@@ -17,8 +17,8 @@ from numpy.typing import NDArray
 
 from flightmix.firmware import controller_kernel as ck
 from flightmix.firmware.f32 import round_f32
-from flightmix.firmware.schema import ParamValue
 from flightmix.jit import HAVE_JIT
+from flightmix.params.schema import ParamValue
 
 #: Parameters whose change re-runs the controller init (reference §3, §7.6).
 REINIT_PARAMS: frozenset[str] = frozenset(
@@ -80,7 +80,7 @@ def max_thrust(params: Mapping[str, ParamValue], rho: float) -> float:
     balance, then the thrust of NUM_MOTORS such propellers, in the firmware's mix of float and
     double arithmetic. ``rho`` is the air density (kg/m^3) as the float the sensors hold.
 
-    >>> from flightmix.firmware.schema import SCHEMA
+    >>> from flightmix.params.schema import SCHEMA
     >>> defaults = {n: s.default for n, s in SCHEMA.items()}
     >>> round(max_thrust(defaults, f32(1.225)), 3)
     292.279

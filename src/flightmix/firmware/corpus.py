@@ -140,7 +140,7 @@ def _list(x: object, key: str, length: int | None = None, max_len: int | None = 
 
 def _params(x: object, key: str) -> dict[str, float | int]:
     from flightmix.errors import ParamError
-    from flightmix.firmware.schema import coerce_value, spec_of
+    from flightmix.params.schema import coerce_value, spec_of
 
     out: dict[str, float | int] = {}
     for name, raw in _obj(x, key).items():

@@ -57,9 +57,9 @@ from flightmix.firmware.rc import (
     SWITCH_PARAMS,
     RCInput,
 )
-from flightmix.firmware.schema import SCHEMA, ParamValue, coerce_value, spec_of
 from flightmix.jit import HAVE_JIT
 from flightmix.params.paramset import ParamSet
+from flightmix.params.schema import SCHEMA, ParamValue, coerce_value, spec_of
 
 __all__ = [
     "ANGLE",

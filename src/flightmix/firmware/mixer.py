@@ -23,7 +23,11 @@ from flightmix.firmware.canned import (
     FIXED_WING_IDS,
     canned_mixer,
 )
-from flightmix.firmware.schema import (
+from flightmix.firmware.tables import MixerTable, OutputType
+from flightmix.model.constants import DEFAULT_AIR_DENSITY, INPUT_LABELS
+from flightmix.model.motor import RotorModel
+from flightmix.params.paramset import ParamSet
+from flightmix.params.schema import (
     FLOAT32_MAX,
     N_INPUTS,
     N_MIXER_OUTPUTS,
@@ -33,10 +37,6 @@ from flightmix.firmware.schema import (
     pwm_rate_param,
     short,
 )
-from flightmix.firmware.tables import MixerTable, OutputType
-from flightmix.model.constants import DEFAULT_AIR_DENSITY, INPUT_LABELS
-from flightmix.model.motor import RotorModel
-from flightmix.params.paramset import ParamSet
 
 #: Names accepted for the RC override, with the firmware bitfield they stand for.
 OVERRIDE_NAMES: Mapping[str, int] = {

@@ -1,7 +1,7 @@
 """What the board does with its own parameters when one is set over MAVLink (``PARAM_SET``).
 
 The single model of the board's side effects (board-link.md sections 6.3 and 6.3.1), used to
-predict what loading a file does (:mod:`flightmix.params.diff`) and to order a push
+predict what loading a file does (:mod:`flightmix.firmware.param_diff`) and to order a push
 (:mod:`flightmix.board`):
 
 * a value equal to the current one changes nothing (int compare for INT32, float compare for
@@ -33,7 +33,7 @@ import re
 from collections.abc import Mapping, MutableMapping
 
 from flightmix.firmware.canned import CUSTOM_MIXER_ID, canned_mixer
-from flightmix.firmware.schema import (
+from flightmix.params.schema import (
     N_INPUTS,
     N_MIXER_OUTPUTS,
     SCHEMA,

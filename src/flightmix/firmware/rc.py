@@ -9,7 +9,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 
 from flightmix.firmware.f32 import round_f32
-from flightmix.firmware.schema import ParamValue
+from flightmix.params.schema import ParamValue
 
 #: Receiver channel slots the board has.
 N_RC_CHANNELS = 24

@@ -8,15 +8,15 @@ On selecting a canned mixer the firmware writes the applied matrix and the heade
 from __future__ import annotations
 
 from flightmix.firmware.canned import CUSTOM_MIXER_ID, FIXED_WING_IDS
-from flightmix.firmware.schema import (
+from flightmix.firmware.tables import MixerTable
+from flightmix.params.paramset import ParamSet
+from flightmix.params.schema import (
     N_INPUTS,
     N_MIXER_OUTPUTS,
     mixer_param,
     output_type_param,
     pwm_rate_param,
 )
-from flightmix.firmware.tables import MixerTable
-from flightmix.params.paramset import ParamSet
 
 #: The id that marks "no secondary mixer" (any id >= 12 is invalid; this is the default).
 NO_SECONDARY_ID = 255

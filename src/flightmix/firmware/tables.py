@@ -17,8 +17,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from flightmix.errors import MixerError
-from flightmix.firmware.schema import N_INPUTS, N_MIXER_OUTPUTS
 from flightmix.model.constants import INPUT_LABELS as INPUT_LABELS
+from flightmix.params.schema import N_INPUTS, N_MIXER_OUTPUTS
 
 #: Singular values below this fraction of the largest count as zero in the firmware's inverse.
 PINV_RELATIVE_THRESHOLD = 10 * float(np.finfo(np.float32).eps)

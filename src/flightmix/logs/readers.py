@@ -1,13 +1,14 @@
 """Command logs read in chunks: CSV (pyarrow or numpy), Parquet, Arrow IPC and ``.npy``.
 
-Every reader yields :class:`~flightmix.commands.CommandLog` chunks of bounded size, so a log
+Every reader yields :class:`~flightmix.logs.commands.CommandLog` chunks of bounded size, so a log
 larger than memory is read in bounded memory. The columns are the same in every format
-(:data:`~flightmix.commands.REQUIRED_COLUMNS` and :data:`~flightmix.commands.OPTIONAL_COLUMNS`).
+(:data:`~flightmix.logs.commands.REQUIRED_COLUMNS` and
+:data:`~flightmix.logs.commands.OPTIONAL_COLUMNS`).
 
 CSV is read in blocks of whole lines. Each block is parsed by pyarrow's CSV reader when pyarrow
 is installed (the ``arrow`` extra), else by ``numpy.loadtxt``; both round numbers correctly to
 float64, which are then rounded to float32, exactly as the per-cell reader of
-:mod:`flightmix.commands` does. A block that either rejects (a malformed row, an odd spelling)
+:mod:`flightmix.logs.commands` does. A block that either rejects (a malformed row, an odd spelling)
 is parsed again by that exact reader, which either accepts it (same values) or raises the
 one-line error naming file, line and column.
 """
@@ -24,7 +25,10 @@ from typing import Any, BinaryIO
 import numpy as np
 from numpy.typing import NDArray
 
-from flightmix.commands import (
+from flightmix.errors import CommandFileError, MixerError, located
+from flightmix.firmware.mixer import parse_override
+from flightmix.firmware.tables import INPUT_LABELS
+from flightmix.logs.commands import (
     _FALSE,
     _TRUE,
     OPTIONAL_COLUMNS,
@@ -33,10 +37,7 @@ from flightmix.commands import (
     header_columns,
     parse_commands,
 )
-from flightmix.errors import CommandFileError, MixerError, located
-from flightmix.firmware.mixer import parse_override
-from flightmix.firmware.schema import FLOAT32_MAX, short
-from flightmix.firmware.tables import INPUT_LABELS
+from flightmix.params.schema import FLOAT32_MAX, short
 from flightmix.textio import open_regular
 
 #: Bytes of CSV text parsed at a time (whole lines; about 60,000 rows of commands).

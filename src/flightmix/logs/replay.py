@@ -23,11 +23,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from flightmix import jit
-from flightmix.commands import CommandLog
 from flightmix.firmware.mixer import DEFAULT_RHO, OUTPUT_WARNING_LEVEL, AuxLike, Mixer
-from flightmix.firmware.schema import N_OUTPUTS
+from flightmix.logs.commands import CommandLog
 from flightmix.logs.readers import CHUNK_ROWS, CSV_BLOCK_BYTES, open_commands
 from flightmix.logs.writers import OutputWriter, open_outputs
+from flightmix.params.schema import N_OUTPUTS
 
 ReplayProgress = Callable[[int, "float | None"], None]
 """Called after each chunk with (rows done, fraction of the input read or None if unknown)."""

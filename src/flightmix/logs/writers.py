@@ -19,11 +19,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from flightmix.atomic import atomic_binary_output
-from flightmix.commands import OUTPUT_COLUMNS
 from flightmix.errors import CommandFileError
-from flightmix.firmware.schema import N_OUTPUTS
+from flightmix.logs.commands import OUTPUT_COLUMNS
 from flightmix.logs.csvformat import RowFormatter
 from flightmix.logs.readers import format_of
+from flightmix.params.schema import N_OUTPUTS
 
 #: The numpy dtype of one output row in a ``.npy`` file (a structured array).
 NPY_DTYPE = np.dtype(

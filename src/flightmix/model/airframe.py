@@ -25,9 +25,9 @@ from numpy.typing import NDArray
 
 from flightmix.errors import AirframeError as AirframeError  # re-exported (old import path)
 from flightmix.errors import located
-from flightmix.firmware.schema import N_MIXER_OUTPUTS, SCHEMA
 from flightmix.model import motor as rotor_model
 from flightmix.model.constants import DEFAULT_AIR_DENSITY, GRAVITY, WRENCH_AXES
+from flightmix.params.schema import N_MIXER_OUTPUTS, SCHEMA
 
 Spin = Literal["CCW", "CW"]
 Vector = tuple[float, float, float]

@@ -29,7 +29,7 @@ from typing import Literal
 from yaml.nodes import MappingNode, Node, ScalarNode
 
 from flightmix.errors import FlightmixError, ParamError
-from flightmix.firmware.schema import KIND_OF_CODE, SCHEMA, ParamKind, ParamValue, coerce_value
+from flightmix.params.schema import KIND_OF_CODE, SCHEMA, ParamKind, ParamValue, coerce_value
 from flightmix.textio import clip
 from flightmix.yamlnodes import compose, describe, node_line
 

@@ -42,17 +42,17 @@ from yaml.nodes import Node, ScalarNode, SequenceNode
 
 from flightmix.atomic import write_text_atomic
 from flightmix.errors import ParamError, ParamFileError, expect_type, located
-from flightmix.firmware.schema import (
-    KIND_OF_CODE,
-    ParamValue,
-    coerce_value,
-)
 from flightmix.params.grammar import (  # re-exported: the grammar is defined there
     ENTRY_KEYS as ENTRY_KEYS,
 )
 from flightmix.params.grammar import MAV_PARAM_TYPE_NAMES as MAV_PARAM_TYPE_NAMES
 from flightmix.params.grammar import STR_TAG, compose_entries, read_entries
 from flightmix.params.paramset import ParamSet
+from flightmix.params.schema import (
+    KIND_OF_CODE,
+    ParamValue,
+    coerce_value,
+)
 from flightmix.textio import read_text
 from flightmix.yamlnodes import describe, node_line
 

@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 from types import MappingProxyType
 
 from flightmix.errors import ParamError, expect_type
-from flightmix.firmware.schema import (
+from flightmix.params.schema import (
     SCHEMA,
     ParamValue,
     coerce_value,

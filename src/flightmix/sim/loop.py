@@ -688,7 +688,7 @@ def trimmed_glide(airframe: Airframe, altitude_m: float = 200.0) -> InitialState
 
 def _as_float_map_full(params: ParamSet) -> dict[str, float]:
     """Every parameter the board has (firmware defaults for the rest), as floats."""
-    from flightmix.firmware.schema import SCHEMA
+    from flightmix.params.schema import SCHEMA
 
     out = {name: float(spec.default) for name, spec in SCHEMA.items()}
     for name in params:

@@ -463,7 +463,7 @@ class _Reader:
         return {"mode": int(mode), "u": u, "valid": valid}
 
     def _set(self, node: Node, path: str) -> dict[str, Any]:
-        from flightmix.firmware.schema import SCHEMA
+        from flightmix.params.schema import SCHEMA
 
         if not isinstance(node, MappingNode) or not node.value:
             raise self.error(node, path, "expected a mapping of parameter names to values")

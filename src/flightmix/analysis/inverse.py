@@ -32,11 +32,11 @@ from flightmix.analysis.attainable import (
     linear_region,
     polytope_vertices,
     polytope_volume,
-    rank,
     torque_slice,
     zonotope_halfspaces,
 )
 from flightmix.errors import AllocationError
+from flightmix.model.effectiveness import rank
 
 Array = NDArray[np.float64]
 ROWS: tuple[str, ...] = ("Fz", "Qx", "Qy", "Qz")

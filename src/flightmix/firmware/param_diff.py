@@ -28,7 +28,9 @@ from typing import Any
 import numpy as np
 
 from flightmix.firmware.param_effects import apply_set, full_state, same_value
-from flightmix.firmware.schema import (
+from flightmix.firmware.tables import INPUT_LABELS
+from flightmix.params.paramset import ParamSet
+from flightmix.params.schema import (
     KIND_OF_CODE,
     N_MIXER_OUTPUTS,
     SCHEMA,
@@ -36,8 +38,6 @@ from flightmix.firmware.schema import (
     output_type_param,
     pwm_rate_param,
 )
-from flightmix.firmware.tables import INPUT_LABELS
-from flightmix.params.paramset import ParamSet
 
 __all__ = [
     "LoadPlan",

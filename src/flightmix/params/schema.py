@@ -63,7 +63,7 @@ class ParamSpec:
 
 
 def _load_schema() -> dict[str, ParamSpec]:
-    text = resources.files("flightmix.firmware").joinpath("data/parameters.tsv").read_text("utf-8")
+    text = resources.files("flightmix.params").joinpath("data/parameters.tsv").read_text("utf-8")
     specs: dict[str, ParamSpec] = {}
     for line in text.splitlines()[1:]:
         if not line.strip():

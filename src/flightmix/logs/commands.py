@@ -19,8 +19,8 @@ from numpy.typing import NDArray
 
 from flightmix.errors import CommandFileError, MixerError, expect_type, located
 from flightmix.firmware.mixer import BatchOutput, parse_override
-from flightmix.firmware.schema import FLOAT32_MAX, N_OUTPUTS, short
 from flightmix.model.constants import INPUT_LABELS
+from flightmix.params.schema import FLOAT32_MAX, N_OUTPUTS, short
 
 REQUIRED_COLUMNS: tuple[str, ...] = INPUT_LABELS[:6]
 OPTIONAL_COLUMNS: tuple[str, ...] = (*INPUT_LABELS[6:], "override", "armed", "battery")
