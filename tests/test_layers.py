@@ -1,4 +1,4 @@
-"""The layers of flightmix, kept true: which unit may import which.
+"""The layers of flightmix, kept true: which unit may import which (docs/architecture.md).
 
 Every ``import`` of every module is read with :mod:`ast` (also imports inside functions and under
 ``TYPE_CHECKING``, which still make a dependency). A *unit* is a top-level package or module of
@@ -14,6 +14,7 @@ code to the layer it belongs to, not allowing it here.
 from __future__ import annotations
 
 import ast
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -21,11 +22,12 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 SRC = ROOT / "src" / "flightmix"
+ARCHITECTURE = ROOT / "docs" / "architecture.md"
 
 
 @dataclass(frozen=True)
 class Layer:
-    """One layer: its name and its units, in their order."""
+    """One layer: its name (as in docs/architecture.md) and its units, in their order."""
 
     name: str
     units: tuple[str, ...]
@@ -148,7 +150,7 @@ def test_every_unit_is_in_exactly_one_layer() -> None:
     listed = [u for layer in LAYERS for u in layer.units]
     assert len(listed) == len(set(listed)), "a unit is listed twice"
     units = {_unit(_module_name(p)) for p in FILES}
-    assert units - set(listed) == set(), "add the unit to LAYERS"
+    assert units - set(listed) == set(), "add the unit to LAYERS and to docs/architecture.md"
     assert set(listed) - units == set(), "LAYERS names a unit that does not exist"
 
 
@@ -182,3 +184,20 @@ def test_the_shells_are_the_top_layers() -> None:
     core_layers = {_position(u)[0] for layer in LAYERS for u in layer.units if u not in SHELLS}
     assert min(shell_layers) > max(core_layers)
     assert all(set(LAYERS[i].units) <= SHELLS for i in shell_layers)
+
+
+def _architecture_table() -> list[tuple[str, tuple[str, ...]]]:
+    """(layer, units) of each row of the layer table in docs/architecture.md, in order."""
+    rows: list[tuple[str, tuple[str, ...]]] = []
+    lines = ARCHITECTURE.read_text(encoding="utf-8").splitlines()
+    start = next(i for i, ln in enumerate(lines) if re.match(r"\|\s*Layer\s*\|\s*Units\s*\|", ln))
+    for ln in lines[start + 2 :]:
+        if not ln.startswith("|"):
+            break
+        cells = [c.strip() for c in ln.strip().strip("|").split("|")]
+        rows.append((cells[0], tuple(re.findall(r"`([^`]+)`", cells[1]))))
+    return rows
+
+
+def test_the_architecture_page_lists_the_layers_of_this_test() -> None:
+    assert _architecture_table() == [(layer.name, layer.units) for layer in LAYERS]
