@@ -18,8 +18,7 @@ True
 The multirotor strategies control the rows ``Fz, Qx, Qy, Qz``
 (:data:`flightmix.model.effectiveness.THRUST_TORQUE_ROWS`); wanted side forces are ignored (a flat
 multirotor has none), and the delivered wrench reports what the commands make on every row of
-``B``. Columns whose bounds are equal (a stopped rotor)
-are held at that value.
+``B``. Columns whose bounds are equal (a stopped rotor) are held at that value.
 """
 
 from __future__ import annotations
