@@ -48,10 +48,8 @@ from flightmix.analysis.attainable import (
     linear_region,
     polytope_vertices,
     polytope_volume,
-    rank,
     ray_limit,
     sample_polytope,
-    thrust_torque_rows,
     torque_slice,
     zonotope_halfspaces,
 )
@@ -61,6 +59,7 @@ from flightmix.errors import AuthorityError
 from flightmix.firmware.mixer import Mixer
 from flightmix.firmware.tables import OutputType
 from flightmix.model.constants import DEFAULT_AIR_DENSITY, GRAVITY
+from flightmix.model.effectiveness import rank, thrust_torque_rows
 from flightmix.model.vehicle import Plant
 from flightmix.params.paramset import ParamSet
 

@@ -29,10 +29,10 @@ from flightmix.check.airframes import Actuator, ExpectedAirframe, from_airframe
 from flightmix.check.context import Context, input_label, motor_speed
 from flightmix.check.findings import Finding, make
 from flightmix.errors import FlightmixError
-from flightmix.firmware.schema import mixer_param, output_type_param
 from flightmix.firmware.tables import OutputType
 from flightmix.model.airframe import Airframe, Spin
 from flightmix.model.motor import RotorModel
+from flightmix.params.schema import mixer_param, output_type_param
 
 #: Row-normalised gains closer than this (relative above 1) count as equal.
 TOLERANCE = 0.25

@@ -57,10 +57,10 @@ from flightmix.firmware.rc import (
     SWITCH_PARAMS,
     RCInput,
 )
-from flightmix.firmware.schema import SCHEMA, ParamValue, coerce_value, spec_of
 from flightmix.jit import HAVE_JIT
 from flightmix.model.constants import DEFAULT_AIR_DENSITY
 from flightmix.params.paramset import ParamSet
+from flightmix.params.schema import SCHEMA, ParamValue, coerce_value, spec_of
 
 __all__ = [
     "ANGLE",
