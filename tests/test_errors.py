@@ -67,6 +67,8 @@ def test_every_error_derives_from_flightmix_error_and_its_builtin(name: str) -> 
 def test_every_error_class_is_defined_in_errors_only() -> None:
     defined = {}
     for path in SRC.rglob("*.py"):
+        if "_dialect" in path.parts:  # pymavlink's generated module (its MAVError is its own)
+            continue
         for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
             if isinstance(node, ast.ClassDef) and node.name.endswith("Error"):
                 defined.setdefault(node.name, []).append(path.relative_to(SRC).as_posix())

@@ -27,7 +27,7 @@ PAGES = [Path("README.md"), *sorted(p.relative_to(ROOT) for p in (ROOT / "docs")
 PUBLIC_PAGES = ("https://docs.rosflight.org", "https://github.com/rosflight/")
 #: Pages linked before they exist: written on another branch of the same issue (remove an entry
 #: once the page is in the tree).
-WRITTEN_ELSEWHERE = {Path("docs/architecture.md")}
+WRITTEN_ELSEWHERE: set[Path] = set()
 
 
 def _text(page: Path) -> str:
@@ -81,6 +81,8 @@ def test_every_topic_page_has_a_sample(page: Path) -> None:
     reference = {"airframe-format.md", "firmware-canned.md", "gains.md", "physics.md"}
     if page.name in reference or page.name == "scenarios.md":
         pytest.skip("a reference page of a topic (its commands are on the topic's page)")
+    if page.name == "architecture.md":
+        pytest.skip("the maintainers' page: tests/test_layers.py checks it against the code")
     assert _samples(_text(page)), f"{page}: no sample block starting with '$ flightmix'"
 
 
