@@ -295,6 +295,16 @@ BAD_ROSCOPTER = [
         r"^frame\.yaml:3: motor_orientations\[1\]: is a zero vector",
     ),
     (
+        "negative mass (the model's check, at roscopter's key and line)",
+        lambda t: t.replace("vehicle_mass: 3.5", "vehicle_mass: -1"),
+        r"^frame\.yaml:5: vehicle_mass: expected a positive number \(kg\), got -1$",
+    ),
+    (
+        "negative torque coefficient",
+        lambda t: t.replace("prop_cq: 0.0045", "prop_cq: -0.0045"),
+        r"^frame\.yaml:13: prop_cq: expected a number >= 0 \(torque coefficient\), got -0\.0045$",
+    ),
+    (
         "every rotor the same way",
         lambda t: t.replace("motor_directions: [-1, 1, -1, 1]", "motor_directions: [1, 1, 1, 1]"),
         r"^frame\.yaml:2: rotors\[\*\]\.spin: cannot be controlled: every rotor spins CW",

@@ -22,7 +22,9 @@ configuration (keys ``num_motors``, ``motor_positions``, ``motor_orientations``,
 motor ``i`` on output ``i`` at 490 Hz, ``motor_directions`` -1 = CCW seen from above, +1 = CW
 (the sign the convenience script's maths gives; its comment names them from below).
 
-Errors are one line naming the file, the line and the field:
+The reader maps the file onto an :class:`~flightmix.model.airframe.Airframe` (units, polar
+positions, roscopter's keys) with the line of every field and the file's name for it, and leaves
+the values' validation to :meth:`Airframe.checked`, which names file, line and field in one line:
 ``quad.yaml:14: rotors[2].spin: expected CCW or CW (seen from above), got 'cw?'``.
 """
 
@@ -42,7 +44,6 @@ from flightmix.firmware.schema import N_MIXER_OUTPUTS, short
 from flightmix.model.airframe import (
     AERO_COEFFICIENTS,
     FORMAT_VERSION,
-    UNIT_TOLERANCE,
     Aero,
     AeroControl,
     Airframe,
@@ -75,6 +76,32 @@ ROSCOPTER_KEYS: tuple[str, ...] = (
     "prop_ct",
     "prop_cq",
 )
+
+#: The numbers of a roscopter frame configuration and their units (for messages; the ranges:
+#: Airframe.checked).
+_ROSCOPTER_NUMBERS = {
+    "vehicle_mass": "kg",
+    "air_density": "kg/m^3",
+    "motor_kv": "V s/rad",
+    "prop_diameter": "m",
+    "max_voltage": "V",
+    "prop_ct": "thrust coefficient",
+    "motor_resistance": "ohm",
+    "no_load_current": "A",
+    "prop_cq": "torque coefficient",
+}
+#: Roscopter's key -> the airframe field it gives.
+_ROSCOPTER_FIELDS = {
+    "vehicle_mass": "mass_kg",
+    "air_density": "air_density",
+    "motor_kv": "motor.kv_v_s_per_rad",
+    "prop_diameter": "propeller.diameter_m",
+    "max_voltage": "battery_max_v",
+    "prop_ct": "propeller.ct",
+    "motor_resistance": "motor.resistance_ohm",
+    "no_load_current": "motor.no_load_current_a",
+    "prop_cq": "propeller.cq",
+}
 
 #: Optional fields used only by the simulator (flightmix.sim).
 _SIM_KEYS = (
@@ -153,8 +180,9 @@ def load_airframe(path: str | os.PathLike[str]) -> Airframe:
     Returns
     -------
     Airframe
-        As written in the file (not yet :meth:`~Airframe.checked`), with ``source`` set to
-        ``path``, ``lines`` to the line of each field and ``warnings`` to any remarks.
+        As written in the file and :meth:`~Airframe.checked`, with ``source`` set to ``path``,
+        ``lines`` to the line of each field, ``names`` to the file's name of each field where
+        it differs, and ``warnings`` to any remarks.
 
     Raises
     ------
@@ -184,8 +212,8 @@ def loads_airframe(
         )
     data = reader.mapping(root, "")
     if any(k in data.values for k in ("num_motors", "motor_positions")):
-        return _roscopter(reader, data, default_name)
-    return _flightmix(reader, data, default_name)
+        return _roscopter(reader, data, default_name).checked()
+    return _flightmix(reader, data, default_name).checked()
 
 
 # -- YAML with line numbers -----------------------------------------------------------------------
@@ -384,9 +412,13 @@ def _vector(raw: object, path: str, reader: _Reader) -> tuple[float, float, floa
     return (x, y, z)
 
 
-def _output(raw: object, path: str, reader: _Reader) -> int:
-    if isinstance(raw, bool) or not isinstance(raw, int):
-        raise reader.error(path, f"expected an output channel 0..9, got {_show(raw)}")
+def _plain(raw: object) -> Any:
+    """A value read from the file as plain data (mappings as dicts, lists as lists), for the
+    model's validation to quote."""
+    if isinstance(raw, _Map):
+        return {k: _plain(v) for k, v in raw.values.items()}
+    if isinstance(raw, list):
+        return [_plain(v) for v in raw]
     return raw
 
 
@@ -435,14 +467,6 @@ def _flightmix(reader: _Reader, top: _Map, default_name: str) -> Airframe:
         if not isinstance(item, str):
             raise reader.error(path, f"expected Qx, Qy or Qz, got {_show(item)}")
         allow.append(item.strip())
-    if not rotors and not surfaces:
-        raise AirframeError(
-            located(
-                reader.source,
-                reader.lines.get("rotors"),
-                "rotors: the airframe has no rotors and no surfaces",
-            )
-        )
     return Airframe(
         name=name,
         rotors=rotors,
@@ -467,16 +491,12 @@ def _sim_fields(reader: _Reader, top: _Map) -> dict[str, Any]:
     }
     if top.has("ground_effect_n"):
         raw_ge = top.values["ground_effect_n"]
-        if raw_ge is not None:
-            if not isinstance(raw_ge, list) or len(raw_ge) != 5:
-                raise reader.error(
-                    "ground_effect_n",
-                    "expected 5 numbers [g0, g1, g2, g3, g4]: the ground effect "
-                    f"max(0, g0 h^4 + g1 h^3 + g2 h^2 + g3 h + g4) N at altitude h m, got "
-                    f"{_show(raw_ge)}",
-                )
-            ge = [_number(v, f"ground_effect_n[{k}]", reader) for k, v in enumerate(raw_ge)]
-            out["ground_effect_n"] = (ge[0], ge[1], ge[2], ge[3], ge[4])
+        if isinstance(raw_ge, list):
+            out["ground_effect_n"] = tuple(
+                _number(v, f"ground_effect_n[{k}]", reader) for k, v in enumerate(raw_ge)
+            )
+        elif raw_ge is not None:
+            out["ground_effect_n"] = _plain(raw_ge)
     if top.has("aero"):
         out["aero"] = _aero(top.sub("aero", "fixed-wing aerodynamics"), reader)
     if top.has("inertia_kg_m2"):
@@ -565,10 +585,8 @@ def _motor(m: _Map) -> Motor:
 def _rotor(item: object, path: str, reader: _Reader) -> Rotor:
     m = _as_map(item, path, reader, "a rotor: output, spin, position_m")
     m.check_keys(_ROTOR_KEYS, "a rotor")
-    output = _output(m.require("output", "output channel 0..9"), m.child("output"), reader)
-    spin_raw = m.require("spin", "CCW or CW, seen from above")
-    if not isinstance(spin_raw, str) or spin_raw.strip().upper() not in ("CCW", "CW"):
-        raise m.error("spin", f"expected CCW or CW (seen from above), got {_show(spin_raw)}")
+    output = _plain(m.require("output", "output channel 0..9"))
+    spin = _plain(m.require("spin", "CCW or CW, seen from above"))
     polar = [k for k in ("arm_m", "angle_deg") if m.has(k)]
     if m.has("position_m"):
         if polar or m.has("z_m"):
@@ -587,7 +605,7 @@ def _rotor(item: object, path: str, reader: _Reader) -> Rotor:
     return Rotor(
         position_m=position,
         axis=m.vector("axis", "unit thrust direction", default=(0.0, 0.0, -1.0)),
-        spin=spin_raw.strip().upper(),  # type: ignore[arg-type]
+        spin=spin,
         output=output,
         pwm_rate_hz=m.number("pwm_rate_hz", "Hz", default=490.0),
         propeller=_propeller(m.sub("propeller", "diameter_m, ct, cq"))
@@ -609,7 +627,7 @@ def _surface(item: object, path: str, reader: _Reader) -> Surface:
         )
     return Surface(
         name=m.text("name", "a label, e.g. aileron", max_chars=MAX_NAME_CHARS),
-        output=_output(m.require("output", "output channel 0..9"), m.child("output"), reader),
+        output=_plain(m.require("output", "output channel 0..9")),
         torque_per_unit=m.vector("torque_per_unit", "[Qx, Qy, Qz] N m per unit", (0.0, 0.0, 0.0)),
         force_per_unit=m.vector("force_per_unit", "[Fx, Fy, Fz] N per unit", (0.0, 0.0, 0.0)),
         pwm_rate_hz=m.number("pwm_rate_hz", "Hz", default=50.0),
@@ -640,55 +658,27 @@ def _roscopter(reader: _Reader, top: _Map, default_name: str) -> Airframe:
         if len(items) != n:
             raise top.error(key, f"{len(items)} entries but num_motors is {n}")
         lists[key] = items
-    values = {
-        key: top.positive(key, unit)
-        for key, unit in (
-            ("vehicle_mass", "kg"),
-            ("air_density", "kg/m^3"),
-            ("motor_kv", "V s/rad"),
-            ("prop_diameter", "m"),
-            ("max_voltage", "V"),
-            ("prop_ct", "thrust coefficient"),
-        )
-    }
-    for key, unit in (
-        ("motor_resistance", "ohm"),
-        ("no_load_current", "A"),
-        ("prop_cq", "torque coefficient"),
-    ):
-        x = top.number(key, unit)
-        if x < 0.0:
-            raise top.error(key, f"expected a number >= 0 ({unit}), got {x:g}")
-        values[key] = x
+    values = {key: top.number(key, unit) for key, unit in _ROSCOPTER_NUMBERS.items()}
     rotors = []
     for i in range(n):
         pos = _vector(lists["motor_positions"][i][0], lists["motor_positions"][i][1], reader)
-        axis_path = lists["motor_orientations"][i][1]
-        axis = _vector(lists["motor_orientations"][i][0], axis_path, reader)
-        norm = math.sqrt(sum(c * c for c in axis))
-        if norm == 0.0:
-            raise reader.error(
-                axis_path,
-                "is a zero vector; expected the unit direction of the thrust, e.g. [0, 0, -1]",
-            )
-        direction = (axis[0] / norm, axis[1] / norm, axis[2] / norm)
-        if abs(norm - 1.0) > UNIT_TOLERANCE:
-            shown = ", ".join(f"{c:.6g}" for c in direction)
-            reader.warnings.append(
-                f"{located(reader.source, reader.lines.get(axis_path), axis_path)}: not a unit "
-                f"vector (norm {norm:.6g}); normalised to [{shown}]"
-            )
+        axis = _vector(lists["motor_orientations"][i][0], lists["motor_orientations"][i][1], reader)
         d_raw, d_path = lists["motor_directions"][i]
         if isinstance(d_raw, bool) or not isinstance(d_raw, int | float) or d_raw not in (-1, 1):
             raise reader.error(
                 d_path, f"expected -1 (CCW seen from above) or 1 (CW), got {_show(d_raw)}"
             )
-        rotors.append(Rotor(pos, direction, "CCW" if d_raw == -1 else "CW", i, 490.0))
+        rotors.append(Rotor(pos, axis, "CCW" if d_raw == -1 else "CW", i, 490.0))
+    # Messages about the model's fields name roscopter's keys and point at their lines.
+    names = {field: key for key, field in _ROSCOPTER_FIELDS.items()}
+    for i in range(n):
+        names[f"rotors[{i}].position_m"] = f"motor_positions[{i}]"
+        names[f"rotors[{i}].axis"] = f"motor_orientations[{i}]"
+        names[f"rotors[{i}].spin"] = f"motor_directions[{i}]"
     lines = dict(reader.lines)
-    for i in range(n):  # so that messages about rotors[i] point at the right lines
-        lines[f"rotors[{i}].position_m"] = reader.lines[f"motor_positions[{i}]"]
-        lines[f"rotors[{i}].axis"] = reader.lines[f"motor_orientations[{i}]"]
-        lines[f"rotors[{i}].spin"] = reader.lines[f"motor_directions[{i}]"]
+    for field, key in names.items():
+        lines[field] = reader.lines[key]
+    for i in range(n):
         lines[f"rotors[{i}]"] = reader.lines[f"motor_positions[{i}]"]
     lines["rotors"] = reader.lines["motor_positions"]
     return Airframe(
@@ -702,4 +692,5 @@ def _roscopter(reader: _Reader, top: _Map, default_name: str) -> Airframe:
         source=reader.source,
         warnings=tuple(reader.warnings),
         lines=lines,
+        names=names,
     )

@@ -83,6 +83,39 @@ def field_line(lines: Mapping[str, int], path: str) -> int | None:
     return None
 
 
+def field_name(names: Mapping[str, str], path: str) -> str:
+    """Field ``path`` as the file names it: the longest leading part of ``path`` found in
+    ``names`` replaced by the file's name for it (roscopter's ``motor_orientations[2]`` for
+    ``rotors[2].axis``), else ``path`` itself.
+
+    Parameters
+    ----------
+    names
+        Field path -> the file's name for it, as in :attr:`Airframe.names`.
+    path
+        A field path such as ``"rotors[2].axis[1]"``.
+
+    Returns
+    -------
+    str
+        The name to show in a message.
+
+    Examples
+    --------
+    >>> field_name({"rotors[2].axis": "motor_orientations[2]"}, "rotors[2].axis[1]")
+    'motor_orientations[2][1]'
+    >>> field_name({}, "mass_kg")
+    'mass_kg'
+    """
+    probe = path
+    while probe:
+        if probe in names:
+            return names[probe] + path[len(probe) :]
+        cut = max(probe.rfind("."), probe.rfind("["))
+        probe = probe[:cut] if cut > 0 else ""
+    return path
+
+
 @dataclass(frozen=True)
 class Propeller:
     """A propeller: ``diameter_m`` (m) and the thrust and torque coefficients ``ct``, ``cq``
@@ -311,6 +344,9 @@ class Airframe:
         Remarks made while reading or checking the airframe (not compared).
     lines
         Field path (``"rotors[2].spin"``) -> line in ``source``, for messages (not compared).
+    names
+        Field path (``"rotors[2].axis"``) -> the name ``source`` gives that field where it
+        differs (roscopter's ``"motor_orientations[2]"``), for messages (not compared).
     inertia_kg_m2
         Inertia tensor about the CG in body axes (3 x 3, kg m^2), or ``None`` when not given
         (then the vehicle cannot be simulated).
@@ -348,6 +384,7 @@ class Airframe:
     allow_uncontrolled: tuple[str, ...] = ()
     warnings: tuple[str, ...] = field(default=(), compare=False)
     lines: Mapping[str, int] = field(default_factory=dict, compare=False, repr=False)
+    names: Mapping[str, str] = field(default_factory=dict, compare=False, repr=False)
     inertia_kg_m2: tuple[Vector, Vector, Vector] | None = None
     motor_time_constant_s: float = 0.0
     body_drag_area_m2: float = 0.0
@@ -500,9 +537,10 @@ class Airframe:
         return rotors + [s.name for s in self.surfaces]
 
     def where(self, path: str) -> str:
-        """``file:line: path`` (as much as is known) for a message about field ``path``."""
+        """``file:line: field`` (as much as is known) for a message about field ``path``,
+        the field named as the file names it (:attr:`names`)."""
         prefix = located(self.source, field_line(self.lines, path), "")
-        return f"{prefix}{path}" if path else prefix.rstrip(": ")
+        return f"{prefix}{field_name(self.names, path)}" if path else prefix.rstrip(": ")
 
     def error(self, path: str, message: str) -> AirframeError:
         """An :class:`AirframeError` about field ``path``, located in the file."""
@@ -589,16 +627,14 @@ class Airframe:
     def _plausible_position(self, rotor: Rotor, i: int, warnings: list[str]) -> None:
         """Refuse a rotor more than :data:`MAX_ROTOR_DISTANCE_M` from the CG, warn above
         :data:`LARGE_ROTOR_DISTANCE_M`; the message names the field the file gives (``arm_m``,
-        ``z_m``, ``position_m`` or roscopter's ``motor_positions[i]``)."""
+        ``z_m`` or ``position_m``; roscopter's ``motor_positions[i]`` through :attr:`names`)."""
         x, y, z = rotor.position_m
         distance = math.sqrt(x * x + y * y + z * z)
         if distance <= LARGE_ROTOR_DISTANCE_M:
             return
         path, shown = f"rotors[{i}].position_m", f"[{x:g}, {y:g}, {z:g}] m"
         arm = math.hypot(x, y)
-        if f"motor_positions[{i}]" in self.lines:
-            path = f"motor_positions[{i}]"
-        elif f"rotors[{i}].arm_m" in self.lines and arm > LARGE_ROTOR_DISTANCE_M:
+        if f"rotors[{i}].arm_m" in self.lines and arm > LARGE_ROTOR_DISTANCE_M:
             path, shown = f"rotors[{i}].arm_m", f"{arm:g} m"
         elif f"rotors[{i}].z_m" in self.lines:
             path, shown = f"rotors[{i}].z_m", f"{z:g} m"
@@ -623,7 +659,8 @@ class Airframe:
     def _plausible_propeller(self, prop: Propeller, path: str, warnings: list[str]) -> None:
         """Refuse a propeller larger than :data:`MAX_PROPELLER_DIAMETER_M`, warn above
         :data:`LARGE_PROPELLER_DIAMETER_M`; the message names the field the file gives
-        (``diameter_m``, ``diameter_in`` or roscopter's ``prop_diameter``)."""
+        (``diameter_m`` or ``diameter_in``; roscopter's ``prop_diameter`` through
+        :attr:`names`)."""
         d = prop.diameter_m
         if d <= LARGE_PROPELLER_DIAMETER_M:
             return
@@ -633,8 +670,6 @@ class Airframe:
             typed = d / _INCH_M
             field_path, shown = f"{path}.diameter_in", f"{typed:g} in ({d:.3g} m)"
             del units["inches"]
-        elif path == "propeller" and "prop_diameter" in self.lines:
-            field_path = "prop_diameter"
         hint = _unit_hint(typed, units, 0.025, LARGE_PROPELLER_DIAMETER_M)
         what = f"a propeller of {shown}"
         if d > MAX_PROPELLER_DIAMETER_M:
