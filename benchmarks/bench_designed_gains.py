@@ -20,9 +20,9 @@ import sys
 import time
 from pathlib import Path
 
-from flightmix.design.airframe_file import load_airframe
 from flightmix.design.design import design_mixer
 from flightmix.design.gains import parse_bandwidth
+from flightmix.formats.flightmix_file import load_airframe
 from flightmix.sim.loop import simulate
 from flightmix.sim.montecarlo import monte_carlo
 from flightmix.sim.scenario import builtin_scenario

@@ -20,7 +20,8 @@ import statistics
 import time
 from pathlib import Path
 
-from flightmix.design import design_mixer, load_airframe
+from flightmix.design import design_mixer
+from flightmix.formats.flightmix_file import load_airframe
 from flightmix.sim import builtin_scenario, simulate
 from flightmix.sim.montecarlo import monte_carlo
 

@@ -155,8 +155,8 @@ def test_design_refuses_a_layout_the_board_cannot_drive(
 
 
 def test_design_refuses_a_motor_and_a_servo_on_one_timer(tmp_path: Path) -> None:
-    from flightmix.design.airframe_file import load_airframe
     from flightmix.design.design import DesignError, design_mixer
+    from flightmix.formats.flightmix_file import load_airframe
 
     text = (AIRFRAMES[0].parent / "quadplane.yaml").read_text()
     # the pusher onto output 7: on the Pixracer Pro it shares outputs 6, 7 with the rudder

@@ -32,7 +32,8 @@ import dataclasses, json, sys
 from pathlib import Path
 import numpy as np
 import flightmix
-from flightmix.design import design_mixer, load_airframe
+from flightmix.design import design_mixer
+from flightmix.formats.flightmix_file import load_airframe
 from flightmix.logs.replay import replay
 from flightmix.sim import builtin_scenario, simulate
 from flightmix.alloc.strategies import strategy

@@ -39,18 +39,20 @@ ALLOWED: dict[str, set[str]] = {
     "commands": {*UTIL, "firmware", "model", "logs"},
     "logs": {*UTIL, "firmware", "model", "commands"},
     "design": {*UTIL, "firmware", "params", "model", "analysis", "alloc"},
-    "check": {*UTIL, "firmware", "params", "design", "model", "analysis", "alloc"},
+    "check": {*UTIL, "firmware", "params", "design", "formats", "model", "analysis", "alloc"},
     "formats": {*UTIL, "firmware", "params", "design", "model", "analysis", "alloc"},
     # The simulator runs check's rules before flying (check imports nothing of sim).
     "sim": {*UTIL, "firmware", "params", "design", "check", "model", "analysis", "alloc"},
     "board": {*UTIL, "firmware", "params", "check", "model"},
     # Pictures: may read everything of the core, never the CLI.
-    "plot": {*UTIL, "firmware", "params", "design", "check", "model", "analysis", "alloc", "sim"},
+    "plot": {*UTIL, "firmware", "params", "design", "formats", "check", "model", "analysis",
+             "alloc", "sim"},
     # The shell: may import everything.
     "cli": {"*"},
     "__main__": {"cli"},
     # The public re-exports of flightmix/__init__.py: the core, not the shells.
-    "<top>": {*UTIL, "firmware", "params", "design", "check", "model", "analysis", "alloc", "sim"},
+    "<top>": {*UTIL, "firmware", "params", "design", "formats", "check", "model", "analysis",
+              "alloc", "sim"},
 }
 #: Third-party packages allowed only in these modules (plus ``*`` for anywhere).
 EXTERNAL_ONLY_IN: dict[str, set[str]] = {

@@ -17,7 +17,7 @@ import typing as _typing
 
 if _typing.TYPE_CHECKING:  # pragma: no cover - for type checkers; at run time see __getattr__
     from flightmix.check import CheckReport, Finding, check_file, check_params
-    from flightmix.design import Airframe, Design, design_mixer, load_airframe
+    from flightmix.design import Airframe, Design, design_mixer
     from flightmix.errors import FlightmixError, MixerError, ParamError, ParamFileError
     from flightmix.firmware.canned import canned_mixer
     from flightmix.firmware.flight_controller import (
@@ -30,6 +30,7 @@ if _typing.TYPE_CHECKING:  # pragma: no cover - for type checkers; at run time s
     )
     from flightmix.firmware.mixer import BatchOutput, Mixer, MixOutput
     from flightmix.firmware.tables import MixerTable, OutputType
+    from flightmix.formats.flightmix_file import load_airframe
     from flightmix.params import load_params, save_params
     from flightmix.params.paramset import ParamSet
     from flightmix.sim import Scenario, SimResult, builtin_scenario, simulate
@@ -56,7 +57,7 @@ _EXPORTS: dict[str, str] = {
     "check_file": "flightmix.check",
     "check_params": "flightmix.check",
     "design_mixer": "flightmix.design",
-    "load_airframe": "flightmix.design",
+    "load_airframe": "flightmix.formats.flightmix_file",
     "load_params": "flightmix.params",
     "save_params": "flightmix.params",
     "CommandRecord": "flightmix.firmware.flight_controller",

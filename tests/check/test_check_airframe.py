@@ -12,7 +12,8 @@ from check_helpers import ROOT
 
 from flightmix.check import Finding, Severity, check_file, check_params
 from flightmix.cli import main
-from flightmix.design import design_mixer, load_airframe
+from flightmix.design import design_mixer
+from flightmix.formats.flightmix_file import load_airframe
 from flightmix.model.airframe import Airframe, Motor, Propeller
 from flightmix.params.paramset import ParamSet
 

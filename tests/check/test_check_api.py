@@ -15,8 +15,9 @@ import flightmix
 from flightmix.check import RULES, Finding, Severity, check_params
 from flightmix.check.airframes import direction_name, expected_airframe, from_canned
 from flightmix.check.context import NOMINAL_HOVER_THROTTLE, build_context, max_thrust
-from flightmix.design import design_mixer, load_airframe
+from flightmix.design import design_mixer
 from flightmix.firmware.boards import BOARDS, BoardError, board, rate_kind
+from flightmix.formats.flightmix_file import load_airframe
 from flightmix.params import load_params
 from flightmix.params.paramset import ParamSet
 

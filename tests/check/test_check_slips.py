@@ -10,7 +10,8 @@ import pytest
 from check_helpers import ROOT
 
 from flightmix.check import Finding, Severity, check_params
-from flightmix.design import design_mixer, load_airframe
+from flightmix.design import design_mixer
+from flightmix.formats.flightmix_file import load_airframe
 from flightmix.model.airframe import Airframe
 from flightmix.model.constants import GRAVITY
 from flightmix.params.paramset import ParamSet

@@ -9,8 +9,8 @@ from pathlib import Path
 import pytest
 
 from flightmix.cli import main
-from flightmix.design import load_airframe, loads_airframe
 from flightmix.errors import AirframeError
+from flightmix.formats.flightmix_file import load_airframe, loads_airframe
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = ROOT / "examples" / "airframes"

@@ -72,8 +72,8 @@ def test_the_hover_balance_names_an_idling_pushers_force() -> None:
     # error is the idling pusher's forward force, not a vertical imbalance.
     from pathlib import Path
 
-    from flightmix.design.airframe_file import load_airframe
     from flightmix.design.design import design_mixer
+    from flightmix.formats.flightmix_file import load_airframe
 
     path = Path(__file__).resolve().parents[2] / "examples/airframes/quadplane.yaml"
     d = design_mixer(load_airframe(path))

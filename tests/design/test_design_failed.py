@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 from flightmix.cli import main
-from flightmix.design import design_mixer, load_airframe
+from flightmix.design import design_mixer
+from flightmix.formats.flightmix_file import load_airframe
 from flightmix.model.constants import GRAVITY
 from flightmix.params import load_params, save_params
 

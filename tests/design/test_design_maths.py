@@ -10,16 +10,9 @@ from typing import Any
 import numpy as np
 import pytest
 
-from flightmix.design import (
-    Airframe,
-    Motor,
-    Propeller,
-    Rotor,
-    Surface,
-    design_mixer,
-    load_airframe,
-)
+from flightmix.design import Airframe, Motor, Propeller, Rotor, Surface, design_mixer
 from flightmix.firmware.canned import LAYOUTS
+from flightmix.formats.flightmix_file import load_airframe
 from flightmix.model.airframe import effectiveness
 
 #: Canned id of each example laid out like a canned mixer.

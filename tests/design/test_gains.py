@@ -15,7 +15,6 @@ from typing import Any
 import numpy as np
 import pytest
 
-from flightmix.design.airframe_file import load_airframe
 from flightmix.design.design import design_mixer
 from flightmix.design.gains import (
     DAMPING,
@@ -33,6 +32,7 @@ from flightmix.design.gains import (
     report_lines,
 )
 from flightmix.errors import DesignError
+from flightmix.formats.flightmix_file import load_airframe
 from flightmix.params import load_params
 from flightmix.sim.loop import simulate
 from flightmix.sim.montecarlo import monte_carlo

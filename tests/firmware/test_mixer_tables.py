@@ -7,8 +7,9 @@ import pytest
 
 from flightmix import Mixer, canned_mixer
 from flightmix.alloc.saturation import FIRMWARE_SCALING, NO_SATURATION
-from flightmix.design import design_mixer, load_airframe
+from flightmix.design import design_mixer
 from flightmix.firmware.canned import CANNED_NAMES, FIXED_WING_IDS
+from flightmix.formats.flightmix_file import load_airframe
 from flightmix.model.motor import RotorModel
 from flightmix.plot.source import canned_params
 

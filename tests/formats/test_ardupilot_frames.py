@@ -12,10 +12,11 @@ import numpy as np
 import pytest
 
 from flightmix.cli import main
-from flightmix.design import Airframe, loads_airframe
+from flightmix.design import Airframe
 from flightmix.errors import FormatError
 from flightmix.formats.convert import convert_file, convert_text, read_as
 from flightmix.formats.factors import mixer_factors
+from flightmix.formats.flightmix_file import loads_airframe
 
 ROOT = Path(__file__).resolve().parents[2]
 AIRFRAMES = ROOT / "examples" / "airframes"

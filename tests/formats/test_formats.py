@@ -12,10 +12,11 @@ import pytest
 
 from flightmix import canned_mixer, design_mixer
 from flightmix.cli import main
-from flightmix.design import Airframe, loads_airframe
+from flightmix.design import Airframe
 from flightmix.errors import FlightmixError, FormatError
 from flightmix.formats import flightmix_file
 from flightmix.formats.convert import FORMATS, convert_text, detect, read_as
+from flightmix.formats.flightmix_file import loads_airframe
 from flightmix.model.airframe import AirframeError
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -13,9 +13,10 @@ import pytest
 
 from flightmix import design_mixer
 from flightmix.cli import main
-from flightmix.design import Airframe, loads_airframe
+from flightmix.design import Airframe
 from flightmix.formats import px4
 from flightmix.formats.convert import convert_text, read_as
+from flightmix.formats.flightmix_file import loads_airframe
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = sorted((ROOT / "examples" / "airframes").glob("*.yaml"))

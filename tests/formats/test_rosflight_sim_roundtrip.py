@@ -17,10 +17,10 @@ import pytest
 import yaml
 
 from flightmix.cli import main
-from flightmix.design import load_airframe
 from flightmix.errors import FormatError
 from flightmix.formats import rosflight_sim as rs
 from flightmix.formats.convert import convert_text, read_as
+from flightmix.formats.flightmix_file import load_airframe
 from flightmix.model.constants import GRAVITY
 from flightmix.sim.vehicle import vehicle_from_airframe
 

@@ -15,9 +15,9 @@ import yaml
 
 from flightmix import Mixer, ParamSet
 from flightmix.check.context import max_thrust, motor_speed
-from flightmix.design import load_airframe, loads_airframe
 from flightmix.design.maths import full_scale, omega_for_voltage, voltage_for_omega
 from flightmix.firmware import kernel as k
+from flightmix.formats.flightmix_file import load_airframe, loads_airframe
 from flightmix.model.airframe import Airframe, AirframeError, Motor, Propeller, Rotor
 from flightmix.model.motor import MotorModel, RotorModel
 from flightmix.model.vehicle import plant_of_airframe, plant_of_table

@@ -192,7 +192,8 @@ def test_spin_arrows_in_the_picture_and_nose_up(
 
 @pytest.mark.parametrize("name", ["quad_x", "hex_tilted", "y6", "x8"])
 def test_designed_params_spin_arrows_match_the_airframe(name: str) -> None:
-    from flightmix.design import design_mixer, load_airframe
+    from flightmix.design import design_mixer
+    from flightmix.formats.flightmix_file import load_airframe
     from flightmix.plot.source import params_source
 
     path = Path(__file__).resolve().parents[2] / "examples" / "airframes" / f"{name}.yaml"

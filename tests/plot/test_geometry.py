@@ -296,7 +296,8 @@ EXAMPLE_AIRFRAMES = ["quad_x", "quad_plus", "hex_x", "hex_tilted", "octo_x", "y6
 def test_designed_params_are_drawn_like_their_airframe(name: str) -> None:
     """``flightmix design AIRFRAME`` then ``flightmix plot PARAMS``: the layout inferred from the
     physical matrix is the airframe's, to scale: hubs, discs, axes, spins (seen from above)."""
-    from flightmix.design import design_mixer, load_airframe
+    from flightmix.design import design_mixer
+    from flightmix.formats.flightmix_file import load_airframe
 
     path = ROOT / "examples" / "airframes" / f"{name}.yaml"
     af = load_airframe(path)
@@ -318,7 +319,8 @@ def test_designed_params_are_drawn_like_their_airframe(name: str) -> None:
 
 
 def test_normalised_design_is_drawn_at_nominal_size() -> None:
-    from flightmix.design import design_mixer, load_airframe
+    from flightmix.design import design_mixer
+    from flightmix.formats.flightmix_file import load_airframe
 
     af = load_airframe(ROOT / "examples" / "airframes" / "octo_x.yaml")
     layout = params_layout(design_mixer(af, normalised=True).params)

@@ -16,7 +16,8 @@ import pytest
 pytest.importorskip("matplotlib")
 
 from flightmix.analysis.allocation import analyse, collective_for, vehicle_of_source
-from flightmix.design import design_mixer, load_airframe
+from flightmix.design import design_mixer
+from flightmix.formats.flightmix_file import load_airframe
 from flightmix.plot.authority_set import (
     coinciding_groups,
     render_attainable,

@@ -9,9 +9,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from flightmix.design import Airframe, AirframeError, design_mixer, load_airframe
-from flightmix.design.airframe_file import loads_airframe
+from flightmix.design import Airframe, AirframeError, design_mixer
 from flightmix.design.maths import GRAVITY
+from flightmix.formats.flightmix_file import load_airframe, loads_airframe
 from flightmix.sim import builtin_scenario, simulate, vehicle_from_airframe
 from flightmix.sim import physics as ph
 from flightmix.sim.scenario import Event, InitialState, Scenario

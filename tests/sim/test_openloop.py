@@ -19,8 +19,8 @@ import numpy as np
 import pytest
 
 from flightmix.cli import main
-from flightmix.design import load_airframe
 from flightmix.errors import SimError
+from flightmix.formats.flightmix_file import load_airframe
 from flightmix.sim import physics as ph
 from flightmix.sim.openloop import STEP_S, OpenLoop, raw_from_pwm, replay_outputs
 from flightmix.sim.trace import trace_columns

@@ -20,10 +20,10 @@ import numpy as np
 import pytest
 import yaml
 
-from flightmix.design import Airframe, loads_airframe
+from flightmix.design import Airframe
 from flightmix.errors import AirframeError
 from flightmix.formats import rosflight_sim as rs
-from flightmix.formats.flightmix_file import dumps_airframe
+from flightmix.formats.flightmix_file import dumps_airframe, loads_airframe
 from flightmix.model.constants import GRAVITY
 from flightmix.sim import physics as ph
 from flightmix.sim.vehicle import Vehicle, vehicle_from_airframe

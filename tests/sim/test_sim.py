@@ -14,9 +14,10 @@ import numpy as np
 import pytest
 
 from flightmix.cli import main
-from flightmix.design import Airframe, AirframeError, design_mixer, load_airframe
+from flightmix.design import Airframe, AirframeError, design_mixer
 from flightmix.design.maths import GRAVITY, omega_for_voltage
 from flightmix.errors import FlightmixError, ScenarioError, SimError
+from flightmix.formats.flightmix_file import load_airframe
 from flightmix.params.paramset import ParamSet
 from flightmix.sim import Scenario, builtin_scenario, simulate, vehicle_from_airframe
 from flightmix.sim import physics as ph

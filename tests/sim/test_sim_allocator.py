@@ -12,8 +12,9 @@ import pytest
 from flightmix.alloc.strategies import STRATEGY_NAMES
 from flightmix.analysis.allocation import vehicle_of_params
 from flightmix.cli import main
-from flightmix.design import Airframe, design_mixer, load_airframe
+from flightmix.design import Airframe, design_mixer
 from flightmix.errors import SimError
+from flightmix.formats.flightmix_file import load_airframe
 from flightmix.params import save_params
 from flightmix.params.paramset import ParamSet
 from flightmix.sim import Event, Scenario, builtin_scenario, simulate

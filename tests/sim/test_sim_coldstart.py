@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from flightmix import jit
-from flightmix.design import load_airframe
+from flightmix.formats.flightmix_file import load_airframe
 from flightmix.sim import physics as ph
 from flightmix.sim.vehicle import vehicle_from_airframe
 
@@ -25,7 +25,8 @@ def test_the_thrust_table_does_not_load_numba() -> None:
     code = (
         "import sys\n"
         "from flightmix import jit\n"
-        "from flightmix.design import design_mixer, load_airframe\n"
+        "from flightmix.design import design_mixer\n"
+        "from flightmix.formats.flightmix_file import load_airframe\n"
         "from flightmix.firmware.mixer import Mixer\n"
         "from flightmix.sim import loop\n"
         "from flightmix.sim.board import board_controller\n"

@@ -16,10 +16,11 @@ import numpy as np
 import pytest
 
 from flightmix.cli import main
-from flightmix.design import Airframe, design_mixer, load_airframe
+from flightmix.design import Airframe, design_mixer
 from flightmix.errors import ScenarioError
 from flightmix.firmware.mixer import Mixer
 from flightmix.formats import rosflight_sim as rs
+from flightmix.formats.flightmix_file import load_airframe
 from flightmix.params.paramset import ParamSet
 from flightmix.sim import builtin_scenario, simulate, vehicle_from_airframe
 from flightmix.sim import physics as ph

@@ -17,9 +17,9 @@ import numpy as np
 import pytest
 
 from flightmix.cli import main
-from flightmix.design import design_mixer, load_airframe
-from flightmix.design.airframe_file import loads_airframe
+from flightmix.design import design_mixer
 from flightmix.errors import ScenarioError
+from flightmix.formats.flightmix_file import load_airframe, loads_airframe
 from flightmix.params import save_params
 from flightmix.sim import Event, Scenario, builtin_scenario, simulate
 from flightmix.sim.montecarlo import monte_carlo, variant_seed

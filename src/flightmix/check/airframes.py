@@ -2,10 +2,10 @@
 
 An ``AIRFRAME`` is a canned layout name (``quad_x``, ``hex_plus``, ``fixedwing``, ...: the
 firmware's own table and the layouts of reference section 9) or an airframe file, read by
-:func:`flightmix.design.load_airframe`. Either way :func:`expected_airframe` gives an
-:class:`ExpectedAirframe`: the mixing gains each output should have (rows Fx..Qz, one column per
-mixer output; only signs and proportions within a row are compared) and a description of each
-actuator for messages.
+:func:`flightmix.formats.flightmix_file.load_airframe`. Either way :func:`expected_airframe`
+gives an :class:`ExpectedAirframe`: the mixing gains each output should have (rows Fx..Qz, one
+column per mixer output; only signs and proportions within a row are compared) and a description
+of each actuator for messages.
 """
 
 from __future__ import annotations
@@ -141,7 +141,7 @@ def expected_airframe(
 
 
 def _load_airframe_file(path: str) -> Airframe:
-    from flightmix.design import load_airframe
+    from flightmix.formats.flightmix_file import load_airframe
 
     try:
         return load_airframe(path).checked()

@@ -156,8 +156,8 @@ def _check_findings(
 
 def run(args: argparse.Namespace) -> int:
     """Run ``flightmix design`` with parsed ``args``; returns the exit code."""
-    from flightmix.design.airframe_file import load_airframe
     from flightmix.design.design import MERGE_ADVICE, MERGED_NOTE, design_mixer
+    from flightmix.formats.flightmix_file import load_airframe
     from flightmix.params import load_params, save_params
     from flightmix.params.loading import load_instructions
 

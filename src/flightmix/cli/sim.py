@@ -142,7 +142,7 @@ def _fail(message: str) -> Any:
 def run(args: argparse.Namespace) -> int:
     """Run ``flightmix sim``; returns the exit code."""
     from flightmix.cli.common import resolve_params
-    from flightmix.design import load_airframe
+    from flightmix.formats.flightmix_file import load_airframe
     from flightmix.sim.allocation import check_allocator_name
     from flightmix.sim.loop import SensorModel
 

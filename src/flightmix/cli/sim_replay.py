@@ -412,8 +412,8 @@ def run_replay(args: argparse.Namespace) -> int:
 
     from flightmix.atomic import atomic_output
     from flightmix.cli.common import dumps_json
-    from flightmix.design import load_airframe
     from flightmix.errors import OutputExistsError
+    from flightmix.formats.flightmix_file import load_airframe
     from flightmix.sim import physics as ph
     from flightmix.sim.openloop import OpenLoop
     from flightmix.sim.trace import trace_columns

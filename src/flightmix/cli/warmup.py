@@ -91,7 +91,7 @@ def _timed(name: str, fn: Callable[[], object]) -> list[tuple[str, float]]:
 
 def _fly() -> None:
     from flightmix.design import design_mixer
-    from flightmix.design.airframe_file import loads_airframe
+    from flightmix.formats.flightmix_file import loads_airframe
     from flightmix.sim import builtin_scenario, simulate
 
     airframe = loads_airframe(_QUAD, "<warmup quad>")

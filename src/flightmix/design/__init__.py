@@ -1,11 +1,11 @@
 """Custom mixer design from airframe geometry and motor/propeller data.
 
->>> from flightmix.design import load_airframe, design_mixer   # doctest: +SKIP
+>>> from flightmix.design import design_mixer   # doctest: +SKIP
+>>> from flightmix.formats.flightmix_file import load_airframe   # doctest: +SKIP
 >>> design = design_mixer(load_airframe("examples/airframes/quad_x.yaml"))  # doctest: +SKIP
 >>> design.table, design.params, design.report  # doctest: +SKIP
 """
 
-from flightmix.design.airframe_file import load_airframe, loads_airframe
 from flightmix.design.design import Design, DesignError, DesignReport, design_mixer
 from flightmix.model.airframe import (
     Airframe,
@@ -30,7 +30,5 @@ __all__ = [
     "Surface",
     "design_mixer",
     "effectiveness",
-    "load_airframe",
-    "loads_airframe",
     "ring_rotors",
 ]

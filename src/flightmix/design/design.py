@@ -202,7 +202,7 @@ def design_mixer(
     ----------
     airframe
         The vehicle (:class:`~flightmix.model.airframe.Airframe`, e.g. from
-        :func:`~flightmix.design.airframe_file.load_airframe`). It is checked first.
+        :func:`~flightmix.formats.flightmix_file.load_airframe`). It is checked first.
     normalised
         Design in the canned mixers' throttle-fraction units (``USE_MOTOR_PARAM = 0``) instead of
         newtons and newton-metres (``USE_MOTOR_PARAM = 1``).

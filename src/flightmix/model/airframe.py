@@ -398,7 +398,7 @@ class Airframe:
     propeller_coefficient_floor: float = 0.0
 
     # -- construction ---------------------------------------------------------------------------
-    # (Files are read by flightmix.design.load_airframe: the model reads no files.)
+    # (Files are read by flightmix.formats.flightmix_file.load_airframe: the model reads no files.)
     def to_dict(self) -> dict[str, Any]:
         """The airframe as plain JSON-able data, with the keys of the airframe file format
         (``docs/airframe-format.md``; lengths in m, ``kv_v_s_per_rad``, no defaults left

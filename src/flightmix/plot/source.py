@@ -173,7 +173,7 @@ def load_source(text: str | os.PathLike[str]) -> PlotSource:
 
     A canned mixer name or id 0..10; else a file: a YAML *sequence* is a parameter file
     (``rosflight_io`` format), anything else an airframe file
-    (:func:`flightmix.design.load_airframe`).
+    (:func:`flightmix.formats.flightmix_file.load_airframe`).
 
     Raises
     ------
@@ -225,6 +225,6 @@ def _looks_like_params(path: Path) -> bool:
 
 
 def _load_airframe(path: Path) -> Airframe:
-    from flightmix.design import load_airframe
+    from flightmix.formats.flightmix_file import load_airframe
 
     return load_airframe(path)

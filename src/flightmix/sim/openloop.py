@@ -202,7 +202,7 @@ class OpenLoop:
     """An open-loop replay fed chunk by chunk (a log larger than memory in bounded memory).
 
     >>> import numpy as np
-    >>> from flightmix.design import load_airframe       # doctest: +SKIP
+    >>> from flightmix.formats.flightmix_file import load_airframe  # doctest: +SKIP
     >>> from flightmix.sim.vehicle import vehicle_from_airframe   # doctest: +SKIP
     >>> run = OpenLoop(vehicle_from_airframe(load_airframe("quad.yaml")), 10.0)  # doctest: +SKIP
     >>> rows = run.feed(t_s, raw)          # doctest: +SKIP
