@@ -35,6 +35,7 @@ from flightmix.firmware.tables import OutputType
 from flightmix.params.paramset import ParamSet
 from flightmix.sim import physics as ph
 from flightmix.sim.allocation import FIRMWARE, MotorAllocator, check_allocator_name
+from flightmix.sim.attitude import euler_from_quaternion, quaternion_from_euler
 from flightmix.sim.board import BoardController, board_controller
 from flightmix.sim.scenario import Event, InitialState, Scenario
 from flightmix.sim.vehicle import Vehicle, vehicle_from_airframe
@@ -246,20 +247,6 @@ def _thrust_table(
     return thrust[keep], throttle[keep]
 
 
-def _quaternion(roll: float, pitch: float, yaw: float) -> NDArray[np.float64]:
-    cr, sr = math.cos(roll / 2), math.sin(roll / 2)
-    cp, sp = math.cos(pitch / 2), math.sin(pitch / 2)
-    cy, sy = math.cos(yaw / 2), math.sin(yaw / 2)
-    return np.array(
-        [
-            cr * cp * cy + sr * sp * sy,
-            sr * cp * cy - cr * sp * sy,
-            cr * sp * cy + sr * cp * sy,
-            cr * cp * sy - sr * sp * cy,
-        ]
-    )
-
-
 def _rotor_warnings(mixer: Mixer, airframe: Airframe) -> list[str]:
     out = []
     for i, r in enumerate(airframe.rotors):
@@ -392,7 +379,7 @@ def simulate(
         ini = trimmed_glide(airframe)
     x[0:3] = ini.position_m
     x[3:6] = ini.velocity_m_s
-    x[6:10] = _quaternion(*ini.euler_rad)
+    x[6:10] = quaternion_from_euler(*ini.euler_rad)
     x[10:13] = ini.rates_rad_s
     st = np.zeros(ph.N_STATUS)
     if x[2] >= 0.0:
@@ -531,8 +518,7 @@ def simulate(
         if offboard is not None and hold.target_m is not None and k % off_every == 0:
             offboard[1][2] = hold.throttle_for(x, dt * off_every, st[ph.ST_LANDED] == 0.0)
         qw, qx, qy, qz, p, q, r = x[6:13].tolist()
-        roll = math.atan2(2.0 * (qw * qx + qy * qz), 1.0 - 2.0 * (qx * qx + qy * qy))
-        pitch = math.asin(min(max(2.0 * (qw * qy - qz * qx), -1.0), 1.0))
+        roll, pitch, _ = euler_from_quaternion(qw, qx, qy, qz)
         if noisy:
             g = bias + (
                 rng.normal(0.0, sensors.gyro_noise_rad_s, 3) if sensors.gyro_noise_rad_s else 0.0
@@ -593,11 +579,7 @@ def simulate(
         "setpoint": setpoint[:rows].copy(),
         "armed": armed_log[:rows].copy(),
     }
-    final_euler = [
-        math.atan2(2.0 * (x[6] * x[7] + x[8] * x[9]), 1.0 - 2.0 * (x[7] ** 2 + x[8] ** 2)),
-        math.asin(min(max(2.0 * (x[6] * x[8] - x[9] * x[7]), -1.0), 1.0)),
-        math.atan2(2.0 * (x[6] * x[9] + x[7] * x[8]), 1.0 - 2.0 * (x[8] ** 2 + x[9] ** 2)),
-    ]
+    final_euler = euler_from_quaternion(*x[6:10].tolist())
     final = {
         "position_m": [float(v) for v in x[0:3]],
         "velocity_m_s": [float(v) for v in x[3:6]],

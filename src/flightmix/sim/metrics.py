@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from flightmix.sim.attitude import tilt_rad
 from flightmix.sim.scenario import Event
 
 _SIGNAL_COLUMN = {
@@ -30,18 +31,6 @@ _SIGNAL_COLUMN = {
     "pitch": ("euler_rad", 1),
     "yaw_rate": ("rates_rad_s", 2),
 }
-
-
-def tilt_rad(quaternion: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Tilt (rad) of each attitude ``quaternion`` (N, 4) ``w, x, y, z``: the angle between the
-    body z axis and the vertical.
-
-    >>> float(tilt_rad(np.array([[1.0, 0, 0, 0]]))[0])
-    0.0
-    """
-    c = 1.0 - 2.0 * (quaternion[:, 1] ** 2 + quaternion[:, 2] ** 2)
-    out: NDArray[np.float64] = np.arccos(np.clip(c, -1.0, 1.0))
-    return out
 
 
 def step_response(

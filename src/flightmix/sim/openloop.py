@@ -40,6 +40,7 @@ from numpy.typing import NDArray
 from flightmix.errors import SimError
 from flightmix.jit import njit as _njit
 from flightmix.sim import physics as ph
+from flightmix.sim.attitude import euler_into, tilt_rad
 from flightmix.sim.vehicle import Vehicle
 
 #: The longest RK4 step of the replay, s (1 kHz).
@@ -180,7 +181,7 @@ def _replay_rows(
         trace[row, 0] = t[j]
         for c in range(13):
             trace[row, 1 + c] = x[c]
-        ph._euler(x, trace[row], 14)
+        euler_into(x, trace[row], 14)
         for c in range(10):
             trace[row, 17 + c] = np.nan
         for c in range(N_OUTPUTS):
@@ -325,9 +326,7 @@ class OpenLoop:
             alt = 0.0 - trace[:, 3]  # 0.0, not -0.0, on the ground
             self._alt[0] = max(self._alt[0], float(alt.max()))
             self._alt[1] = min(self._alt[1], float(alt.min()))
-            qx, qy = trace[:, 8], trace[:, 9]
-            cos_tilt = np.clip(1.0 - 2.0 * (qx * qx + qy * qy), -1.0, 1.0)
-            self._tilt = max(self._tilt, float(np.arccos(cos_tilt).max()))
+            self._tilt = max(self._tilt, float(tilt_rad(trace[:, 7:11]).max()))
             for k in np.flatnonzero(touch >= 0.0):
                 self._n_touch += 1
                 if len(self._touch) < 100:
@@ -338,7 +337,7 @@ class OpenLoop:
         """What the replay did so far (:class:`OpenLoopSummary`)."""
         x = self._x
         euler = np.zeros(3)
-        ph._euler(x, euler, 0)
+        euler_into(x, euler, 0)
         steps = int(self._steps[0])
         return OpenLoopSummary(
             rows=self._rows,

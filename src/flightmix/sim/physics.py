@@ -48,6 +48,7 @@ import numpy as np
 
 from flightmix.firmware import kernel as fk
 from flightmix.jit import njit as _njit
+from flightmix.sim.attitude import euler_into
 
 # Columns of the rotor table (n, N_ROTOR_COLS).
 R_POS = 0  # 0..2 position, m
@@ -487,15 +488,6 @@ def _integrate(
             st[ST_LANDED] = 1.0
 
 
-def _euler(x: np.ndarray, out: np.ndarray, at: int) -> None:
-    qw, qx, qy, qz = x[6], x[7], x[8], x[9]
-    out[at] = math.atan2(2.0 * (qw * qx + qy * qz), 1.0 - 2.0 * (qx * qx + qy * qy))
-    s = 2.0 * (qw * qy - qz * qx)
-    s = 1.0 if s > 1.0 else (-1.0 if s < -1.0 else s)
-    out[at + 1] = math.asin(s)
-    out[at + 2] = math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
-
-
 #: Columns of a trace row before the rotor speeds: t, 13 state, 3 Euler, 10 u, 14 raw.
 TRACE_FIXED = 1 + 13 + 3 + 10 + 14
 
@@ -649,7 +641,7 @@ def _advance(
     trace[row, 0] = t
     for j in range(13):
         trace[row, 1 + j] = x[j]
-    _euler(x, trace[row], 14)
+    euler_into(x, trace[row], 14)
     for j in range(10):
         trace[row, 17 + j] = u_in[0, j]
     for j in range(14):
@@ -689,7 +681,6 @@ if _njit is not None:
     _derivative = _njit(**_fast)(_derivative)
     integrate: Callable[..., None] = _njit(**_fast)(_integrate)
     _integrate = integrate
-    _euler = _njit(**_fast)(_euler)
     _advance = _njit(**_fast)(_advance)
     pulse_drive = _njit(**_fast)(pulse_drive)
     pulse_width_us = _njit(**_fast)(pulse_width_us)

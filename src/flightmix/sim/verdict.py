@@ -59,6 +59,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from flightmix.sim.attitude import tilt_rad
 from flightmix.sim.scenario import Event, Scenario
 
 VERDICTS: tuple[str, ...] = (
@@ -192,12 +193,6 @@ def held_max(y: NDArray[np.float64], window: int) -> float:
     return float(view.min(axis=1).max())
 
 
-def _tilt(quaternion: NDArray[np.float64]) -> NDArray[np.float64]:
-    c = 1.0 - 2.0 * (quaternion[:, 1] ** 2 + quaternion[:, 2] ** 2)
-    out: NDArray[np.float64] = np.arccos(np.clip(c, -1.0, 1.0))
-    return out
-
-
 def _segments(events: Sequence[Event], kind: str, t_end: float) -> list[tuple[Event, float]]:
     """Each event of ``kind`` with the time the next one (or the end) comes."""
     chosen = [e for e in events if e.kind == kind]
@@ -244,7 +239,7 @@ def judge(
     altitude = -pos[:, 2]
     airborne = altitude > AIRBORNE_M
     armed = arrays["armed"]
-    tilt = _tilt(arrays["quaternion"])
+    tilt = tilt_rad(arrays["quaternion"])
     rates = arrays["rates_rad_s"]
     sp = arrays["setpoint"]
     eul = arrays["euler_rad"]
