@@ -142,11 +142,6 @@ class FirmwareAllocator(Allocator):
         raw = self.mixer.mix_batch(self._command6(wanted4), override=PRIMARY).raw
         return self._actuators(raw)
 
-    def raw_batch(self, wanted4: ArrayLike) -> NDArray[np.float32]:
-        """The board's raw outputs (N, 14) for wanted ``Fz, Qx, Qy, Qz`` rows (N, 4)."""
-        w = np.asarray(wanted4, dtype=np.float64).reshape(-1, 4)
-        return self.mixer.mix_batch(self._command6(w), override=PRIMARY).raw
-
     def allocate(self, wanted: ArrayLike) -> Allocation:
         """One command through :meth:`Mixer.mix` (the single-command path of the kernel)."""
         w = np.asarray(wanted, dtype=np.float64).ravel()

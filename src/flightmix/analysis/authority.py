@@ -61,12 +61,10 @@ from flightmix.firmware.mixer import DEFAULT_RHO, Mixer
 from flightmix.firmware.schema import SCHEMA
 from flightmix.firmware.tables import OutputType
 from flightmix.model.airframe import Airframe, effectiveness
-from flightmix.model.constants import GRAVITY, TORQUE_AXIS_NAMES, WRENCH_AXES
+from flightmix.model.constants import TORQUE_AXIS_NAMES, WRENCH_AXES
 from flightmix.model.motor import MotorModel, RotorModel
 from flightmix.model.vehicle import Plant, plant_of_airframe, plant_of_table
 
-#: Standard gravity (m/s^2), for the hover thrust of an airframe.
-G = GRAVITY
 #: Mean motor output (raw throttle) that defines hover for a mixer without an airframe.
 HOVER_THROTTLE = 0.5
 #: A command is delivered when the wrench is within this fraction of the command.

@@ -10,7 +10,7 @@ port and how long flightmix waited.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 
 from flightmix.board.mavlink import (
@@ -455,8 +455,3 @@ class BoardLink:
 
     def close(self) -> None:
         self.transport.close()
-
-
-def raw_equal(values: Mapping[str, ParamValue], name: str, wanted: int | float) -> bool:
-    """Whether the board's value of ``name`` confirms ``wanted``."""
-    return name in values and verified_equal(values[name].value(), wanted)

@@ -55,7 +55,6 @@ _SKIPPED = {
 
 #: MAV_PARAM_TYPE codes the board uses.
 TYPE_INT32 = 6
-TYPE_REAL32 = 9
 
 #: Component id of the board's messages (PARAM_VALUE comes from component 0).
 BOARD_COMPID = 250

@@ -73,13 +73,6 @@ class Record:
         self.values = [0.0] * N_CHANNELS
         self.stamp_ms = 0
 
-    def copy_from(self, other: Record) -> None:
-        """Make this record a copy of ``other``."""
-        self.active[:] = other.active
-        self.types[:] = other.types
-        self.values[:] = other.values
-        self.stamp_ms = other.stamp_ms
-
 
 class CommandManager:
     """The RC / offboard / failsafe multiplexer.

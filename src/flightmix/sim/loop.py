@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import bisect
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -37,7 +37,7 @@ from flightmix.sim import physics as ph
 from flightmix.sim.allocation import FIRMWARE, MotorAllocator, check_allocator_name
 from flightmix.sim.attitude import euler_from_quaternion, quaternion_from_euler
 from flightmix.sim.board import BoardController, board_controller
-from flightmix.sim.scenario import Event, InitialState, Scenario
+from flightmix.sim.scenario import InitialState, Scenario
 from flightmix.sim.vehicle import Vehicle, vehicle_from_airframe
 from flightmix.sim.verdict import Criterion, judge
 
@@ -677,8 +677,3 @@ def _as_float_map_full(params: ParamSet) -> dict[str, float]:
         if name in SCHEMA:
             out[name] = float(params.float_value(name))
     return out
-
-
-def steps_of(scenario: Scenario) -> Sequence[Event]:
-    """The ``step`` markers of a scenario."""
-    return [e for e in scenario.events if e.kind == "step"]

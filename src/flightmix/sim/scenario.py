@@ -221,12 +221,6 @@ def offboard_angle(t_s: float, roll: float, pitch: float, yaw_rate: float) -> Ev
     return Event(t_s, "offboard", {"mode": 2, "u": u, "valid": [True] * 10})
 
 
-def offboard_rates(t_s: float, p: float, q: float, r: float, roll: float = 0.0) -> Event:
-    """Offboard mode 1 (roll rate, pitch rate, yaw rate, throttle)."""
-    u = [0.0, 0.0, 0.0, p, q, r, 0.0, 0.0, 0.0, 0.0]
-    return Event(t_s, "offboard", {"mode": 1, "u": u, "valid": [True] * 10})
-
-
 #: The built-in scenarios that start on the ground start on slightly uneven ground (roll
 #: +0.01 rad, pitch -0.01 rad), so that a set-up that cannot hold its attitude (swapped motors,
 #: a reversed gain) shows itself at lift-off instead of balancing on a perfect equilibrium.
