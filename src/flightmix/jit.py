@@ -104,6 +104,8 @@ KERNEL_NOTES: dict[tuple[str, str], tuple[str, float | None]] = {
     ("flightmix.alloc.kernels", "px4_one"): ("the PX4 allocator", 3.0),
     ("flightmix.alloc.kernels", "ardupilot_one"): ("the ArduPilot allocator", None),
     ("flightmix.alloc.kernels", "betaflight_one"): ("the Betaflight allocator", None),
+    ("flightmix.alloc.kernels", "ardupilot_batch"): ("the ArduPilot allocator", None),
+    ("flightmix.alloc.kernels", "betaflight_batch"): ("the Betaflight allocator", None),
 }
 
 #: A ``parallel=True`` kernel whose serial twin is another kernel of its module (the same

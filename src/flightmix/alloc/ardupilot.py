@@ -44,7 +44,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from flightmix.alloc.base import Allocation, AllocationError, Allocator
 from flightmix.alloc.collective import Collective
-from flightmix.alloc.kernels import ardupilot_one
+from flightmix.alloc.kernels import ardupilot_batch, ardupilot_one
 
 Array = NDArray[np.float64]
 
@@ -101,48 +101,17 @@ class ArduPilotAllocator(Allocator):
         self._yaw_max = 0.5 / peak if peak > 0 else np.inf
 
     def _commands(self, wanted4: Array) -> Array:
+        """Every row through the compiled loop (:func:`flightmix.alloc.kernels.
+        ardupilot_batch`: :func:`~flightmix.alloc.kernels.ardupilot_one` per row)."""
         c = self._c
-        # output_armed_stabilizing: throttle in [0, 1]; get_throttle_avg_max: its input in
-        # [0, 1], the result kept between the throttle and the maximum throttle
-        t_want = np.clip(-wanted4[:, 0], self._t_min, self._t_max)
-        q = wanted4[:, 1:4]
-        mixed = (1 - self.thr_mix) * t_want + self.thr_mix * self._hover_t
-        avg_max = np.minimum(np.maximum(t_want, mixed), self._t_max)
-        best = np.minimum(self._half_t, avg_max)
-        rp = q[:, :2] @ c.torque[:, :2].T
-        yaw_f = c.torque[:, 2]
-        s_best = c.s0 + best[:, None] * c.v + rp
-        up = q[:, 2:3] * yaw_f[None, :] > 0
-        room = np.where(up, np.maximum(1.0 - s_best, 0.0), np.maximum(s_best, 0.0))
-        act = np.abs(yaw_f) > 0
-        per = np.where(act, room / np.where(act, np.abs(yaw_f), 1.0), np.inf)
-        allowed = np.maximum(per.min(axis=1, initial=self._yaw_max), self._yaw_min)
-        yaw = np.clip(q[:, 2], -allowed, allowed)
-        x = rp + yaw[:, None] * yaw_f
-        k = c.fit_scale(x)
-        # lowest motor must fit with the collective at most avg_max
-        low_k = self._scale_for_low(x, avg_max)
-        k = np.minimum(k, low_k)
-        xs = k[:, None] * x
-        low, high = c.interval(xs)
-        t = np.where(k < 1.0, low, np.clip(t_want, low, np.maximum(high, low)))
-        return c.commands(t, xs, self.lower, self.upper)
-
-    def _scale_for_low(self, x: Array, avg_max: Array) -> Array:
-        """Largest ``k <= 1`` with ``low(k x) <= avg_max``: per motor
-        ``-(s0_i + k x_i) / v_i <= avg_max``."""
-        c = self._c
-        need = -(c.s0 / c.v)[None, :] - avg_max[:, None]  # <= k x_i / v_i required
-        a = x / c.v
-        neg = a < 0
-        lim = np.where(neg, need / np.where(neg, a, -1.0), np.inf)
-        lim = np.where(neg & (need <= 0), np.maximum(lim, 0.0), np.where(neg, 0.0, lim))
-        out: Array = np.clip(lim.min(axis=1), 0.0, 1.0)
-        return out
+        s = ardupilot_batch(wanted4, c.s0, c.v, c.torque, self.thr_mix, self._hover_t,
+                            self._half_t, self._yaw_min, self._yaw_max, self._t_min,
+                            self._t_max)  # fmt: skip
+        return c.actuators(s, self._lo, self._hi)
 
     def allocate(self, wanted: ArrayLike) -> Allocation:
         """One command through the compiled loop (:func:`flightmix.alloc.kernels.
-        ardupilot_one`), the same arithmetic as the batch."""
+        ardupilot_one`), the kernel of the batch."""
         w = np.asarray(wanted, dtype=np.float64).ravel()
         if w.shape[0] not in (4, self._b.shape[0]) or not np.isfinite(w).all():
             raise AllocationError(

@@ -23,7 +23,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from flightmix.alloc.base import Allocation, AllocationError, Allocator
 from flightmix.alloc.collective import Collective
-from flightmix.alloc.kernels import betaflight_one
+from flightmix.alloc.kernels import betaflight_batch, betaflight_one
 
 Array = NDArray[np.float64]
 
@@ -53,21 +53,15 @@ class BetaflightAllocator(Allocator):
         self._span_live = (self._hi - self._lo)[live]
 
     def _commands(self, wanted4: Array) -> Array:
+        """Every row through the compiled loop (:func:`flightmix.alloc.kernels.
+        betaflight_batch`: :func:`~flightmix.alloc.kernels.betaflight_one` per row)."""
         c = self._c
-        t = -wanted4[:, 0]
-        x = wanted4[:, 1:4] @ c.torque.T
-        k = c.fit_scale(x)
-        too_wide = k < 1.0
-        xs = k[:, None] * x
-        low, high = c.interval(xs)
-        shift = np.full(t.shape, self.airmode) | (t > self._half_t)
-        shifted = np.clip(t, low, np.maximum(high, low))
-        t_out = np.where(too_wide, self._half_t if self.airmode else t, np.where(shift, shifted, t))
-        return c.commands(t_out, xs, self.lower, self.upper)
+        s = betaflight_batch(wanted4, c.s0, c.v, c.torque, self.airmode, self._half_t)
+        return c.actuators(s, self._lo, self._hi)
 
     def allocate(self, wanted: ArrayLike) -> Allocation:
         """One command through the compiled loop (:func:`flightmix.alloc.kernels.
-        betaflight_one`), the same arithmetic as the batch."""
+        betaflight_one`), the kernel of the batch."""
         w = np.asarray(wanted, dtype=np.float64).ravel()
         if w.shape[0] not in (4, self._b.shape[0]) or not np.isfinite(w).all():
             raise AllocationError(

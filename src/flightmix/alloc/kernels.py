@@ -173,11 +173,35 @@ def ardupilot_one(
     return out
 
 
+def betaflight_batch(
+    w4: Array, s0: Array, v: Array, torque: Array, airmode: bool, half_t: float
+) -> Array:
+    """:func:`betaflight_one` for each ``Fz, Qx, Qy, Qz`` row of ``w4`` (N, 4): (N, n_live)."""
+    out = np.empty((w4.shape[0], s0.shape[0]))
+    for r in range(w4.shape[0]):
+        out[r] = betaflight_one(w4[r], s0, v, torque, airmode, half_t)
+    return out
+
+
+def ardupilot_batch(
+    w4: Array, s0: Array, v: Array, torque: Array, thr_mix: float, hover_t: float, half_t: float,
+    yaw_min: float, yaw_max: float, t_min: float, t_max: float,
+) -> Array:  # fmt: skip
+    """:func:`ardupilot_one` for each ``Fz, Qx, Qy, Qz`` row of ``w4`` (N, 4): (N, n_live)."""
+    out = np.empty((w4.shape[0], s0.shape[0]))
+    for r in range(w4.shape[0]):
+        out[r] = ardupilot_one(w4[r], s0, v, torque, thr_mix, hover_t, half_t, yaw_min,
+                               yaw_max, t_min, t_max)  # fmt: skip
+    return out
+
+
 if _njit is not None:
     _fit_scale = _njit(cache=True, nogil=True)(_fit_scale)
     _interval = _njit(cache=True, nogil=True)(_interval)
     betaflight_one = _njit(cache=True, nogil=True)(betaflight_one)
     ardupilot_one = _njit(cache=True, nogil=True)(ardupilot_one)
+    betaflight_batch = _njit(cache=True, nogil=True)(betaflight_batch)
+    ardupilot_batch = _njit(cache=True, nogil=True)(ardupilot_batch)
     _gain = _njit(cache=True, nogil=True)(_gain)
     _desat = _njit(cache=True, nogil=True)(_desat)
     px4_one = _njit(cache=True, nogil=True)(px4_one)
