@@ -18,8 +18,9 @@ The format, in short::
 :func:`load_airframe` reads a file of this format, or roscopter's frame configuration (a top
 level with ``num_motors`` or ``motor_positions``; :mod:`flightmix.formats.roscopter`). The reader
 maps the file onto an :class:`~flightmix.model.airframe.Airframe` (units, polar positions) with
-the line of every field, and leaves the values' validation to :meth:`Airframe.checked`, which
-names file, line and field in one line:
+the line of every field, and leaves the values' validation to the model: each field's as it
+reads (:meth:`Airframe.fields_checked`), the whole airframe's to :meth:`Airframe.checked`; both
+name file, line and field in one line:
 ``quad.yaml:14: rotors[2].spin: expected CCW or CW (seen from above), got 'cw?'``.
 
 :func:`dumps_airframe` writes every field of an :class:`~flightmix.model.airframe.Airframe`
@@ -264,7 +265,8 @@ def load_airframe(path: str | os.PathLike[str]) -> Airframe:
     Returns
     -------
     Airframe
-        As written in the file and :meth:`~Airframe.checked`, with ``source`` set to ``path``,
+        As written in the file, each field validated (:meth:`~Airframe.fields_checked`; the
+        airframe as a whole is :meth:`~Airframe.checked`'s), with ``source`` set to ``path``,
         ``lines`` to the line of each field, ``names`` to the file's name of each field where
         it differs, and ``warnings`` to any remarks.
 
@@ -285,8 +287,8 @@ def loads_airframe(
     used when the file gives none (roscopter files never do)."""
     reader, data = read_mapping(text, source)
     if any(k in data.values for k in ("num_motors", "motor_positions")):
-        return frame_config(reader, data, default_name).checked()
-    return _read_flightmix(reader, data, default_name).checked()
+        return frame_config(reader, data, default_name).fields_checked()
+    return _read_flightmix(reader, data, default_name).fields_checked()
 
 
 # -- reading ------------------------------------------------------------------------------------

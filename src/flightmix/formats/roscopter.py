@@ -69,9 +69,10 @@ _ROSCOPTER_FIELDS = {
 
 
 def read(text: str, source: str, default_name: str) -> Read:
-    """Read roscopter's frame configuration; the airframe is :meth:`~Airframe.checked`."""
+    """Read roscopter's frame configuration, each field validated
+    (:meth:`~Airframe.fields_checked`)."""
     reader, top = read_mapping(text, source)
-    af = frame_config(reader, top, default_name).checked()
+    af = frame_config(reader, top, default_name).fields_checked()
     lost = (
         "PWM rates: roscopter's frame file has none (490 Hz assumed)",
         f"name: roscopter's frame file has none ({af.name!r} from the file name)",

@@ -551,6 +551,9 @@ class Airframe:
     def checked(self) -> Airframe:
         """This airframe validated, with thrust axes normalised and spins in upper case.
 
+        Each field is checked as :meth:`fields_checked` does; then the airframe as a whole: at
+        most 10 outputs, each 0..9 and used once, sizes a small aircraft can have, the battery
+        above what the motors need to turn, the uncontrolled axes and the aero controls.
         Remarks (an axis that was not a unit vector, a surface that does nothing, ...) are
         added to :attr:`warnings`. Controllability is checked by the design
         (:func:`flightmix.design.design_mixer`), which needs the whole effectiveness matrix.
@@ -562,37 +565,27 @@ class Airframe:
             output outside 0..9 or used twice, a spin other than CCW/CW, a zero or non-finite
             axis, a non-positive diameter, C_T, K_V, voltage, density or mass, ...
         """
-        warnings = list(self.warnings)
-        if not isinstance(self.name, str) or not self.name.strip():
-            raise self.error("name", f"expected a non-empty text, got {self.name!r}")
         n = self.n_actuators
-        if n == 0:
-            raise self.error("rotors", "the airframe has no rotors and no surfaces")
         if n > N_MIXER_OUTPUTS:
             raise self.error(
                 "rotors" if len(self.rotors) > N_MIXER_OUTPUTS else "surfaces",
                 f"{len(self.rotors)} rotors and {len(self.surfaces)} surfaces: the mixer has "
                 f"at most {N_MIXER_OUTPUTS} outputs (0..9)",
             )
-        propeller = self._checked_propeller(self.propeller, "propeller")
-        self._plausible_propeller(propeller, "propeller", warnings)
-        motor = self._checked_motor(self.motor, "motor")
-        battery = self._positive(self.battery_max_v, "battery_max_v", "V")
-        rho = self._positive(self.air_density, "air_density", "kg/m^3")
-        mass = self._positive(self.mass_kg, "mass_kg", "kg")
+        af = self.fields_checked()
+        warnings = list(af.warnings)
+        self._plausible_propeller(af.propeller, "propeller", warnings)
         used: dict[int, str] = {}
-        rotors = []
-        for i, r in enumerate(self.rotors):
-            rotor = self._checked_rotor(r, i, used, warnings)
+        for i, rotor in enumerate(af.rotors):
+            self._output(rotor.output, f"rotors[{i}].output", f"rotors[{i}]", used)
             self._plausible_position(rotor, i, warnings)
             if rotor.propeller is not None:
                 self._plausible_propeller(rotor.propeller, f"rotors[{i}].propeller", warnings)
-            rotors.append(rotor)
-        surfaces = []
-        for i, s in enumerate(self.surfaces):
-            surfaces.append(self._checked_surface(s, i, used, warnings))
-        for i, r in enumerate(rotors):
-            m = r.motor or motor
+        for i, s in enumerate(af.surfaces):
+            self._output(s.output, f"surfaces[{i}].output", f"surfaces[{i}] ({s.name})", used)
+        battery = af.battery_max_v
+        for i, r in enumerate(af.rotors):
+            m = r.motor or af.motor
             if battery <= m.resistance_ohm * m.no_load_current_a:
                 path = f"rotors[{i}].motor" if r.motor else "battery_max_v"
                 raise self.error(
@@ -608,19 +601,52 @@ class Airframe:
                     f"expected one of Qx, Qy, Qz, got {axis!r}",
                 )
             allow.append(axis)
+        aero = None if self.aero is None else af._checked_aero(self.aero)
+        return replace(
+            af,
+            allow_uncontrolled=tuple(allow),
+            aero=aero,
+            warnings=tuple(dict.fromkeys(warnings)),
+        )
+
+    def fields_checked(self) -> Airframe:
+        """This airframe with each field validated on its own, thrust axes normalised and
+        spins in upper case: what a file reader can say of every field as it reads it
+        (:func:`flightmix.formats.flightmix_file.load_airframe` returns this). What concerns
+        the airframe as a whole (how many outputs, which, the battery against the motors,
+        plausible sizes, the aero controls) is left to :meth:`checked`.
+
+        Raises
+        ------
+        AirframeError
+            One line naming the file, line and field: no actuators, an output that is not an
+            integer, a spin other than CCW/CW, a zero or non-finite axis, a non-positive
+            diameter, C_T, K_V, voltage, density or mass, a simulation field out of range.
+        """
+        warnings = list(self.warnings)
+        if not isinstance(self.name, str) or not self.name.strip():
+            raise self.error("name", f"expected a non-empty text, got {self.name!r}")
+        if self.n_actuators == 0:
+            raise self.error("rotors", "the airframe has no rotors and no surfaces")
+        propeller = self._checked_propeller(self.propeller, "propeller")
+        motor = self._checked_motor(self.motor, "motor")
+        battery = self._positive(self.battery_max_v, "battery_max_v", "V")
+        rho = self._positive(self.air_density, "air_density", "kg/m^3")
+        mass = self._positive(self.mass_kg, "mass_kg", "kg")
+        rotors = tuple(self._checked_rotor(r, i, warnings) for i, r in enumerate(self.rotors))
+        surfaces = tuple(self._checked_surface(s, i, warnings) for i, s in enumerate(self.surfaces))
         sim = self._checked_sim_fields(warnings)
         return replace(
             self,
             **sim,
             name=self.name.strip(),
-            rotors=tuple(rotors),
-            surfaces=tuple(surfaces),
+            rotors=rotors,
+            surfaces=surfaces,
             propeller=propeller,
             motor=motor,
             battery_max_v=battery,
             air_density=rho,
             mass_kg=mass,
-            allow_uncontrolled=tuple(allow),
             warnings=tuple(dict.fromkeys(warnings)),
         )
 
@@ -715,8 +741,6 @@ class Airframe:
                 )
         if self.inertia_kg_m2 is not None:
             out["inertia_kg_m2"] = self._inertia(self.inertia_kg_m2, "inertia_kg_m2")
-        if self.aero is not None:
-            out["aero"] = self._checked_aero(self.aero)
         return out
 
     def _checked_aero(self, aero: object) -> Aero:
@@ -817,10 +841,13 @@ class Airframe:
         x, y, z = (self._number(v, f"{path}[{k}]") for k, v in enumerate(value))
         return (x, y, z)
 
-    def _output(self, value: object, path: str, label: str, used: dict[int, str]) -> int:
+    def _output_type(self, value: object, path: str) -> int:
         if isinstance(value, bool) or not isinstance(value, int | np.integer):
             raise self.error(path, f"expected an output channel 0..9, got {value!r}")
-        out = int(value)
+        return int(value)
+
+    def _output(self, value: object, path: str, label: str, used: dict[int, str]) -> int:
+        out = self._output_type(value, path)
         if not 0 <= out < N_MIXER_OUTPUTS:
             raise self.error(path, f"expected an output channel 0..9, got {out}")
         if out in used:
@@ -872,11 +899,11 @@ class Airframe:
             self._non_negative(motor.no_load_current_a, f"{path}.no_load_current_a", "A"),
         )
 
-    def _checked_rotor(self, r: Rotor, i: int, used: dict[int, str], warnings: list[str]) -> Rotor:
+    def _checked_rotor(self, r: Rotor, i: int, warnings: list[str]) -> Rotor:
         path = f"rotors[{i}]"
         if not isinstance(r, Rotor):
             raise self.error(path, f"expected a Rotor, got {r!r}")
-        output = self._output(r.output, f"{path}.output", path, used)
+        output = self._output_type(r.output, f"{path}.output")
         spin = r.spin.strip().upper() if isinstance(r.spin, str) else None
         if spin not in ("CCW", "CW"):
             raise self.error(
@@ -910,15 +937,13 @@ class Airframe:
             r.name,
         )
 
-    def _checked_surface(
-        self, s: Surface, i: int, used: dict[int, str], warnings: list[str]
-    ) -> Surface:
+    def _checked_surface(self, s: Surface, i: int, warnings: list[str]) -> Surface:
         path = f"surfaces[{i}]"
         if not isinstance(s, Surface):
             raise self.error(path, f"expected a Surface, got {s!r}")
         if not isinstance(s.name, str) or not s.name.strip():
             raise self.error(f"{path}.name", f"expected a non-empty text, got {s.name!r}")
-        output = self._output(s.output, f"{path}.output", f"{path} ({s.name})", used)
+        output = self._output_type(s.output, f"{path}.output")
         torque = self._vector(s.torque_per_unit, f"{path}.torque_per_unit")
         force = self._vector(s.force_per_unit, f"{path}.force_per_unit")
         if not any(torque) and not any(force):
