@@ -42,7 +42,7 @@ LAYERS: tuple[Layer, ...] = (
     Layer("model", ("model",)),
     Layer("firmware", ("firmware",)),
     Layer("allocation and analysis", ("alloc", "analysis"), ordered=True),
-    Layer("tools", ("design", "check", "formats", "sim", "logs", "board", "resolve"), ordered=True),
+    Layer("tools", ("design", "formats", "check", "sim", "logs", "board", "resolve"), ordered=True),
     Layer("public names", ("<top>",)),
     Layer("pictures", ("plot",)),
     Layer("shells", ("cli", "__main__"), ordered=True),

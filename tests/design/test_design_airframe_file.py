@@ -8,15 +8,8 @@ from pathlib import Path
 
 import pytest
 
-from flightmix.design import (
-    Airframe,
-    AirframeError,
-    Motor,
-    Rotor,
-    design_mixer,
-    load_airframe,
-    loads_airframe,
-)
+from flightmix.design import Airframe, AirframeError, Motor, Rotor, design_mixer
+from flightmix.formats.flightmix_file import load_airframe, loads_airframe
 
 EXAMPLE_NAMES = [
     "quad_x",
@@ -293,6 +286,16 @@ BAD_ROSCOPTER = [
         "zero orientation",
         lambda t: t.replace("[[0, 0, -1], [0, 0, -1],", "[[0, 0, -1], [0, 0, 0],"),
         r"^frame\.yaml:3: motor_orientations\[1\]: is a zero vector",
+    ),
+    (
+        "negative mass (the model's check, at roscopter's key and line)",
+        lambda t: t.replace("vehicle_mass: 3.5", "vehicle_mass: -1"),
+        r"^frame\.yaml:5: vehicle_mass: expected a positive number \(kg\), got -1$",
+    ),
+    (
+        "negative torque coefficient",
+        lambda t: t.replace("prop_cq: 0.0045", "prop_cq: -0.0045"),
+        r"^frame\.yaml:13: prop_cq: expected a number >= 0 \(torque coefficient\), got -0\.0045$",
     ),
     (
         "every rotor the same way",

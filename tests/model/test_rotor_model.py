@@ -13,11 +13,12 @@ import numpy as np
 import pytest
 
 from flightmix.check.context import max_thrust as check_max_thrust
-from flightmix.design import design_mixer, load_airframe
+from flightmix.design import design_mixer
 from flightmix.firmware import kernel as k
 from flightmix.firmware.controller import max_thrust as firmware_max_thrust
 from flightmix.firmware.f32 import round_f32
 from flightmix.firmware.mixer import Mixer
+from flightmix.formats.flightmix_file import load_airframe
 from flightmix.model.constants import DEFAULT_AIR_DENSITY
 from flightmix.model.motor import ROTOR_PARAMS, MotorModel, RotorModel, steady_speed
 from flightmix.params import load_params

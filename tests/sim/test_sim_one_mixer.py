@@ -10,8 +10,9 @@ import numpy as np
 import pytest
 
 from flightmix.cli import main
-from flightmix.design import Airframe, design_mixer, load_airframe
+from flightmix.design import Airframe, design_mixer
 from flightmix.firmware.mixer import Mixer
+from flightmix.formats.flightmix_file import load_airframe
 from flightmix.params import save_params
 from flightmix.params.paramset import ParamSet
 from flightmix.sim import builtin_scenario, simulate

@@ -86,13 +86,11 @@ from flightmix.firmware.canned import CUSTOM_MIXER_ID
 from flightmix.firmware.mixer import Mixer
 from flightmix.firmware.tables import OutputType
 from flightmix.model.airframe import Airframe, effectiveness
-from flightmix.model.constants import DEFAULT_AIR_DENSITY, GRAVITY, TORQUE_AXIS_NAMES, WRENCH_AXES
+from flightmix.model.constants import DEFAULT_AIR_DENSITY, TORQUE_AXIS_NAMES, WRENCH_AXES
 from flightmix.model.motor import MotorModel, RotorModel
 from flightmix.model.vehicle import Plant, plant_of_airframe, plant_of_table
 from flightmix.params.schema import SCHEMA
 
-#: Standard gravity (m/s^2), for the hover thrust of an airframe.
-G = GRAVITY
 #: Mean motor output (raw throttle) that defines hover for a mixer without an airframe.
 HOVER_THROTTLE = 0.5
 #: A command is delivered when the wrench is within this fraction of the command.

@@ -86,6 +86,39 @@ def field_line(lines: Mapping[str, int], path: str) -> int | None:
     return None
 
 
+def field_name(names: Mapping[str, str], path: str) -> str:
+    """Field ``path`` as the file names it: the longest leading part of ``path`` found in
+    ``names`` replaced by the file's name for it (roscopter's ``motor_orientations[2]`` for
+    ``rotors[2].axis``), else ``path`` itself.
+
+    Parameters
+    ----------
+    names
+        Field path -> the file's name for it, as in :attr:`Airframe.names`.
+    path
+        A field path such as ``"rotors[2].axis[1]"``.
+
+    Returns
+    -------
+    str
+        The name to show in a message.
+
+    Examples
+    --------
+    >>> field_name({"rotors[2].axis": "motor_orientations[2]"}, "rotors[2].axis[1]")
+    'motor_orientations[2][1]'
+    >>> field_name({}, "mass_kg")
+    'mass_kg'
+    """
+    probe = path
+    while probe:
+        if probe in names:
+            return names[probe] + path[len(probe) :]
+        cut = max(probe.rfind("."), probe.rfind("["))
+        probe = probe[:cut] if cut > 0 else ""
+    return path
+
+
 @dataclass(frozen=True)
 class Propeller:
     """A propeller: ``diameter_m`` (m) and the thrust and torque coefficients ``ct``, ``cq``
@@ -314,6 +347,9 @@ class Airframe:
         Remarks made while reading or checking the airframe (not compared).
     lines
         Field path (``"rotors[2].spin"``) -> line in ``source``, for messages (not compared).
+    names
+        Field path (``"rotors[2].axis"``) -> the name ``source`` gives that field where it
+        differs (roscopter's ``"motor_orientations[2]"``), for messages (not compared).
     inertia_kg_m2
         Inertia tensor about the CG in body axes (3 x 3, kg m^2), or ``None`` when not given
         (then the vehicle cannot be simulated).
@@ -351,6 +387,7 @@ class Airframe:
     allow_uncontrolled: tuple[str, ...] = ()
     warnings: tuple[str, ...] = field(default=(), compare=False)
     lines: Mapping[str, int] = field(default_factory=dict, compare=False, repr=False)
+    names: Mapping[str, str] = field(default_factory=dict, compare=False, repr=False)
     inertia_kg_m2: tuple[Vector, Vector, Vector] | None = None
     motor_time_constant_s: float = 0.0
     body_drag_area_m2: float = 0.0
@@ -364,7 +401,7 @@ class Airframe:
     propeller_coefficient_floor: float = 0.0
 
     # -- construction ---------------------------------------------------------------------------
-    # (Files are read by flightmix.design.load_airframe: the model reads no files.)
+    # (Files are read by flightmix.formats.flightmix_file.load_airframe: the model reads no files.)
     def to_dict(self) -> dict[str, Any]:
         """The airframe as plain JSON-able data, with the keys of the airframe file format
         (``docs/airframe-format.md``; lengths in m, ``kv_v_s_per_rad``, no defaults left
@@ -503,9 +540,10 @@ class Airframe:
         return rotors + [s.name for s in self.surfaces]
 
     def where(self, path: str) -> str:
-        """``file:line: path`` (as much as is known) for a message about field ``path``."""
+        """``file:line: field`` (as much as is known) for a message about field ``path``,
+        the field named as the file names it (:attr:`names`)."""
         prefix = located(self.source, field_line(self.lines, path), "")
-        return f"{prefix}{path}" if path else prefix.rstrip(": ")
+        return f"{prefix}{field_name(self.names, path)}" if path else prefix.rstrip(": ")
 
     def error(self, path: str, message: str) -> AirframeError:
         """An :class:`AirframeError` about field ``path``, located in the file."""
@@ -516,6 +554,9 @@ class Airframe:
     def checked(self) -> Airframe:
         """This airframe validated, with thrust axes normalised and spins in upper case.
 
+        Each field is checked as :meth:`fields_checked` does; then the airframe as a whole: at
+        most 10 outputs, each 0..9 and used once, sizes a small aircraft can have, the battery
+        above what the motors need to turn, the uncontrolled axes and the aero controls.
         Remarks (an axis that was not a unit vector, a surface that does nothing, ...) are
         added to :attr:`warnings`. Controllability is checked by the design
         (:func:`flightmix.design.design_mixer`), which needs the whole effectiveness matrix.
@@ -527,37 +568,27 @@ class Airframe:
             output outside 0..9 or used twice, a spin other than CCW/CW, a zero or non-finite
             axis, a non-positive diameter, C_T, K_V, voltage, density or mass, ...
         """
-        warnings = list(self.warnings)
-        if not isinstance(self.name, str) or not self.name.strip():
-            raise self.error("name", f"expected a non-empty text, got {self.name!r}")
         n = self.n_actuators
-        if n == 0:
-            raise self.error("rotors", "the airframe has no rotors and no surfaces")
         if n > N_MIXER_OUTPUTS:
             raise self.error(
                 "rotors" if len(self.rotors) > N_MIXER_OUTPUTS else "surfaces",
                 f"{len(self.rotors)} rotors and {len(self.surfaces)} surfaces: the mixer has "
                 f"at most {N_MIXER_OUTPUTS} outputs (0..9)",
             )
-        propeller = self._checked_propeller(self.propeller, "propeller")
-        self._plausible_propeller(propeller, "propeller", warnings)
-        motor = self._checked_motor(self.motor, "motor")
-        battery = self._positive(self.battery_max_v, "battery_max_v", "V")
-        rho = self._positive(self.air_density, "air_density", "kg/m^3")
-        mass = self._positive(self.mass_kg, "mass_kg", "kg")
+        af = self.fields_checked()
+        warnings = list(af.warnings)
+        self._plausible_propeller(af.propeller, "propeller", warnings)
         used: dict[int, str] = {}
-        rotors = []
-        for i, r in enumerate(self.rotors):
-            rotor = self._checked_rotor(r, i, used, warnings)
+        for i, rotor in enumerate(af.rotors):
+            self._output(rotor.output, f"rotors[{i}].output", f"rotors[{i}]", used)
             self._plausible_position(rotor, i, warnings)
             if rotor.propeller is not None:
                 self._plausible_propeller(rotor.propeller, f"rotors[{i}].propeller", warnings)
-            rotors.append(rotor)
-        surfaces = []
-        for i, s in enumerate(self.surfaces):
-            surfaces.append(self._checked_surface(s, i, used, warnings))
-        for i, r in enumerate(rotors):
-            m = r.motor or motor
+        for i, s in enumerate(af.surfaces):
+            self._output(s.output, f"surfaces[{i}].output", f"surfaces[{i}] ({s.name})", used)
+        battery = af.battery_max_v
+        for i, r in enumerate(af.rotors):
+            m = r.motor or af.motor
             if battery <= m.resistance_ohm * m.no_load_current_a:
                 path = f"rotors[{i}].motor" if r.motor else "battery_max_v"
                 raise self.error(
@@ -573,35 +604,66 @@ class Airframe:
                     f"expected one of Qx, Qy, Qz, got {axis!r}",
                 )
             allow.append(axis)
+        aero = None if self.aero is None else af._checked_aero(self.aero)
+        return replace(
+            af,
+            allow_uncontrolled=tuple(allow),
+            aero=aero,
+            warnings=tuple(dict.fromkeys(warnings)),
+        )
+
+    def fields_checked(self) -> Airframe:
+        """This airframe with each field validated on its own, thrust axes normalised and
+        spins in upper case: what a file reader can say of every field as it reads it
+        (:func:`flightmix.formats.flightmix_file.load_airframe` returns this). What concerns
+        the airframe as a whole (how many outputs, which, the battery against the motors,
+        plausible sizes, the aero controls) is left to :meth:`checked`.
+
+        Raises
+        ------
+        AirframeError
+            One line naming the file, line and field: no actuators, an output that is not an
+            integer, a spin other than CCW/CW, a zero or non-finite axis, a non-positive
+            diameter, C_T, K_V, voltage, density or mass, a simulation field out of range.
+        """
+        warnings = list(self.warnings)
+        if not isinstance(self.name, str) or not self.name.strip():
+            raise self.error("name", f"expected a non-empty text, got {self.name!r}")
+        if self.n_actuators == 0:
+            raise self.error("rotors", "the airframe has no rotors and no surfaces")
+        propeller = self._checked_propeller(self.propeller, "propeller")
+        motor = self._checked_motor(self.motor, "motor")
+        battery = self._positive(self.battery_max_v, "battery_max_v", "V")
+        rho = self._positive(self.air_density, "air_density", "kg/m^3")
+        mass = self._positive(self.mass_kg, "mass_kg", "kg")
+        rotors = tuple(self._checked_rotor(r, i, warnings) for i, r in enumerate(self.rotors))
+        surfaces = tuple(self._checked_surface(s, i, warnings) for i, s in enumerate(self.surfaces))
         sim = self._checked_sim_fields(warnings)
         return replace(
             self,
             **sim,
             name=self.name.strip(),
-            rotors=tuple(rotors),
-            surfaces=tuple(surfaces),
+            rotors=rotors,
+            surfaces=surfaces,
             propeller=propeller,
             motor=motor,
             battery_max_v=battery,
             air_density=rho,
             mass_kg=mass,
-            allow_uncontrolled=tuple(allow),
             warnings=tuple(dict.fromkeys(warnings)),
         )
 
     def _plausible_position(self, rotor: Rotor, i: int, warnings: list[str]) -> None:
         """Refuse a rotor more than :data:`MAX_ROTOR_DISTANCE_M` from the CG, warn above
         :data:`LARGE_ROTOR_DISTANCE_M`; the message names the field the file gives (``arm_m``,
-        ``z_m``, ``position_m`` or roscopter's ``motor_positions[i]``)."""
+        ``z_m`` or ``position_m``; roscopter's ``motor_positions[i]`` through :attr:`names`)."""
         x, y, z = rotor.position_m
         distance = math.sqrt(x * x + y * y + z * z)
         if distance <= LARGE_ROTOR_DISTANCE_M:
             return
         path, shown = f"rotors[{i}].position_m", f"[{x:g}, {y:g}, {z:g}] m"
         arm = math.hypot(x, y)
-        if f"motor_positions[{i}]" in self.lines:
-            path = f"motor_positions[{i}]"
-        elif f"rotors[{i}].arm_m" in self.lines and arm > LARGE_ROTOR_DISTANCE_M:
+        if f"rotors[{i}].arm_m" in self.lines and arm > LARGE_ROTOR_DISTANCE_M:
             path, shown = f"rotors[{i}].arm_m", f"{arm:g} m"
         elif f"rotors[{i}].z_m" in self.lines:
             path, shown = f"rotors[{i}].z_m", f"{z:g} m"
@@ -626,7 +688,8 @@ class Airframe:
     def _plausible_propeller(self, prop: Propeller, path: str, warnings: list[str]) -> None:
         """Refuse a propeller larger than :data:`MAX_PROPELLER_DIAMETER_M`, warn above
         :data:`LARGE_PROPELLER_DIAMETER_M`; the message names the field the file gives
-        (``diameter_m``, ``diameter_in`` or roscopter's ``prop_diameter``)."""
+        (``diameter_m`` or ``diameter_in``; roscopter's ``prop_diameter`` through
+        :attr:`names`)."""
         d = prop.diameter_m
         if d <= LARGE_PROPELLER_DIAMETER_M:
             return
@@ -636,8 +699,6 @@ class Airframe:
             typed = d / INCH_M
             field_path, shown = f"{path}.diameter_in", f"{typed:g} in ({d:.3g} m)"
             del units["inches"]
-        elif path == "propeller" and "prop_diameter" in self.lines:
-            field_path = "prop_diameter"
         hint = _unit_hint(typed, units, 0.025, LARGE_PROPELLER_DIAMETER_M)
         what = f"a propeller of {shown}"
         if d > MAX_PROPELLER_DIAMETER_M:
@@ -683,8 +744,6 @@ class Airframe:
                 )
         if self.inertia_kg_m2 is not None:
             out["inertia_kg_m2"] = self._inertia(self.inertia_kg_m2, "inertia_kg_m2")
-        if self.aero is not None:
-            out["aero"] = self._checked_aero(self.aero)
         return out
 
     def _checked_aero(self, aero: object) -> Aero:
@@ -785,10 +844,13 @@ class Airframe:
         x, y, z = (self._number(v, f"{path}[{k}]") for k, v in enumerate(value))
         return (x, y, z)
 
-    def _output(self, value: object, path: str, label: str, used: dict[int, str]) -> int:
+    def _output_type(self, value: object, path: str) -> int:
         if isinstance(value, bool) or not isinstance(value, int | np.integer):
             raise self.error(path, f"expected an output channel 0..9, got {value!r}")
-        out = int(value)
+        return int(value)
+
+    def _output(self, value: object, path: str, label: str, used: dict[int, str]) -> int:
+        out = self._output_type(value, path)
         if not 0 <= out < N_MIXER_OUTPUTS:
             raise self.error(path, f"expected an output channel 0..9, got {out}")
         if out in used:
@@ -840,11 +902,11 @@ class Airframe:
             self._non_negative(motor.no_load_current_a, f"{path}.no_load_current_a", "A"),
         )
 
-    def _checked_rotor(self, r: Rotor, i: int, used: dict[int, str], warnings: list[str]) -> Rotor:
+    def _checked_rotor(self, r: Rotor, i: int, warnings: list[str]) -> Rotor:
         path = f"rotors[{i}]"
         if not isinstance(r, Rotor):
             raise self.error(path, f"expected a Rotor, got {r!r}")
-        output = self._output(r.output, f"{path}.output", path, used)
+        output = self._output_type(r.output, f"{path}.output")
         spin = r.spin.strip().upper() if isinstance(r.spin, str) else None
         if spin not in ("CCW", "CW"):
             raise self.error(
@@ -878,15 +940,13 @@ class Airframe:
             r.name,
         )
 
-    def _checked_surface(
-        self, s: Surface, i: int, used: dict[int, str], warnings: list[str]
-    ) -> Surface:
+    def _checked_surface(self, s: Surface, i: int, warnings: list[str]) -> Surface:
         path = f"surfaces[{i}]"
         if not isinstance(s, Surface):
             raise self.error(path, f"expected a Surface, got {s!r}")
         if not isinstance(s.name, str) or not s.name.strip():
             raise self.error(f"{path}.name", f"expected a non-empty text, got {s.name!r}")
-        output = self._output(s.output, f"{path}.output", f"{path} ({s.name})", used)
+        output = self._output_type(s.output, f"{path}.output")
         torque = self._vector(s.torque_per_unit, f"{path}.torque_per_unit")
         force = self._vector(s.force_per_unit, f"{path}.force_per_unit")
         if not any(torque) and not any(force):
