@@ -21,7 +21,7 @@ AIRFRAMES = ROOT / "examples" / "airframes"
 def test_the_resolver_gives_a_vehicle_source() -> None:
     canned = load_source("quad_x")
     assert isinstance(canned, VehicleSource) and canned.kind == "canned"
-    assert canned.canned_id == 2 and canned.mixer is not None and canned.plant is not None
+    assert canned.canned_id == 2 and canned.mixer is not None and canned.vehicle is not None
     frame = load_source(str(AIRFRAMES / "hex_x.yaml"))
     assert frame.kind == "airframe" and frame.airframe is not None
     assert frame.hover is not None and frame.hover < 0.0  # Fz = -m g
@@ -30,8 +30,8 @@ def test_the_resolver_gives_a_vehicle_source() -> None:
 
 def test_the_picture_source_is_the_resolved_vehicle_with_a_top_view() -> None:
     drawn = plot_source(str(AIRFRAMES / "hex_x.yaml"))
-    assert drawn.vehicle.kind == "airframe" and len(drawn.layout.rotors) == 6
-    assert drawn.mixer is drawn.vehicle.mixer
+    assert drawn.source.kind == "airframe" and len(drawn.layout.rotors) == 6
+    assert drawn.mixer is drawn.source.mixer and drawn.vehicle is drawn.source.vehicle
 
 
 def test_the_analysis_takes_a_typed_source() -> None:

@@ -1,6 +1,6 @@
 """The input resolver: a canned mixer name or id, a parameter file or an airframe file named on
 the command line becomes a :class:`~flightmix.analysis.source.VehicleSource` (its
-firmware-equivalent mixer, the plant it acts on, the hover thrust).
+firmware-equivalent mixer, the vehicle it acts on, the hover thrust).
 
 Below the shells: ``flightmix plot`` (:mod:`flightmix.plot.source`, which adds the top view)
 and ``flightmix authority`` call :func:`load_source`. An airframe's mixer is the one
@@ -15,14 +15,14 @@ from pathlib import Path
 
 import yaml
 
-from flightmix.analysis.authority import plant_of_mixer
+from flightmix.analysis.authority import vehicle_of_mixer
 from flightmix.analysis.source import VehicleSource
 from flightmix.errors import ArgumentTypeError, AuthorityError, MixerError, PlotError
 from flightmix.firmware.canned import FIXED_WING_IDS, canned_id
 from flightmix.firmware.mixer import Mixer
 from flightmix.model.airframe import Airframe, AirframeError
 from flightmix.model.constants import GRAVITY
-from flightmix.model.vehicle import Plant, plant_of_airframe
+from flightmix.model.vehicle import Vehicle, vehicle_of_airframe
 from flightmix.params import load_params
 from flightmix.params.paramset import ParamSet
 from flightmix.textio import stat_refusal
@@ -54,20 +54,21 @@ def canned_source(name_or_id: str | int) -> VehicleSource:
     params = canned_params(name_or_id)
     mixer = Mixer(params)
     assert mixer.primary is not None
-    return VehicleSource("canned", mixer.primary.name, mixer, plant_of_mixer(mixer),
+    vehicle = vehicle_of_mixer(mixer, name=mixer.primary.name)
+    return VehicleSource("canned", mixer.primary.name, mixer, vehicle,
                          params=params, canned_id=canned_id(name_or_id))  # fmt: skip
 
 
 def params_source(params: ParamSet, name: str = "parameters") -> VehicleSource:
-    """A parameter set: its primary mixer and the plant it was made for."""
+    """A parameter set: its primary mixer and the vehicle it was made for."""
     mixer = Mixer(params)
-    plant: Plant | None = None
+    vehicle: Vehicle | None = None
     error: str | None = None
     try:
-        plant = plant_of_mixer(mixer)
+        vehicle = vehicle_of_mixer(mixer, name=name)
     except AuthorityError as exc:
         error = str(exc)
-    return VehicleSource("params", name, mixer, plant, mixer_error=error, params=params)
+    return VehicleSource("params", name, mixer, vehicle, mixer_error=error, params=params)
 
 
 def airframe_source(airframe: Airframe, name: str | None = None) -> VehicleSource:
@@ -88,7 +89,7 @@ def airframe_source(airframe: Airframe, name: str | None = None) -> VehicleSourc
         "airframe",
         name or airframe.name,
         mixer,
-        plant_of_airframe(airframe) if mixer is not None else None,
+        vehicle_of_airframe(airframe) if mixer is not None else None,
         hover,
         note,
         rho=airframe.air_density,

@@ -13,11 +13,11 @@ from flightmix.analysis.authority import (
     SATURATION_FACTOR,
     authority,
     hover_command,
-    plant_of_airframe,
-    plant_of_mixer,
+    vehicle_of_mixer,
 )
 from flightmix.firmware.canned import CANNED_NAMES, LAYOUTS
 from flightmix.model.airframe import Airframe
+from flightmix.model.vehicle import vehicle_of_airframe
 from flightmix.plot.source import airframe_source, canned_params, canned_source
 
 MULTIROTOR_IDS = sorted(LAYOUTS)
@@ -40,7 +40,7 @@ def closed_form_limits(mixer_id: int, dirs: np.ndarray, hover: float) -> np.ndar
 @pytest.mark.parametrize("mixer_id", MULTIROTOR_IDS, ids=[CANNED_NAMES[i] for i in MULTIROTOR_IDS])
 def test_canned_limits_match_closed_form(mixer_id: int) -> None:
     mixer = Mixer(canned_params(mixer_id))
-    a = authority(mixer, plant_of_mixer(mixer), directions=36)
+    a = authority(mixer, vehicle_of_mixer(mixer), directions=36)
     assert a.feasible
     assert a.hover == pytest.approx(-0.5, abs=2e-4)  # quirk 6: hex and Y6 Fz gain 0.9998
     for plane in a.planes:
@@ -69,14 +69,14 @@ def test_quad_x_numbers_and_saturation() -> None:
 
 def test_limit_is_where_the_firmware_stops_delivering() -> None:
     mixer = Mixer(canned_params("hex_x"))
-    plant = plant_of_mixer(mixer)
-    a = authority(mixer, plant, directions=12)
+    vehicle = vehicle_of_mixer(mixer)
+    a = authority(mixer, vehicle, directions=12)
     plane = a.planes[0]
     for scale, delivered in ((0.999, True), (1.01, False)):
         cmd = np.zeros((len(plane.angles), 6))
         cmd[:, 2] = a.hover
         cmd[:, 3:5] = scale * plane.boundary
-        wrench = plant.wrench(mixer.mix_batch(cmd, override="both").raw)
+        wrench = vehicle.wrench(mixer.mix_batch(cmd, override="both").raw)
         err = np.abs(wrench[:, 2:5] - cmd[:, 2:5]).max(axis=1)
         assert bool((err < 1e-4).all()) is delivered
 
@@ -117,7 +117,7 @@ def quad(mass_kg: float) -> Airframe:
 def test_airframe_hover_at_weight_in_newton_metres() -> None:
     af = quad(2.0)
     src = airframe_source(af)
-    assert src.mixer is not None and src.plant is not None
+    assert src.mixer is not None and src.vehicle is not None
     a = src.authority(directions=16)
     assert a.hover == pytest.approx(-2.0 * 9.80665)
     assert a.torque_units == "N m" and a.feasible
@@ -126,10 +126,10 @@ def test_airframe_hover_at_weight_in_newton_metres() -> None:
     assert a.axis_limits[0, 0] == pytest.approx(a.axis_limits[0, 1], rel=1e-3)
     assert a.axis_limits[0, 0] == pytest.approx(a.axis_limits[1, 0], rel=1e-3)
     # at 99 % of the +roll limit the firmware mixer delivers it through the airframe's physics
-    plant = plant_of_airframe(af)
+    vehicle = vehicle_of_airframe(af)
     cmd = np.array([[0, 0, a.hover, 0.99 * a.axis_limits[0, 1], 0, 0]])
     raw = src.mixer.mix_batch(cmd, override="both", battery_voltage=af.battery_max_v).raw
-    assert plant.wrench(raw)[0, 2:6] == pytest.approx(cmd[0, 2:6], rel=1e-4, abs=1e-4)
+    assert vehicle.wrench(raw)[0, 2:6] == pytest.approx(cmd[0, 2:6], rel=1e-4, abs=1e-4)
 
 
 def test_airframe_too_heavy_to_hover() -> None:
@@ -156,12 +156,12 @@ def test_quad_x_roll_limit_by_hand() -> None:
     by_hand = (0.5 - IDLE) / per_roll[0]  # 1.1314; full throttle only at 0.5 / 0.35356 = 1.414
     assert by_hand == pytest.approx(0.4 * 4 * 0.7071) == pytest.approx(1.13136, abs=1e-5)
     mixer = Mixer(canned_params("quad_x"))
-    a = authority(mixer, plant_of_mixer(mixer), directions=8)
+    a = authority(mixer, vehicle_of_mixer(mixer), directions=8)
     assert a.hover == -0.5
     for got in (*a.axis_limits[0], *a.axis_limits[1]):  # roll and pitch, both ways
         assert by_hand <= got <= by_hand * (1 + 5e-5)  # generous by the tolerance, no more
     assert a.axis_limits[2] == pytest.approx([(0.5 - IDLE) / 0.25] * 2, rel=5e-5)
     # without the idle floor (ARM_SPIN_MOTORS = 0) the motors may go down to 0
     free = Mixer(canned_params("quad_x").updated({"ARM_SPIN_MOTORS": 0}))
-    b = authority(free, plant_of_mixer(free), directions=8)
+    b = authority(free, vehicle_of_mixer(free), directions=8)
     assert b.axis_limits[0] == pytest.approx([0.5 / per_roll[0]] * 2, rel=5e-5)

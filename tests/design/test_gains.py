@@ -37,7 +37,7 @@ from flightmix.params import load_params
 from flightmix.sim.loop import simulate
 from flightmix.sim.montecarlo import monte_carlo
 from flightmix.sim.scenario import builtin_scenario
-from flightmix.sim.vehicle import vehicle_from_airframe
+from flightmix.sim.vehicle import sim_vehicle
 
 ROOT = Path(__file__).resolve().parents[2]
 AIRFRAMES = ROOT / "examples" / "airframes"
@@ -238,7 +238,7 @@ def test_every_example_flies_the_four_scenarios_on_its_own_file(name: str) -> No
 def test_designed_gains_hold_a_cg_offset_the_defaults_and_a_wrong_lag_do_not() -> None:
     af = load_airframe(AIRFRAMES / "quad_x.yaml")
     d = design_mixer(af)
-    offset = vehicle_from_airframe(af).varied(cg_offset_m=(0.01, 0.0, 0.0))
+    offset = sim_vehicle(af).varied(cg_offset_m=(0.01, 0.0, 0.0))
     step = builtin_scenario("roll-step")
     r = simulate(d.params, af, step, vehicle=offset)
     assert r.verdict == "flew", r.reason

@@ -22,7 +22,7 @@ from flightmix.errors import FormatError
 from flightmix.formats import rosflight_sim as rs
 from flightmix.formats.convert import convert_text, read_as
 from flightmix.model.constants import GRAVITY
-from flightmix.sim.vehicle import vehicle_from_airframe
+from flightmix.sim.vehicle import kernel_params, sim_vehicle
 
 ROOT = Path(__file__).resolve().parents[2]
 DATA = ROOT / "tests" / "data" / "rosflight_sim_multirotor_dynamics.yaml"
@@ -98,12 +98,12 @@ def test_the_physics_is_the_same_after_the_round_trip(
 ) -> None:
     """The simulated vehicle of the original file and of the file written back are equal,
     term by term (rotor table, parameter vector, inertia)."""
-    original = vehicle_from_airframe(read_as(DATA.read_text(), str(DATA))[1].airframe)
+    original = sim_vehicle(read_as(DATA.read_text(), str(DATA))[1].airframe)
     as_flightmix = convert_text(DATA.read_text(), str(DATA), to="flightmix")
     text = convert_text(as_flightmix.text, "af.yaml", to="rosflight-sim", from_="flightmix").text
-    again = vehicle_from_airframe(read_as(text, "back.yaml", "rosflight-sim")[1].airframe)
+    again = sim_vehicle(read_as(text, "back.yaml", "rosflight-sim")[1].airframe)
     assert np.allclose(original.rotors, again.rotors, rtol=1e-12, atol=1e-15)
-    assert np.allclose(original.params(), again.params(), rtol=1e-12, atol=1e-15)
+    assert np.allclose(kernel_params(original), kernel_params(again), rtol=1e-12, atol=1e-15)
     assert np.array_equal(original.inertia_kg_m2, again.inertia_kg_m2)
 
 

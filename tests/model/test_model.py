@@ -1,4 +1,4 @@
-"""The model layer: the airframe value's plain form, the one motor model, the vehicle plant."""
+"""The model layer: the airframe value's plain form, the one motor model, the one vehicle."""
 
 from __future__ import annotations
 
@@ -20,7 +20,7 @@ from flightmix.design.maths import full_scale, omega_for_voltage, voltage_for_om
 from flightmix.firmware import kernel as k
 from flightmix.model.airframe import Airframe, AirframeError, Motor, Propeller, Rotor
 from flightmix.model.motor import MotorModel, RotorModel
-from flightmix.model.vehicle import plant_of_airframe, plant_of_table
+from flightmix.model.vehicle import vehicle_of_airframe, vehicle_of_table
 
 ROOT = Path(__file__).resolve().parents[2]
 AIRFRAMES = sorted((ROOT / "examples" / "airframes").glob("*.yaml"))
@@ -142,26 +142,26 @@ def test_the_kernel_constants_come_from_the_one_model() -> None:
 # -- the vehicle ----------------------------------------------------------------------------------
 def test_failed_actuators_give_nothing() -> None:
     af = load_airframe(AIRFRAMES[[p.stem for p in AIRFRAMES].index("quad_x")])
-    plant = plant_of_airframe(af)
+    vehicle = vehicle_of_airframe(af)
     raw = np.zeros((1, 14))
-    raw[0, list(plant.columns)] = 0.5
-    whole = plant.wrench(raw)[0]
-    broken = plant.with_failed([plant.columns[0]])
+    raw[0, list(vehicle.columns)] = 0.5
+    whole = vehicle.wrench(raw)[0]
+    broken = vehicle.with_failed([vehicle.columns[0]])
     assert broken.failed == (True, False, False, False)
     part = broken.wrench(raw)[0]
-    one = plant.effectiveness[:, 0] * plant.actuator_values(raw)[0, 0]
+    one = vehicle.effectiveness[:, 0] * vehicle.actuator_values(raw)[0, 0]
     assert np.allclose(part, whole - one)
     lower, upper = broken.bounds(idle=0.1)
     assert lower[0] == upper[0] == 0.0 and upper[1] > lower[1] > 0.0
     with pytest.raises(ValueError, match="drive no actuator"):
-        plant.with_failed([9])
+        vehicle.with_failed([9])
 
 
 def test_canned_table_bounds_in_throttle() -> None:
     from flightmix import canned_mixer
 
-    plant = plant_of_table(canned_mixer("quad_x"))
-    lower, upper = plant.bounds(idle=0.1)
+    vehicle = vehicle_of_table(canned_mixer("quad_x"))
+    lower, upper = vehicle.bounds(idle=0.1)
     assert lower.tolist() == [0.1] * 4 and upper.tolist() == [1.0] * 4
-    same = replace(plant, failed=(False,) * 4)
-    assert np.array_equal(same.active_effectiveness(), plant.effectiveness)
+    same = replace(vehicle, failed=(False,) * 4)
+    assert np.array_equal(same.active_effectiveness(), vehicle.effectiveness)

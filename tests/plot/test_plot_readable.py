@@ -115,9 +115,11 @@ def test_the_checker_of_these_tests_sees_a_cut_label() -> None:
 # -- flightmix authority --plot -----------------------------------------------------------------
 @pytest.fixture(scope="module")
 def hex_authority() -> Any:
-    vehicle = vehicle_of_source(load_source(str(AIRFRAMES / "hex_x.yaml")))
+    source = load_source(str(AIRFRAMES / "hex_x.yaml"))
+    vehicle = vehicle_of_source(source)
     fz = collective_for(vehicle, thrust_fraction=None, thrust_n=None, mass_kg=None)
-    result = analyse(vehicle, fz, failed=[], strategies=STRATEGIES, keep_points=300)
+    assert source.mixer is not None
+    result = analyse(vehicle, source.mixer, fz, failed=[], strategies=STRATEGIES, keep_points=300)
     return result, render_attainable(result)
 
 
@@ -205,9 +207,11 @@ def test_coinciding_groups_and_stretch() -> None:
 
 
 def test_quad_x_all_five_coincide_in_every_section() -> None:
-    vehicle = vehicle_of_source(load_source("quad_x"))
+    source = load_source("quad_x")
+    vehicle = vehicle_of_source(source)
     fz = collective_for(vehicle, thrust_fraction=None, thrust_n=None, mass_kg=None)
-    result = analyse(vehicle, fz, failed=[], strategies=STRATEGIES, keep_points=100)
+    assert source.mixer is not None
+    result = analyse(vehicle, source.mixer, fz, failed=[], strategies=STRATEGIES, keep_points=100)
     fig = render_attainable(result)
     assert "Fz = -0.5 (normalised: 0.5 of full thrust)" in fig.get_suptitle()
     for ax in [ax for ax in fig.axes if ax.name != "3d"]:

@@ -12,10 +12,10 @@ import pytest
 from flightmix.design import Airframe, AirframeError, design_mixer, load_airframe
 from flightmix.design.airframe_file import loads_airframe
 from flightmix.design.maths import GRAVITY
-from flightmix.sim import builtin_scenario, simulate, vehicle_from_airframe
+from flightmix.model.vehicle import Vehicle
+from flightmix.sim import builtin_scenario, kernel_params, sim_vehicle, simulate
 from flightmix.sim import physics as ph
 from flightmix.sim.scenario import Event, InitialState, Scenario
-from flightmix.sim.vehicle import Vehicle
 
 ROOT = Path(__file__).resolve().parents[2]
 AIRFRAMES = ROOT / "examples" / "airframes"
@@ -35,7 +35,7 @@ def _derivative(
     cmd = np.zeros(max(n, 1)) if cmd is None else cmd
     scmd = np.array([x[ph.X_OMEGA + n + j] for j in range(m)]) if m else np.zeros(1)
     ph._derivative(
-        x, cmd, scmd, veh.battery_v, veh.rotors, veh.surfaces, veh.params(),
+        x, cmd, scmd, veh.battery_v, veh.rotors, veh.surfaces, kernel_params(veh),
         np.ascontiguousarray(veh.inertia_kg_m2), np.linalg.inv(veh.inertia_kg_m2),
         np.full(max(n, 1), health), dx, np.zeros(max(n, 1)),
     )  # fmt: skip
@@ -69,7 +69,7 @@ def test_example_loads_and_round_trips(plane: Airframe) -> None:
 def test_lift_drag_and_pitching_moment_closed_form(
     plane: Airframe, speed: float, alpha_deg: float
 ) -> None:
-    veh = vehicle_from_airframe(plane)
+    veh = sim_vehicle(plane)
     w = plane.aero
     assert w is not None
     alpha = math.radians(alpha_deg)
@@ -93,7 +93,7 @@ def test_lift_drag_and_pitching_moment_closed_form(
 
 
 def test_no_aerodynamics_below_two_metres_per_second(plane: Airframe) -> None:
-    veh = vehicle_from_airframe(plane)
+    veh = sim_vehicle(plane)
     dx = _derivative(veh, _gliding(veh, 1.9, 0.1), health=0.0)
     assert dx[3] == 0.0 and dx[5] == GRAVITY and not dx[10:13].any()
 
@@ -101,7 +101,7 @@ def test_no_aerodynamics_below_two_metres_per_second(plane: Airframe) -> None:
 def test_each_control_gives_its_surface_torque_per_unit(plane: Airframe) -> None:
     """The example's torque_per_unit (what the mixer is designed with) is what full deflection
     gives at 15 m/s through the aero block, sign and size (to the 4 digits written)."""
-    veh = vehicle_from_airframe(plane)
+    veh = sim_vehicle(plane)
     base = _gliding(veh, 15.0, 0.0)
     ref = veh.inertia_kg_m2 @ _derivative(veh, base, health=0.0)[10:13]
     for j, s in enumerate(plane.surfaces):
@@ -190,8 +190,8 @@ def test_polynomial_constant_term_gives_constant_ct_thrust_at_zero_airspeed() ->
         load_airframe(AIRFRAMES / "quad_x.yaml"), motor_time_constant_s=0.0
     ).checked()
     poly = _with_poly(quad, -0.11, -0.13, 0.0015, -0.014)
-    v_const, v_poly = vehicle_from_airframe(quad), vehicle_from_airframe(poly)
-    assert v_const.params()[ph.P_POLY] == 0.0 and v_poly.params()[ph.P_POLY] == 1.0
+    v_const, v_poly = sim_vehicle(quad), sim_vehicle(poly)
+    assert kernel_params(v_const)[ph.P_POLY] == 0.0 and kernel_params(v_poly)[ph.P_POLY] == 1.0
     cmd = np.full(4, 0.55)
     x = np.zeros(ph.X_OMEGA + 4)
     x[2] = -10.0
@@ -210,7 +210,7 @@ def test_polynomial_thrust_matches_rosflight_formula(plane: Airframe) -> None:
     """Full throttle at 15 m/s straight ahead: the thrust is
     rho D^4 CT_0 W^2 / (4 pi^2) + rho D^3 CT_1 V W / (2 pi) + rho D^2 CT_2 V^2 at the speed W
     that balances the motor against C_Q(J) (rosflight_sim section 3.5)."""
-    veh = vehicle_from_airframe(plane)
+    veh = sim_vehicle(plane)
     prop, motor, rho = plane.propeller, plane.motor, plane.air_density
     assert prop.ct_poly is not None and prop.cq_poly is not None
     d, kq = prop.diameter_m, motor.kv_v_s_per_rad

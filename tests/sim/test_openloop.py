@@ -24,7 +24,7 @@ from flightmix.errors import SimError
 from flightmix.sim import physics as ph
 from flightmix.sim.openloop import STEP_S, OpenLoop, raw_from_pwm, replay_outputs
 from flightmix.sim.trace import trace_columns
-from flightmix.sim.vehicle import vehicle_from_airframe
+from flightmix.sim.vehicle import kernel_params, sim_vehicle
 
 ROOT = Path(__file__).resolve().parents[2]
 DATA = ROOT / "tests" / "data"
@@ -148,7 +148,7 @@ def test_replay_comparison_sees_swapped_outputs(rosflight_airframe: Path, tmp_pa
 # -- closed-form answers -----------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def quad_vehicle() -> object:
-    return vehicle_from_airframe(load_airframe(QUAD))
+    return sim_vehicle(load_airframe(QUAD))
 
 
 def _uneven_times(n: int, seed: int = 1) -> np.ndarray:
@@ -160,8 +160,8 @@ def test_free_fall_lands_exactly_on_uneven_log_times() -> None:
     """Motors off, no drag: z = z0 + g t^2 / 2 at every log time of a log whose intervals
     range from 0.3 to 7 ms; no RK4 step longer than the stated 1 ms."""
     af = dataclasses.replace(load_airframe(QUAD), body_drag_area_m2=0.0)
-    veh = vehicle_from_airframe(af)
-    g = float(veh.params()[ph.P_G])
+    veh = sim_vehicle(af)
+    g = float(kernel_params(veh)[ph.P_G])
     t = _uneven_times(300)
     trace, s = replay_outputs(veh, [(t, np.zeros((t.size, 14)))], start_altitude_m=50.0)
     assert np.array_equal(trace[:, 0], t)
@@ -232,8 +232,8 @@ def test_on_the_ground_stays_until_thrust_lifts_it(quad_vehicle: object) -> None
 
 def test_touchdown_is_reported_with_its_speed() -> None:
     af = dataclasses.replace(load_airframe(QUAD), body_drag_area_m2=0.0)
-    veh = vehicle_from_airframe(af)
-    g = float(veh.params()[ph.P_G])
+    veh = sim_vehicle(af)
+    g = float(kernel_params(veh)[ph.P_G])
     t = np.arange(0.0, 1.0, 0.0025)
     trace, s = replay_outputs(veh, [(t, np.zeros((t.size, 14)))], start_altitude_m=2.0)
     t_hit = math.sqrt(2 * 2.0 / g)

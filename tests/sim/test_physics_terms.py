@@ -25,8 +25,9 @@ from flightmix.errors import AirframeError
 from flightmix.formats import rosflight_sim as rs
 from flightmix.formats.flightmix_file import dumps_airframe
 from flightmix.model.constants import GRAVITY
+from flightmix.model.vehicle import Vehicle
 from flightmix.sim import physics as ph
-from flightmix.sim.vehicle import Vehicle, vehicle_from_airframe
+from flightmix.sim.vehicle import kernel_params, sim_vehicle
 
 DATA = Path(__file__).resolve().parents[1] / "data" / "rosflight_sim_multirotor_dynamics.yaml"
 
@@ -76,13 +77,13 @@ def _step(
     j = np.ascontiguousarray(veh.inertia_kg_m2)
     ph.integrate(
         x1, st, np.full(veh.n_rotors, cmd), np.zeros(1), veh.rotors, veh.surfaces,
-        veh.params(wind), j, np.linalg.inv(j), np.ones(veh.n_rotors), 1, dt,
+        kernel_params(veh, wind), j, np.linalg.inv(j), np.ones(veh.n_rotors), 1, dt,
     )  # fmt: skip
     return x1, (x1[3:6] - x[3:6]) / dt
 
 
 def _without(af: Airframe, **fields: Any) -> Vehicle:
-    return vehicle_from_airframe(dataclasses.replace(af, **fields))
+    return sim_vehicle(dataclasses.replace(af, **fields))
 
 
 # -- reading: the converter sets every term -------------------------------------------------
@@ -91,8 +92,8 @@ def test_converted_airframe_has_rosflight_sims_terms(shipped: Airframe, params: 
     assert shipped.ground_effect_n == tuple(params["ground_effect"])
     assert shipped.propeller_coefficient_floor == rs.SIM_COEFFICIENT_FLOOR
     assert shipped.gravity_m_s2 == rs.ROSFLIGHT_SIM_GRAVITY != GRAVITY  # the file sets none: 9.81
-    veh = vehicle_from_airframe(shipped)
-    par = veh.params()
+    veh = sim_vehicle(shipped)
+    par = kernel_params(veh)
     assert par[ph.P_G] == rs.ROSFLIGHT_SIM_GRAVITY
     assert par[ph.P_CD_INDUCED] == params["CD_induced"]
     assert list(par[ph.P_GE : ph.P_GE + 5]) == list(params["ground_effect"])
@@ -109,8 +110,8 @@ def test_defaults_keep_todays_physics() -> None:
     assert af.gravity_m_s2 == GRAVITY
     assert af.induced_drag_s_per_m == 0.0 and af.ground_effect_n is None
     assert af.propeller_coefficient_floor == 0.0
-    veh = vehicle_from_airframe(af)
-    par = veh.params()
+    veh = sim_vehicle(af)
+    par = kernel_params(veh)
     assert par[ph.P_G] == GRAVITY and par[ph.P_CD_INDUCED] == 0.0
     assert not par[ph.P_GE : ph.P_GE + 5].any()
     assert not veh.rotors[:, ph.R_KT_FLOOR].any() and not veh.rotors[:, ph.R_KQ_FLOOR].any()
@@ -123,8 +124,8 @@ def test_ground_effect_is_the_polynomial_at_half_a_metre(shipped: Airframe, para
     g = params["ground_effect"]
     want = max(0.0, float(np.polyval(g, 0.5)))
     assert round(want, 1) == 3.3
-    veh = vehicle_from_airframe(shipped)
-    assert ph.ground_effect_force(veh.params(), 0.5) == pytest.approx(want, rel=1e-12)
+    veh = sim_vehicle(shipped)
+    assert ph.ground_effect_force(kernel_params(veh), 0.5) == pytest.approx(want, rel=1e-12)
     _, acc = _step(veh, _state(0.5), 0.0)
     _, acc_free = _step(_without(shipped, ground_effect_n=None), _state(0.5), 0.0)
     print(f"ground effect at 0.5 m: {want:.4f} N; az {acc[2]:.6f} vs {acc_free[2]:.6f} m/s^2")
@@ -139,10 +140,10 @@ def test_ground_effect_is_the_polynomial_at_half_a_metre(shipped: Airframe, para
 def test_ground_effect_is_zero_where_the_polynomial_is_negative(
     shipped: Airframe, params: dict
 ) -> None:
-    veh = vehicle_from_airframe(shipped)
+    veh = sim_vehicle(shipped)
     for h in (0.0, 0.05, 2.0, 10.0):
         assert np.polyval(params["ground_effect"], h) < 0.0
-        assert ph.ground_effect_force(veh.params(), h) == 0.0
+        assert ph.ground_effect_force(kernel_params(veh), h) == 0.0
         if h > 0.0:
             _, acc = _step(veh, _state(h), 0.0)
             assert acc[2] == pytest.approx(shipped.gravity_m_s2, rel=1e-9)
@@ -152,7 +153,7 @@ def test_ground_effect_pushes_along_body_z(shipped: Airframe, params: dict) -> N
     """Body axes, as rosflight_sim: rolled 30 degrees right, the push leans right (+y NED)."""
     roll = math.radians(30.0)
     f = float(np.polyval(params["ground_effect"], 0.5))
-    _, acc = _step(vehicle_from_airframe(shipped), _state(0.5, roll_rad=roll), 0.0)
+    _, acc = _step(sim_vehicle(shipped), _state(0.5, roll_rad=roll), 0.0)
     assert acc[1] == pytest.approx(f * math.sin(roll) / shipped.mass_kg, rel=1e-6)
     assert acc[2] == pytest.approx(
         shipped.gravity_m_s2 - f * math.cos(roll) / shipped.mass_kg, rel=1e-6
@@ -173,7 +174,7 @@ def _hover_command(veh: Vehicle, weight_n: float) -> float:
 def test_induced_drag_at_5_m_s_forward(shipped: Airframe, params: dict) -> None:
     """``-CD_induced T u_r`` on top of the body drag: at hover thrust and 5 m/s forward the
     horizontal drag is 7.8 times the body drag alone (the issue's number)."""
-    veh = vehicle_from_airframe(shipped)
+    veh = sim_vehicle(shipped)
     plain = _without(shipped, induced_drag_s_per_m=0.0)
     weight = shipped.mass_kg * shipped.gravity_m_s2
     cmd = _hover_command(veh, weight)
@@ -198,7 +199,7 @@ def test_induced_drag_uses_body_axis_airspeed(shipped: Airframe, params: dict) -
     and in a wind it is the air-relative speed that counts."""
     k = params["CD_induced"]
     roll, speed = math.radians(40.0), 4.0
-    veh = vehicle_from_airframe(shipped)
+    veh = sim_vehicle(shipped)
     plain = _without(shipped, induced_drag_s_per_m=0.0)
     x = _state(velocity_ned=(0.0, speed, 0.0), roll_rad=roll)
     x1, acc = _step(veh, x, 0.5)
@@ -253,7 +254,7 @@ def test_coefficient_floor_at_idle_in_a_climb(shipped: Airframe, params: dict) -
 
 def test_coefficient_floor_also_clamps_the_torque(shipped: Airframe, params: dict) -> None:
     """Far enough up the advance ratio C_Q(J) turns negative too; the floor replaces it."""
-    veh = vehicle_from_airframe(shipped)
+    veh = sim_vehicle(shipped)
     d, rho = params["D_prop"], params["rho"]
     w, v = 50.0, 8.0
     j = 2.0 * math.pi * v / (w * d)
@@ -322,15 +323,15 @@ import json, math, sys
 import numpy as np
 from flightmix.formats import rosflight_sim as rs
 from flightmix.sim import physics as ph
-from flightmix.sim.vehicle import vehicle_from_airframe
+from flightmix.sim.vehicle import kernel_params, sim_vehicle
 af = rs.read(open(sys.argv[1]).read(), "f", "f").airframe.checked()
-veh = vehicle_from_airframe(af)
+veh = sim_vehicle(af)
 x = np.zeros(17); x[2] = -0.4; x[3:6] = (3.0, -1.0, -4.0)
 x[6:10] = (math.cos(0.1), math.sin(0.1), 0.0, 0.0); x[10:13] = (0.3, -0.2, 0.1)
 st = np.zeros(ph.N_STATUS)
 j = np.ascontiguousarray(veh.inertia_kg_m2)
 ph.integrate(x, st, np.array([0.1, 0.3, 0.5, 0.7]), np.zeros(1), veh.rotors, veh.surfaces,
-             veh.params((1.0, 2.0, 0.0)), j, np.linalg.inv(j), np.ones(4), 200, 1e-3)
+             kernel_params(veh, (1.0, 2.0, 0.0)), j, np.linalg.inv(j), np.ones(4), 200, 1e-3)
 print(json.dumps([float(v) for v in x]))
 """
 

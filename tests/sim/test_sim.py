@@ -18,7 +18,7 @@ from flightmix.design import Airframe, AirframeError, design_mixer, load_airfram
 from flightmix.design.maths import GRAVITY, omega_for_voltage
 from flightmix.errors import FlightmixError, ScenarioError, SimError
 from flightmix.params.paramset import ParamSet
-from flightmix.sim import Scenario, builtin_scenario, simulate, vehicle_from_airframe
+from flightmix.sim import Scenario, builtin_scenario, sim_vehicle, simulate
 from flightmix.sim import physics as ph
 from flightmix.sim.scenario import InitialState
 from flightmix.sim.scenario_file import load_scenario, loads_scenario
@@ -51,7 +51,7 @@ def quad() -> Airframe:
 
 # -- the motor model is the one the mixer inverts ----------------------------------------------
 def test_kernel_rotor_speed_is_the_design_motor_model(quad: Airframe) -> None:
-    veh = vehicle_from_airframe(quad)
+    veh = sim_vehicle(quad)
     worst = 0.0
     for volts in (0.0, 0.05, 1.0, 7.3, 12.0, 16.8):
         want = omega_for_voltage(quad.propeller, quad.motor, quad.air_density, volts)
@@ -165,7 +165,7 @@ def test_hover_equilibrium_thrust_equals_weight(name: str) -> None:
     af = dataclasses.replace(_frame(name), battery_resistance_ohm=0.0)
     r = simulate(_params(af), af, builtin_scenario("hover"))
     assert r.flew, r.reason
-    veh = vehicle_from_airframe(af)
+    veh = sim_vehicle(af)
     last = r.t_s >= r.t_s[-1] - 1.0
     thrust = (veh.rotors[:, ph.R_KT] * r.omega_rad_s[last] ** 2).sum(axis=1)
     rel = abs(float(thrust.mean()) - af.mass_kg * GRAVITY) / (af.mass_kg * GRAVITY)
@@ -238,7 +238,7 @@ def test_motor_failure_initial_acceleration_and_outcome(name: str) -> None:
     af = _frame(name)
     r = simulate(_params(af), af, builtin_scenario("motor-failure"))
     k = round(3.0 * r.rate_hz)
-    veh = vehicle_from_airframe(af)
+    veh = sim_vehicle(af)
     w = r.omega_rad_s[k, 0]
     row = veh.rotors[0]
     e = row[ph.R_AXIS : ph.R_AXIS + 3]
@@ -301,7 +301,7 @@ def test_inertia_is_required_and_validated(quad: Airframe, tmp_path: Path) -> No
     p = tmp_path / "q.yaml"
     p.write_text(without, encoding="utf-8")
     with pytest.raises(SimError, match=r"q.yaml: inertia_kg_m2: missing"):
-        vehicle_from_airframe(load_airframe(p))
+        sim_vehicle(load_airframe(p))
     for value, part in (
         ("[0.01, 0.01, -0.02]", "not positive definite"),
         ("[0.01, 0.01, 0.05]", "triangle"),

@@ -69,9 +69,9 @@ def test_each_strategy_hovers_the_designed_quad(
     # model (at BATT_VOLT_MAX: the sensed voltage sags a little) give u's Fz, Qx, Qy, Qz.
     veh = vehicle_of_params(quad_params)
     airborne = np.flatnonzero(r.position_m[:, 2] < -0.5)
-    raw = r.raw[airborne][:, list(veh.columns)]
-    assert veh.to_actuator is not None
-    got = veh.to_actuator(raw) @ veh.effectiveness[2:6].T
+    raw = r.raw[airborne][:, list(veh.motor_columns)]
+    assert veh.motor_model is not None
+    got = veh.motor_model.omega_squared(raw) @ veh.motor_effectiveness[2:6].T
     want = r.u[airborne, 2:6]
     err = np.abs(got[:, 0] - want[:, 0]) / np.abs(want[:, 0])
     print(f"  thrust delivered vs commanded: {100 * err.max():.2f} % at most")

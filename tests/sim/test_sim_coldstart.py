@@ -15,7 +15,7 @@ import pytest
 from flightmix import jit
 from flightmix.design import load_airframe
 from flightmix.sim import physics as ph
-from flightmix.sim.vehicle import vehicle_from_airframe
+from flightmix.sim.vehicle import sim_vehicle
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -29,10 +29,10 @@ def test_the_thrust_table_does_not_load_numba() -> None:
         "from flightmix.firmware.mixer import Mixer\n"
         "from flightmix.sim import loop\n"
         "from flightmix.sim.board import board_controller\n"
-        "from flightmix.sim.vehicle import vehicle_from_airframe\n"
+        "from flightmix.sim.vehicle import sim_vehicle\n"
         f"af = load_airframe({str(ROOT / 'examples/airframes/quad_x.yaml')!r})\n"
         "params = design_mixer(af).params\n"
-        "veh = vehicle_from_airframe(af)\n"
+        "veh = sim_vehicle(af)\n"
         "values = loop._as_float_map_full(params)\n"
         "mixer = Mixer(params)\n"
         "board = board_controller(values, veh.rho)\n"
@@ -50,7 +50,7 @@ def test_the_thrust_table_does_not_load_numba() -> None:
 
 @pytest.mark.skipif(not jit.HAVE_JIT, reason="numba is not in use")
 def test_python_steady_speed_has_the_kernel_bits() -> None:
-    veh = vehicle_from_airframe(load_airframe(ROOT / "examples/airframes/quad_x.yaml"))
+    veh = sim_vehicle(load_airframe(ROOT / "examples/airframes/quad_x.yaml"))
     rot = veh.rotors.copy()
     jit.load()
     kernel = ph._omega_ss  # the compiled root, once numba is loaded

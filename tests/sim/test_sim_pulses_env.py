@@ -21,7 +21,7 @@ from flightmix.errors import ScenarioError
 from flightmix.firmware.mixer import Mixer
 from flightmix.formats import rosflight_sim as rs
 from flightmix.params.paramset import ParamSet
-from flightmix.sim import builtin_scenario, simulate, vehicle_from_airframe
+from flightmix.sim import builtin_scenario, sim_vehicle, simulate
 from flightmix.sim import physics as ph
 from flightmix.sim.scenario import (
     NEUTRAL_RC_US,
@@ -67,7 +67,7 @@ def test_rotors_spin_at_the_pulse_widths_command(
     af, params = vehicle
     af = dataclasses.replace(af, propeller=dataclasses.replace(af.propeller, ct_poly=None,
                                                                cq_poly=None))  # fmt: skip
-    veh = vehicle_from_airframe(af)
+    veh = sim_vehicle(af)
     r = simulate(params, af, builtin_scenario("hover").with_duration(3.0), pulse_widths=pulses)
     assert r.flew, r.reason
     rows = np.nonzero(r.armed[:-1] & (r.raw[:-1, 0] > 0.2))[0]
@@ -92,7 +92,7 @@ def test_hover_throttle_moves_by_the_quantisation(vehicle: tuple[Airframe, Param
     """The ESC reads ``trunc(1000 raw) / 1000``: up to a microsecond of thrust (0.14 N at this
     vehicle's hover) is lost, so the loop hovers on a raw output a fraction of a step higher."""
     af, params = vehicle
-    veh = vehicle_from_airframe(af)
+    veh = sim_vehicle(af)
     hover = builtin_scenario("hover").with_duration(6.0)
     quantised = simulate(params, af, hover).metrics["hover_throttle"]
     smooth = simulate(params, af, hover, pulse_widths=False).metrics["hover_throttle"]

@@ -120,7 +120,7 @@ class FirmwareAllocator(Allocator):
 
         ``columns`` are the board outputs of the effectiveness columns; ``to_actuator`` maps raw
         outputs (N, len(columns)) to actuator values (for a physical mixer: rotor speed squared,
-        e.g. :meth:`flightmix.model.vehicle.Plant.actuator_values`); default: the raw values.
+        e.g. :meth:`flightmix.model.vehicle.Vehicle.actuator_values`); default: the raw values.
         """
         self = cls.__new__(cls)
         Allocator.__init__(self, effectiveness, lower, upper)

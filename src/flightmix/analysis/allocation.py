@@ -3,9 +3,9 @@ authority, and hover after a motor failure.
 
 :func:`vehicle_of_source` turns what ``flightmix plot`` / ``authority`` names (a canned mixer,
 a parameter file, an airframe file; resolved by :func:`flightmix.resolve.load_source`)
-into a :class:`Vehicle`: the motor columns of its
-effectiveness, their real bounds and the firmware mixer it flies with. :func:`analyse` then
-computes, at one collective command ``Fz``:
+into the :class:`~flightmix.model.vehicle.Vehicle` of a multirotor (its motor columns, their
+real bounds); :func:`analyse` takes it with the firmware mixer it flies with and computes, at one
+collective command ``Fz``:
 
 - the torque authority: what the vehicle's firmware mixer delivers exactly about each axis
   (:func:`flightmix.analysis.authority.authority`, the one authority computation; its
@@ -31,8 +31,8 @@ told (:func:`allocator_for`; ``flightmix sim --allocator`` follows the same conv
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -53,14 +53,13 @@ from flightmix.analysis.attainable import (
     torque_slice,
     zonotope_halfspaces,
 )
-from flightmix.analysis.authority import Authority, authority
+from flightmix.analysis.authority import Authority, authority, vehicle_of_mixer
 from flightmix.analysis.source import VehicleSource
 from flightmix.errors import AuthorityError
 from flightmix.firmware.mixer import Mixer
-from flightmix.firmware.tables import OutputType
 from flightmix.model.constants import DEFAULT_AIR_DENSITY, GRAVITY
 from flightmix.model.effectiveness import rank, thrust_torque_rows
-from flightmix.model.vehicle import Plant
+from flightmix.model.vehicle import Vehicle
 from flightmix.params.paramset import ParamSet
 
 Array = NDArray[np.float64]
@@ -74,95 +73,43 @@ ROWS: tuple[str, ...] = ("Fz", "Qx", "Qy", "Qz")
 TOLD_OF_FAILURES: frozenset[str] = frozenset({"px4", "optimal"})
 
 
-@dataclass(frozen=True, eq=False)
-class Vehicle:
-    """A multirotor as the authority analysis sees it.
-
-    Attributes
-    ----------
-    name
-        For reports.
-    effectiveness
-        (6, n): wrench per unit actuator value, motor columns only.
-    lower, upper
-        (n,): actuator ranges (raw throttle ``[idle, 1]``, or rotor speed squared between the
-        idle and full throttle of the motor model).
-    columns
-        (n,): the board outputs of the columns.
-    mixer
-        The firmware-equivalent mixer it flies with.
-    to_actuator
-        Raw outputs (N, n) -> actuator values; ``None`` for throttle units.
-    units
-        ``"normalised"`` or ``"N"`` (then torques in N m).
-    mass_kg
-        The airframe's mass, when known.
-    plant
-        How all of the board's outputs act on the vehicle (for the torque authority).
-    rho, battery_v
-        Air density (kg/m^3) and battery voltage (V; ``None``: BATT_VOLT_MAX) to mix with.
-    """
-
-    name: str
-    effectiveness: Array
-    lower: Array
-    upper: Array
-    columns: tuple[int, ...]
-    mixer: Mixer
-    to_actuator: Callable[[NDArray[np.floating]], Array] | None
-    units: str
-    mass_kg: float | None = None
-    plant: Plant | None = None
-    rho: float = DEFAULT_AIR_DENSITY
-    battery_v: float | None = None
-
-    @property
-    def max_fz(self) -> float:
-        """The collective command of every motor at full output (negative: upwards)."""
-        w = thrust_torque_rows(self.effectiveness)
-        return float(np.sum(np.minimum(w[0] * self.upper, w[0] * self.lower)))
-
-
 def vehicle_of_source(src: VehicleSource) -> Vehicle:
-    """The :class:`Vehicle` of a resolved source (:func:`flightmix.resolve.load_source`).
+    """The vehicle of a resolved source (:func:`flightmix.resolve.load_source`) as the
+    authority analysis takes it: a multirotor, its motors idling where its mixer idles them
+    (:func:`multirotor`), its mass when the source is an airframe it hovers.
 
     Raises
     ------
     AuthorityError
-        No mixer or plant, or no motor that lifts (not a multirotor).
+        No mixer or vehicle, or no motor that lifts (not a multirotor).
     """
-    if src.mixer is None or src.plant is None:
+    if src.mixer is None or src.vehicle is None:
         raise AuthorityError(f"{src.name}: {src.mixer_error or 'no mixer to analyse'}")
-    plant = src.plant
-    motors = [i for i, k in enumerate(plant.kinds) if k == OutputType.MOTOR]
-    b = np.asarray(plant.effectiveness, dtype=np.float64)[:, motors]
-    if not motors or np.any(b[2] >= 0):
+    mass = src.vehicle.mass_kg if src.kind == "airframe" and src.hover else None
+    vehicle = replace(src.vehicle, name=src.name, mass_kg=mass, rho=src.rho,
+                      battery_v=src.battery_v)  # fmt: skip
+    return multirotor(vehicle, src.mixer)
+
+
+def multirotor(vehicle: Vehicle, mixer: Mixer) -> Vehicle:
+    """``vehicle`` checked to be a multirotor (every motor lifting), with the idle throttle of
+    ``mixer`` (MOTOR_IDLE_THR when armed motors spin, ARM_SPIN_MOTORS = 1; else 0): the lower
+    end of the motors' range (:meth:`~flightmix.model.vehicle.Vehicle.motor_bounds`).
+
+    Raises
+    ------
+    AuthorityError
+        No motor, or a motor that does not push upwards.
+    """
+    b = vehicle.motor_effectiveness
+    if not vehicle.motors or np.any(b[2] >= 0):
         raise AuthorityError(
-            f"{src.name}: the authority analysis is for multirotors (every motor lifting); "
+            f"{vehicle.name}: the authority analysis is for multirotors (every motor lifting); "
             "this one has motors that do not push upwards"
         )
-    p = src.mixer.params
+    p = mixer.params
     idle = p.float_value("MOTOR_IDLE_THR") if p.int_value("ARM_SPIN_MOTORS") else 0.0
-    idle = min(max(idle, 0.0), 1.0)
-    columns = tuple(plant.columns[i] for i in motors)
-    n = len(motors)
-    to_actuator: Callable[[NDArray[np.floating]], Array] | None = None
-    if plant.motor_model is not None:
-        model = plant.motor_model
-        lo = model.omega_squared(np.full((1, n), idle))[0]
-        hi = model.omega_squared(np.ones((1, n)))[0]
-
-        def to_actuator(raw: NDArray[np.floating]) -> Array:
-            out: Array = model.omega_squared(raw)
-            return out
-
-        units = "N"
-    else:
-        lo, hi = np.full(n, idle), np.ones(n)
-        units = "normalised"
-    mass = -src.hover / GRAVITY if src.kind == "airframe" and src.hover else None
-    return Vehicle(src.name, b, lo, hi, columns, src.mixer, to_actuator, units, mass,
-                   plant, src.rho, src.battery_v)  # fmt: skip
+    return replace(vehicle, idle_throttle=min(max(idle, 0.0), 1.0))
 
 
 def vehicle_of_params(
@@ -172,35 +119,36 @@ def vehicle_of_params(
     rho: float | None = None,
     battery_v: float | None = None,
 ) -> Vehicle:
-    """The :class:`Vehicle` of a parameter set (its primary mixer and the plant it was made
-    for), as :func:`vehicle_of_source` gives it for a parameter file.
+    """The multirotor of a parameter set (its primary mixer and the vehicle it was made for),
+    as :func:`vehicle_of_source` gives it for a parameter file.
 
     ``rho`` (kg/m^3, default the standard 1.225) and ``battery_v`` (V, default BATT_VOLT_MAX)
     are the air density and battery voltage of the motor model of a ``USE_MOTOR_PARAM = 1``
     mixer (the bounds in rotor speed squared are those of raw ``[idle, 1]`` at that voltage)."""
-    return vehicle_of_mixer(Mixer(params), name, rho=rho, battery_v=battery_v)
+    return multirotor_of_mixer(Mixer(params), name, rho=rho, battery_v=battery_v)
 
 
-def vehicle_of_mixer(
+def multirotor_of_mixer(
     mixer: Mixer,
     name: str = "parameters",
     *,
     rho: float | None = None,
     battery_v: float | None = None,
 ) -> Vehicle:
-    """The :class:`Vehicle` of a firmware-equivalent mixer already built from a parameter set
-    (:func:`vehicle_of_params` without building it again)."""
-    from flightmix.analysis.authority import plant_of_mixer
+    """The multirotor a firmware-equivalent mixer already built from a parameter set flies
+    (:func:`vehicle_of_params` without building the mixer again).
 
+    Raises
+    ------
+    AuthorityError
+        No vehicle for the mixer, or not a multirotor (one line starting with ``name``).
+    """
     air = DEFAULT_AIR_DENSITY if rho is None else rho
-    plant, error = None, None
     try:
-        plant = plant_of_mixer(mixer, rho=air, battery_v=battery_v)
+        vehicle = vehicle_of_mixer(mixer, name=name, rho=air, battery_v=battery_v)
     except AuthorityError as exc:
-        error = str(exc)
-    resolved = VehicleSource("params", name, mixer, plant, rho=air, battery_v=battery_v,
-                             mixer_error=error, params=mixer.params)  # fmt: skip
-    return vehicle_of_source(resolved)
+        raise AuthorityError(f"{name}: {exc}") from None
+    return multirotor(vehicle, mixer)
 
 
 @dataclass(frozen=True, eq=False)
@@ -277,11 +225,11 @@ class AllocationStudy:
         """The stable JSON form (see ``flightmix authority --json``)."""
         out: dict[str, Any] = {"target": self.vehicle.name, "failed": list(self.failed),
                                "rank": self.rank}  # fmt: skip
-        if self.vehicle.units == "N":
+        if self.vehicle.force_units == "N":
             out["thrust_n"] = -self.fz
         else:
             out["thrust_fraction"] = self.thrust_fraction()
-        out["units"] = self.vehicle.units
+        out["units"] = self.vehicle.force_units
         out["hover"] = {
             "feasible": self.hover.feasible,
             "controllable": self.hover.controllable,
@@ -315,22 +263,22 @@ class AllocationStudy:
         with ``i`` the rotor's index in output order."""
         v = self.vehicle
         given = rotor_names or {}
-        order = sorted({*v.columns, *self.failed})
+        order = sorted({*v.motor_columns, *self.failed})
 
         def rotor(output: int) -> str:
             return f"{given.get(output) or f'rotor{order.index(output)}'} (out {output})"
 
-        tu = "N m" if v.units == "N" else "normalised"
+        tu = "N m" if v.force_units == "N" else "normalised"
         fz = self.fz + 0.0  # never "-0"
-        if v.units == "N":
+        if v.force_units == "N":
             thrust = f"{-fz + 0.0:.4g} N (Fz = {fz:.4g} N)"
         else:
             thrust = f"{self.thrust_fraction():.3g} of full (Fz = {fz:.4g}, normalised)"
-        limit_unit = " N m" if v.units == "N" else ""
-        volume_unit = " (N m)^3" if v.units == "N" else ""
+        limit_unit = " N m" if v.force_units == "N" else ""
+        volume_unit = " (N m)^3" if v.force_units == "N" else ""
         lines = [
             f"{v.name}: authority at thrust {thrust}",
-            f"  motors: {', '.join(rotor(c) for c in v.columns)}"
+            f"  motors: {', '.join(rotor(c) for c in v.motor_columns)}"
             + (f"; failed: {', '.join(rotor(f) for f in self.failed)}" if self.failed else ""),
             f"  rank of (Fz, Qx, Qy, Qz) rows: {self.rank} of 4",
         ]
@@ -373,14 +321,15 @@ def delivered_exactly(wanted4: Array, got4: Array, tol: Array) -> NDArray[np.boo
     return out
 
 
-def _firmware_matrix(vehicle: Vehicle) -> Array:
-    """The firmware's primary rows Fz..Qz for the vehicle's columns, (n, 4)."""
-    m = np.asarray(vehicle.mixer.applied_matrix(0x3), dtype=np.float64)
-    return m[2:6, list(vehicle.columns)].T
+def _firmware_matrix(vehicle: Vehicle, mixer: Mixer) -> Array:
+    """The firmware's primary rows Fz..Qz for the vehicle's motor columns, (n, 4)."""
+    m = np.asarray(mixer.applied_matrix(0x3), dtype=np.float64)
+    return m[2:6, list(vehicle.motor_columns)].T
 
 
 def analyse(
     vehicle: Vehicle,
+    mixer: Mixer,
     fz: float,
     *,
     failed: Sequence[int] = (),
@@ -393,7 +342,9 @@ def analyse(
     Parameters
     ----------
     vehicle
-        From :func:`vehicle_of_source`.
+        From :func:`vehicle_of_source` (a multirotor).
+    mixer
+        The firmware-equivalent mixer it flies with.
     fz
         The collective command (mixer units: normalised, or N; negative upwards).
     failed
@@ -410,7 +361,7 @@ def analyse(
     AuthorityError
         A failed output that is not one of the vehicle's motors, or every motor failed.
     """
-    cols = list(vehicle.columns)
+    cols = list(vehicle.motor_columns)
     for f in failed:
         if f not in cols:
             raise AuthorityError(
@@ -420,10 +371,10 @@ def analyse(
     dead = np.array([c in failed for c in cols], dtype=bool)
     if dead.all():
         raise AuthorityError("every motor failed: nothing to analyse")
-    b_true = vehicle.effectiveness.copy()
+    b_true = vehicle.motor_effectiveness.copy()
     b_true[:, dead] = 0.0
     w_true = thrust_torque_rows(b_true)
-    lo, hi = vehicle.lower, vehicle.upper
+    lo, hi = vehicle.motor_bounds()
     lo_t = np.where(dead, 0.0, lo)
     hi_t = np.where(dead, 0.0, hi)
     w_live, lo_live, hi_live = w_true[:, ~dead], lo[~dead], hi[~dead]
@@ -449,7 +400,7 @@ def analyse(
             if feasible and lim <= 1e-9 * size:
                 lost.append(f"{sign}{'thrust' if k == 0 else name}")
     hover = Hover(bool(feasible), bool(feasible and index > 0), float(index), tuple(lost))
-    fw_authority = firmware_authority(vehicle, fz, failed=failed)
+    fw_authority = firmware_authority(vehicle, mixer, fz, failed=failed)
 
     fractions: dict[str, float] = {}
     points: dict[str, Array] = {}
@@ -467,13 +418,13 @@ def analyse(
     wanted = np.hstack([np.full((pts.shape[0], 1), fz), pts])
     tol = _tolerance(w_true, lo_t, hi_t)
     for name in strategies:
-        alloc = allocator_for(name, vehicle, dead)
+        alloc = allocator_for(name, vehicle, mixer, dead)
         out = alloc.allocate_batch(wanted)
         got = out.commands @ w_true.T
         ok = delivered_exactly(wanted, got, tol)
         frac = float(ok.mean())
         if name == "firmware":
-            exact = _firmware_exact_fraction(vehicle, dead, w_true, fz, sl.halfspaces, volume)
+            exact = _firmware_exact_fraction(vehicle, mixer, w_true, fz, volume)
             if exact is not None:
                 frac = exact
         fractions[name] = min(max(frac, 0.0), 1.0)
@@ -491,19 +442,16 @@ def analyse(
 
 
 def firmware_authority(
-    vehicle: Vehicle, fz: float, *, failed: Sequence[int] = ()
-) -> Authority | None:
+    vehicle: Vehicle, mixer: Mixer, fz: float, *, failed: Sequence[int] = ()
+) -> Authority:
     """The torque authority of ``vehicle`` at collective ``fz`` with the ``failed`` outputs
-    stopped: :func:`flightmix.analysis.authority.authority` of its firmware mixer (which keeps
-    the intact vehicle's mix) acting on its plant. ``None`` when the vehicle has no plant."""
-    if vehicle.plant is None:
-        return None
-    plant = vehicle.plant.with_failed(list(failed)) if failed else vehicle.plant
-    return authority(vehicle.mixer, plant, hover=fz, hover_note=f"Fz = {fz:.4g}",
-                     directions=4, rho=vehicle.rho, battery_v=vehicle.battery_v)  # fmt: skip
+    stopped: :func:`flightmix.analysis.authority.authority` of its firmware ``mixer`` (which
+    keeps the intact vehicle's mix) acting on the vehicle."""
+    acting = vehicle.with_failed(list(failed)) if failed else vehicle
+    return authority(mixer, acting, hover=fz, hover_note=f"Fz = {fz:.4g}", directions=4)
 
 
-def allocator_for(name: str, vehicle: Vehicle, dead: NDArray[np.bool_]) -> Allocator:
+def allocator_for(name: str, vehicle: Vehicle, mixer: Mixer, dead: NDArray[np.bool_]) -> Allocator:
     """The strategy ``name`` for ``vehicle`` with the motors ``dead`` (n,) stopped, under this
     module's convention (module docstring): ``firmware`` is the vehicle's own mixer, and only
     ``px4`` and ``optimal`` are told of the failure (the dead columns removed, their bounds
@@ -514,33 +462,36 @@ def allocator_for(name: str, vehicle: Vehicle, dead: NDArray[np.bool_]) -> Alloc
     AllocationError
         An unknown strategy name.
     """
-    b = vehicle.effectiveness
+    b = vehicle.motor_effectiveness
+    lower, upper = vehicle.motor_bounds()
     if name == "firmware":
+        model = vehicle.motor_model
+        to_actuator = None if model is None else model.omega_squared
         return FirmwareAllocator.from_mixer(
-            vehicle.mixer, b, vehicle.lower, vehicle.upper, vehicle.columns, vehicle.to_actuator
+            mixer, b, lower, upper, vehicle.motor_columns, to_actuator
         )
     if name in TOLD_OF_FAILURES and dead.any():
-        lo = np.where(dead, 0.0, vehicle.lower)
-        hi = np.where(dead, 0.0, vehicle.upper)
+        lo = np.where(dead, 0.0, lower)
+        hi = np.where(dead, 0.0, upper)
         bt = b.copy()
         bt[:, dead] = 0.0
         return strategy(name, bt, lo, hi)
-    return strategy(name, b, vehicle.lower, vehicle.upper)
+    return strategy(name, b, lower, upper)
 
 
 def _firmware_exact_fraction(
-    vehicle: Vehicle, dead: NDArray[np.bool_], w_true: Array, fz: float,
-    section: Halfspaces, volume: float,
-) -> float | None:  # fmt: skip
+    vehicle: Vehicle, mixer: Mixer, w_true: Array, fz: float, volume: float
+) -> float | None:
     """Exact volume ratio of the firmware's linear region, when its matrix inverts the
     surviving effectiveness and the yaw cut does not apply."""
-    m = _firmware_matrix(vehicle)
+    m = _firmware_matrix(vehicle, mixer)
     if not np.allclose(w_true @ m, np.eye(4), atol=1e-5, rtol=0.0):
         return None
-    idle = vehicle.mixer.params.float_value("MOTOR_IDLE_THR")
+    idle = mixer.params.float_value("MOTOR_IDLE_THR")
     if abs(fz) < idle:
         return None
-    region = linear_region(m, vehicle.lower, vehicle.upper, fz)
+    lower, upper = vehicle.motor_bounds()
+    region = linear_region(m, lower, upper, fz)
     verts = polytope_vertices(region)
     if verts.shape[0] == 0:
         return 0.0
@@ -570,13 +521,13 @@ def collective_for(
     if thrust_fraction is not None:
         return thrust_fraction * vehicle.max_fz
     if thrust_n is not None or mass_kg is not None:
-        if vehicle.units != "N":
+        if vehicle.force_units != "N":
             raise AuthorityError(
                 f"{vehicle.name} is a normalised mixer (throttle units): give --thrust-fraction, "
                 "not newtons or a mass"
             )
         return -(thrust_n if thrust_n is not None else (mass_kg or 0.0) * GRAVITY)
-    if vehicle.units == "N" and vehicle.mass_kg:
+    if vehicle.force_units == "N" and vehicle.mass_kg:
         return -vehicle.mass_kg * GRAVITY
     return 0.5 * vehicle.max_fz
 

@@ -35,10 +35,11 @@ the command "hover thrust plus a torque of magnitude s in direction d", for many
 each of the three coordinate planes (roll-pitch, roll-yaw, pitch-yaw). What the vehicle then
 gets is computed from the board's raw outputs, *after* everything the firmware does to them
 (saturation scaling by ``1 / max |motor|``, clamping to ``[MOTOR_IDLE_THR, 1]`` or ``[0, 1]``,
-servo clamping to ``[-1, 1]``, the yaw cut at low throttle), through a :class:`Plant`: the
-effectiveness matrix the mixer was made for (a canned table, the pseudo-inverse of a custom
-matrix, or the airframe's physics) and, for ``USE_MOTOR_PARAM = 1``, the motor model run
-backwards (raw throttle -> battery volts -> rotor speed squared).
+servo clamping to ``[-1, 1]``, the yaw cut at low throttle), through the
+:class:`~flightmix.model.vehicle.Vehicle` it acts on: the effectiveness matrix the mixer was
+made for (a canned table, the pseudo-inverse of a custom matrix, or the airframe's physics)
+and, for ``USE_MOTOR_PARAM = 1``, the motor model run backwards (raw throttle -> battery volts
+-> rotor speed squared).
 
 A command is *delivered* when the wrench changes from the hover wrench (what the vehicle gets
 for the hover command alone) by exactly the commanded torque: every torque component within
@@ -76,7 +77,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -88,7 +89,7 @@ from flightmix.firmware.tables import OutputType
 from flightmix.model.airframe import Airframe, effectiveness
 from flightmix.model.constants import DEFAULT_AIR_DENSITY, GRAVITY, TORQUE_AXIS_NAMES, WRENCH_AXES
 from flightmix.model.motor import MotorModel, RotorModel
-from flightmix.model.vehicle import Plant, plant_of_airframe, plant_of_table
+from flightmix.model.vehicle import Vehicle, vehicle_of_table
 from flightmix.params.schema import SCHEMA
 
 #: Standard gravity (m/s^2), for the hover thrust of an airframe.
@@ -113,7 +114,6 @@ __all__ = [
     "AuthorityPlane",
     "AxisAuthority",
     "MotorModel",
-    "Plant",
     "authority",
     "authority_range",
     "axis_authority",
@@ -121,9 +121,8 @@ __all__ = [
     "hover_command",
     "idle_command",
     "limit_text",
-    "plant_of_airframe",
-    "plant_of_mixer",
     "throttle_axis",
+    "vehicle_of_mixer",
 ]
 
 
@@ -131,10 +130,15 @@ __all__ = [
 _PRIMARY = 0x3
 
 
-def plant_of_mixer(
-    mixer: Mixer, *, rho: float = DEFAULT_AIR_DENSITY, battery_v: float | None = None
-) -> Plant:
-    """The plant a mixer was made for (no airframe known).
+def vehicle_of_mixer(
+    mixer: Mixer,
+    *,
+    name: str = "parameters",
+    rho: float = DEFAULT_AIR_DENSITY,
+    battery_v: float | None = None,
+) -> Vehicle:
+    """The vehicle a mixer was made for (no airframe known), flying in air of density ``rho``
+    (kg/m^3) on a battery of ``battery_v`` (V; ``None``: BATT_VOLT_MAX), called ``name``.
 
     The effectiveness is :func:`flightmix.model.vehicle.table_effectiveness` of the primary
     table; with ``FIXED_WING = 1`` the rows of reversed channels (REV_AILERON, ...) are negated,
@@ -169,7 +173,8 @@ def plant_of_mixer(
         battery = p.float_value("BATT_VOLT_MAX") if battery_v is None else battery_v
         one = RotorModel.from_params(p, rho)
         model = MotorModel.of([one] * n_motors, battery)
-    return plant_of_table(table, reversed_rows=reversed_rows, motor_model=model)
+    vehicle = vehicle_of_table(table, reversed_rows=reversed_rows, motor_model=model, name=name)
+    return replace(vehicle, rho=rho, battery_v=battery_v)
 
 
 @dataclass(frozen=True, eq=False)
@@ -306,13 +311,11 @@ def hover_command(
 
 def authority(
     mixer: Mixer,
-    plant: Plant,
+    vehicle: Vehicle,
     *,
     hover: float | None = None,
     hover_note: str | None = None,
     directions: int = 180,
-    rho: float = DEFAULT_AIR_DENSITY,
-    battery_v: float | None = None,
 ) -> Authority:
     """The torques ``mixer`` delivers exactly at hover thrust, in each plane of :data:`PLANES`.
 
@@ -320,16 +323,16 @@ def authority(
     ----------
     mixer
         The firmware-equivalent mixer (its primary rows are used).
-    plant
-        How the outputs act on the vehicle (:func:`plant_of_mixer`, :func:`plant_of_airframe`).
+    vehicle
+        How the outputs act on the vehicle (:func:`vehicle_of_mixer`,
+        :func:`flightmix.model.vehicle.vehicle_of_airframe`); the mixer mixes with its air
+        density and battery voltage (``rho``, ``battery_v``).
     hover
         The thrust command (on :func:`throttle_axis`); default :func:`hover_command`.
     hover_note
         How ``hover`` was chosen, for titles; default describes :func:`hover_command`.
     directions
         Directions swept per plane.
-    rho, battery_v
-        Air density and battery voltage passed to the mixer.
 
     Returns
     -------
@@ -339,16 +342,17 @@ def authority(
     Examples
     --------
     >>> m = Mixer({"PRIMARY_MIXER": 2})  # quad X: motors 0.5 +- 0.3536 roll, floor 0.1 (idle)
-    >>> a = authority(m, plant_of_mixer(m), directions=8)
+    >>> a = authority(m, vehicle_of_mixer(m), directions=8)
     >>> a.hover, [round(float(x), 3) for x in a.axis_limits[0]]
     (-0.5, [1.131, 1.131])
     """
     axis = throttle_axis(mixer)
+    rho, battery_v = vehicle.rho, vehicle.battery_v
     if hover is None:
         hover = hover_command(mixer, rho=rho, battery_v=battery_v)
         if hover_note is None:
             name = ("Fx", "Fy", "Fz")[axis]
-            unit = " N" if plant.force_units == "N" else ""
+            unit = " N" if vehicle.force_units == "N" else ""
             hover_note = (
                 f"{name} = {hover:.4g}{unit}: motor outputs average {HOVER_THROTTLE:g}"
                 if hover
@@ -368,11 +372,11 @@ def authority(
         axis_dirs[2 * a + 1, a] = 1.0
     all_dirs = np.vstack([dirs, axis_dirs])
 
-    floor = _torque_floor(mixer, plant, axis, hover, rho, battery_v)
+    floor = _torque_floor(mixer, vehicle, axis, hover)
 
     def wrench_of(cmd: NDArray[np.float64]) -> NDArray[np.float64]:
         raw = mixer.mix_batch(cmd, override=_PRIMARY, rho=rho, battery_voltage=battery_v).raw
-        return plant.wrench(raw)
+        return vehicle.wrench(raw)
 
     # What hover itself makes: the thrust, and any offset the outputs cannot avoid (an idling
     # pusher's thrust and drag torque, say). Torques are counted from there.
@@ -426,7 +430,7 @@ def authority(
         axis,
         float(hover),
         note,
-        plant.torque_units,
+        vehicle.torque_units,
         tuple(planes),
         limit[len(PLANES) * k :].reshape(3, 2),
         feasible,
@@ -445,17 +449,17 @@ def _commands(
     return cmd
 
 
-def _torque_floor(
-    mixer: Mixer, plant: Plant, axis: int, hover: float, rho: float, battery_v: float | None
-) -> float:
+def _torque_floor(mixer: Mixer, vehicle: Vehicle, axis: int, hover: float) -> float:
     """An absolute tolerance for float32 rounding: 1e-5 of the torque one actuator makes at
     hover (or of its largest torque gain when nothing moves)."""
     cmd = np.zeros((1, 6))
     cmd[0, axis] = hover
-    raw = mixer.mix_batch(cmd, override=_PRIMARY, rho=rho, battery_voltage=battery_v).raw
-    vals = np.abs(plant.actuator_values(raw))[0]
-    is_motor = np.array([t == OutputType.MOTOR for t in plant.kinds], dtype=bool)
-    gains = np.abs(plant.effectiveness[3:6]).max(axis=0, initial=0.0)
+    raw = mixer.mix_batch(
+        cmd, override=_PRIMARY, rho=vehicle.rho, battery_voltage=vehicle.battery_v
+    ).raw
+    vals = np.abs(vehicle.actuator_values(raw))[0]
+    is_motor = np.array([t == OutputType.MOTOR for t in vehicle.kinds], dtype=bool)
+    gains = np.abs(vehicle.effectiveness[3:6]).max(axis=0, initial=0.0)
     per = gains * np.where(is_motor, vals, 1.0)
     ref = float(per.max(initial=0.0)) or float(gains.max(initial=0.0)) or 1.0
     return 1e-5 * ref

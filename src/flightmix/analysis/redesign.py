@@ -80,17 +80,17 @@ def redesign(
     if inverse not in ("pinv", "max-authority"):
         raise AuthorityError(f"--inverse: expected pinv or max-authority, got {inverse!r}")
     vehicle = vehicle_of_params(params, name="design")
-    cols = list(vehicle.columns)
+    cols = list(vehicle.motor_columns)
     for f in failed:
         if f not in cols:
             raise AuthorityError(f"--failed {f}: not a motor output (motors on {cols})")
     idx = [cols.index(f) for f in failed]
-    w4 = thrust_torque_rows(vehicle.effectiveness)
-    lo, hi = vehicle.lower.copy(), vehicle.upper.copy()
+    w4 = thrust_torque_rows(vehicle.motor_effectiveness)
+    lo, hi = (bound.copy() for bound in vehicle.motor_bounds())
     lo[idx] = 0.0
     hi[idx] = 0.0
     hover = collective_for(vehicle) if fz is None else fz
-    at = f"{hover:.4g} N" if vehicle.units == "N" else f"{hover:.4g} (normalised)"
+    at = f"{hover:.4g} N" if vehicle.force_units == "N" else f"{hover:.4g} (normalised)"
     notes: list[str] = []
     loud: list[str] = []
     try:

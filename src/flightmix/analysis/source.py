@@ -1,4 +1,4 @@
-"""What a command names as its vehicle, resolved: the firmware-equivalent mixer, the plant it acts
+"""What a command names as its vehicle, resolved: the firmware-equivalent mixer, the vehicle it acts
 on and the hover thrust (typed; built by :mod:`flightmix.resolve` from a canned mixer, a
 parameter set or an airframe, and read by the analyses, the plots and the command line).
 """
@@ -11,7 +11,7 @@ from typing import Literal
 from flightmix.firmware.mixer import Mixer
 from flightmix.model.airframe import Airframe
 from flightmix.model.constants import DEFAULT_AIR_DENSITY
-from flightmix.model.vehicle import Plant
+from flightmix.model.vehicle import Vehicle
 from flightmix.params.paramset import ParamSet
 
 __all__ = ["SourceKind", "VehicleSource"]
@@ -32,8 +32,8 @@ class VehicleSource:
     mixer
         The firmware-equivalent mixer (for an airframe: the one
         :func:`flightmix.design.design_mixer` makes); ``None`` when no mixer can be designed.
-    plant
-        How the outputs act on the vehicle (``None`` without a mixer, or for a canned mixer
+    vehicle
+        The vehicle: how the outputs act on it (``None`` without a mixer, or for a canned mixer
         with ``USE_MOTOR_PARAM = 1``).
     hover
         Thrust command at hover (an airframe's weight, ``Fz = -m g``); ``None``: the motors at
@@ -43,7 +43,7 @@ class VehicleSource:
     rho, battery_v
         Air density (kg/m^3) and battery voltage (V; ``None``: BATT_VOLT_MAX) to mix with.
     mixer_error
-        Why there is no mixer or no plant, when there is none.
+        Why there is no mixer or no vehicle, when there is none.
     params
         The parameter set (canned or from the file); ``None`` for an airframe.
     airframe
@@ -55,7 +55,7 @@ class VehicleSource:
     kind: SourceKind
     name: str
     mixer: Mixer | None
-    plant: Plant | None
+    vehicle: Vehicle | None
     hover: float | None = None
     hover_note: str | None = None
     rho: float = DEFAULT_AIR_DENSITY

@@ -99,6 +99,8 @@ def run(args: argparse.Namespace) -> int:
         check_output(args.plot, force=args.force)
     source = load_source(args.target)
     vehicle = vehicle_of_source(source)
+    mixer = source.mixer
+    assert mixer is not None  # vehicle_of_source refuses a source without one
     # the rotors' names as the picture and every command give them: "lift_fr", else "rotor0"
     af = source.airframe
     rotors = af.rotors if af is not None else ()
@@ -108,7 +110,7 @@ def run(args: argparse.Namespace) -> int:
         mass_kg=args.mass_kg,
     )  # fmt: skip
     names = _NAMES if args.strategy == "all" else (args.strategy,)
-    result = analyse(vehicle, fz, failed=args.failed, strategies=names,
+    result = analyse(vehicle, mixer, fz, failed=args.failed, strategies=names,
                      keep_points=1500 if args.plot else 0)  # fmt: skip
     if args.json:
         from flightmix.cli.common import dumps_json

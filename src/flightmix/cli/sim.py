@@ -321,12 +321,10 @@ def _one_flight(
     vehicle, wind = None, (0.0, 0.0, 0.0)
     if args.variant is not None:
         from flightmix.sim.montecarlo import Variation, draw_variant
-        from flightmix.sim.vehicle import vehicle_from_airframe
+        from flightmix.sim.vehicle import sim_vehicle
 
         vary = Variation()
-        vehicle, wind, seed = draw_variant(
-            vehicle_from_airframe(airframe), vary, args.seed, args.variant
-        )
+        vehicle, wind, seed = draw_variant(sim_vehicle(airframe), vary, args.seed, args.variant)
         sensors = SensorModel(
             max(sensors.gyro_noise_rad_s, vary.gyro_noise_rad_s),
             sensors.gyro_bias_rad_s,

@@ -417,7 +417,7 @@ def run_replay(args: argparse.Namespace) -> int:
     from flightmix.sim import physics as ph
     from flightmix.sim.openloop import OpenLoop
     from flightmix.sim.trace import trace_columns
-    from flightmix.sim.vehicle import vehicle_from_airframe
+    from flightmix.sim.vehicle import sim_vehicle
 
     _refuse_closed_loop_options(args)
     import os
@@ -428,7 +428,7 @@ def run_replay(args: argparse.Namespace) -> int:
     if not (math.isfinite(h) and 0.0 <= h <= 1e5):
         raise SimError(f"--start-altitude: expected 0..100000 m, got {h:g}")
     airframe = load_airframe(args.airframe)
-    vehicle = vehicle_from_airframe(airframe)
+    vehicle = sim_vehicle(airframe)
     labels: dict[int, str] = {}
     for i, out in enumerate(vehicle.rotors[:, ph.R_OUT]):
         labels[int(out)] = f"{vehicle.rotor_labels[i]} (out {int(out)})"

@@ -118,7 +118,7 @@ def render_attainable(result: Any) -> Any:
 
     from flightmix.plot.draw import new_figure
 
-    physical = result.vehicle.units == "N"
+    physical = result.vehicle.force_units == "N"
     unit = "N m" if physical else "normalised"
     axes = tuple(f"{a}, {unit}" if physical else a for a in _AXES)
     fig = new_figure(12.0, 9.5)

@@ -2,8 +2,8 @@
 
 :func:`load_source` resolves the argument with the input resolver below the pictures
 (:func:`flightmix.resolve.load_source`: the firmware-equivalent :class:`~flightmix.Mixer`,
-the :class:`Plant` it acts on and the hover thrust) and adds the :class:`Layout` to draw: a
-:class:`PlotSource`. Pure: no matplotlib.
+the :class:`~flightmix.model.vehicle.Vehicle` it acts on and the hover thrust) and adds the
+:class:`Layout` to draw: a :class:`PlotSource`. Pure: no matplotlib.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ from flightmix.analysis.authority import Authority, authority
 from flightmix.analysis.source import SourceKind, VehicleSource
 from flightmix.firmware.mixer import Mixer
 from flightmix.model.airframe import Airframe
-from flightmix.model.vehicle import Plant
+from flightmix.model.vehicle import Vehicle
 from flightmix.params.paramset import ParamSet
 from flightmix.plot import PlotError
 from flightmix.plot.geometry import Layout, airframe_layout, canned_layout, params_layout
@@ -35,65 +35,65 @@ __all__ = [
 
 @dataclass(frozen=True, eq=False)
 class PlotSource:
-    """A thing to draw, resolved: the vehicle (:class:`~flightmix.analysis.source.VehicleSource`,
-    whose attributes it also answers: ``kind``, ``name``, ``mixer``, ``plant``, ``hover``,
+    """A thing to draw, resolved: the source (:class:`~flightmix.analysis.source.VehicleSource`,
+    whose attributes it also answers: ``kind``, ``name``, ``mixer``, ``vehicle``, ``hover``,
     ``hover_note``, ``rho``, ``battery_v``, ``mixer_error``) and the top view.
 
     Attributes
     ----------
-    vehicle
-        The resolved vehicle.
+    source
+        The resolved source.
     layout
         The top view.
     """
 
-    vehicle: VehicleSource
+    source: VehicleSource
     layout: Layout
 
     @property
     def kind(self) -> SourceKind:
         """``canned``, ``params`` or ``airframe``."""
-        return self.vehicle.kind
+        return self.source.kind
 
     @property
     def name(self) -> str:
         """How to call it (the canned name, or the file's name)."""
-        return self.vehicle.name
+        return self.source.name
 
     @property
     def mixer(self) -> Mixer | None:
         """The firmware-equivalent mixer (``None`` when none can be designed)."""
-        return self.vehicle.mixer
+        return self.source.mixer
 
     @property
-    def plant(self) -> Plant | None:
-        """How the outputs act on the vehicle (``None`` without a mixer or plant)."""
-        return self.vehicle.plant
+    def vehicle(self) -> Vehicle | None:
+        """The vehicle the outputs act on (``None`` without a mixer or vehicle)."""
+        return self.source.vehicle
 
     @property
     def hover(self) -> float | None:
         """Thrust command for the authority plot; ``None``: the motors at 0.5 throttle."""
-        return self.vehicle.hover
+        return self.source.hover
 
     @property
     def hover_note(self) -> str | None:
         """How ``hover`` was chosen."""
-        return self.vehicle.hover_note
+        return self.source.hover_note
 
     @property
     def rho(self) -> float:
         """Air density to mix with (kg/m^3)."""
-        return self.vehicle.rho
+        return self.source.rho
 
     @property
     def battery_v(self) -> float | None:
         """Battery voltage to mix with (V)."""
-        return self.vehicle.battery_v
+        return self.source.battery_v
 
     @property
     def mixer_error(self) -> str | None:
-        """Why there is no mixer or no plant, when there is none."""
-        return self.vehicle.mixer_error
+        """Why there is no mixer or no vehicle, when there is none."""
+        return self.source.mixer_error
 
     def authority(self, directions: int = 180) -> Authority:
         """The torque authority at hover (see :mod:`flightmix.analysis.authority`).
@@ -101,35 +101,33 @@ class PlotSource:
         Raises
         ------
         PlotError
-            There is no mixer (an airframe for which none can be designed), or no plant to act on
-        (a canned mixer with ``USE_MOTOR_PARAM = 1``).
+            There is no mixer (an airframe for which none can be designed), or no vehicle to act
+            on (a canned mixer with ``USE_MOTOR_PARAM = 1``).
         """
-        if self.mixer is None or self.plant is None:
+        if self.mixer is None or self.vehicle is None:
             raise PlotError(f"{self.name}: no authority: {self.mixer_error}")
         return authority(
             self.mixer,
-            self.plant,
+            self.vehicle,
             hover=self.hover,
             hover_note=self.hover_note,
             directions=directions,
-            rho=self.rho,
-            battery_v=self.battery_v,
         )
 
 
-def plot_source(vehicle: VehicleSource) -> PlotSource:
-    """``vehicle`` with its top view: the canned layout, the rotors of a parameter set (canned
+def plot_source(source: VehicleSource) -> PlotSource:
+    """``source`` with its top view: the canned layout, the rotors of a parameter set (canned
     layout or inferred from the matrix), or the airframe to scale (with why it has no mixer)."""
-    if vehicle.airframe is not None:
-        layout = airframe_layout(vehicle.airframe)
-        if vehicle.mixer_error is not None:
-            layout = replace(layout, notes=(*layout.notes, vehicle.mixer_error))
-    elif vehicle.canned_id is not None:
-        layout = canned_layout(vehicle.canned_id)
+    if source.airframe is not None:
+        layout = airframe_layout(source.airframe)
+        if source.mixer_error is not None:
+            layout = replace(layout, notes=(*layout.notes, source.mixer_error))
+    elif source.canned_id is not None:
+        layout = canned_layout(source.canned_id)
     else:
-        assert vehicle.params is not None
-        layout = params_layout(vehicle.params, name=vehicle.name)
-    return PlotSource(vehicle, layout)
+        assert source.params is not None
+        layout = params_layout(source.params, name=source.name)
+    return PlotSource(source, layout)
 
 
 def canned_source(name_or_id: str | int) -> PlotSource:

@@ -9,7 +9,7 @@ mixer in the loop.
 
 from flightmix.sim.loop import SensorModel, SimResult, simulate
 from flightmix.sim.scenario import BUILTIN, Event, InitialState, Scenario, builtin_scenario
-from flightmix.sim.vehicle import Vehicle, vehicle_from_airframe
+from flightmix.sim.vehicle import kernel_params, sim_vehicle
 
 __all__ = [
     "BUILTIN",
@@ -18,8 +18,8 @@ __all__ = [
     "Scenario",
     "SensorModel",
     "SimResult",
-    "Vehicle",
     "builtin_scenario",
+    "kernel_params",
+    "sim_vehicle",
     "simulate",
-    "vehicle_from_airframe",
 ]

@@ -4,7 +4,7 @@
 other name (:data:`flightmix.alloc.strategies.STRATEGY_NAMES`) drives the motors instead:
 
 - The strategy is built from the *intact* vehicle the mixer was made for
-  (:func:`flightmix.analysis.allocation.vehicle_of_mixer`, from the run's own firmware
+  (:func:`flightmix.analysis.allocation.multirotor_of_mixer`, from the run's own firmware
   mixer, not built again): the effectiveness of the motor
   columns and their bounds in the mixer's own units (raw throttle ``[idle, 1]`` for a
   normalised mixer; for ``USE_MOTOR_PARAM = 1`` rotor speed squared between idle and full
@@ -76,25 +76,26 @@ class MotorAllocator:
     """
 
     def __init__(self, name: str, mixer: Mixer, rho: float) -> None:
-        from flightmix.analysis.allocation import vehicle_of_mixer
+        from flightmix.analysis.allocation import multirotor_of_mixer
 
         self.name = check_allocator_name(name)
         if name == FIRMWARE:
             raise SimError("allocator: firmware is the board's own mix, not a MotorAllocator")
         try:
-            self.vehicle = vehicle_of_mixer(mixer, name="the mixer", rho=rho)
+            self.vehicle = multirotor_of_mixer(mixer, name="the mixer", rho=rho)
         except AuthorityError as exc:
             raise SimError(f"allocator {name}: {exc}") from None
-        self.channels = np.array(self.vehicle.columns, dtype=np.int64)
-        self.dead = np.zeros(len(self.vehicle.columns), dtype=np.bool_)
-        self._physical = self.vehicle.to_actuator is not None
+        self.mixer = mixer
+        self.channels = np.array(self.vehicle.motor_columns, dtype=np.int64)
+        self.dead = np.zeros(len(self.vehicle.motor_columns), dtype=np.bool_)
+        self._physical = self.vehicle.motor_model is not None
         self._rho = np.float32(rho)
         self._alloc = self._build()
 
     def _build(self) -> Allocator:
         from flightmix.analysis.allocation import allocator_for
 
-        return allocator_for(self.name, self.vehicle, self.dead)
+        return allocator_for(self.name, self.vehicle, self.mixer, self.dead)
 
     @property
     def told(self) -> bool:
@@ -105,7 +106,7 @@ class MotorAllocator:
 
     def set_thrust(self, output: int, thrust: float) -> None:
         """A ``motor`` event: output ``output`` now gives ``thrust`` (0..1) of its thrust."""
-        cols = list(self.vehicle.columns)
+        cols = list(self.vehicle.motor_columns)
         if output not in cols or not self.told:
             return
         dead = self.dead.copy()

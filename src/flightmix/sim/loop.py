@@ -32,12 +32,13 @@ from flightmix.errors import ScenarioError, SimError
 from flightmix.firmware import kernel as fk
 from flightmix.firmware.mixer import Mixer
 from flightmix.firmware.tables import OutputType
+from flightmix.model.vehicle import Vehicle
 from flightmix.params.paramset import ParamSet
 from flightmix.sim import physics as ph
 from flightmix.sim.allocation import FIRMWARE, MotorAllocator, check_allocator_name
 from flightmix.sim.board import BoardController, board_controller
 from flightmix.sim.scenario import Event, InitialState, Scenario
-from flightmix.sim.vehicle import Vehicle, vehicle_from_airframe
+from flightmix.sim.vehicle import battery_volts, kernel_params, sim_vehicle
 from flightmix.sim.verdict import Criterion, judge
 
 #: Board clock at the start of a scenario, microseconds.
@@ -221,7 +222,8 @@ def _thrust_table(
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Vertical thrust (N) at level attitude for offboard throttle 0..1 (steady rotors), the
     mixer told ``battery_v`` (default the vehicle's) and ``rho`` (default the mixer's)."""
-    sensed_v = vehicle.battery_v if battery_v is None else battery_v
+    volts = battery_volts(vehicle)
+    sensed_v = volts if battery_v is None else battery_v
     scale = values.get("RC_MAX_THR", 0.7)
     if values.get("USE_MOTOR_PARAM", 0):
         scale *= board.max_thrust
@@ -236,7 +238,7 @@ def _thrust_table(
         total = 0.0
         for j in range(vehicle.n_rotors):
             c = float(min(max(out.raw[int(vehicle.rotors[j, ph.R_OUT])], 0.0), 1.0))
-            w = ph.steady_omega(vehicle.rotors, j, c * vehicle.battery_v)
+            w = ph.steady_omega(vehicle.rotors, j, c * volts)
             total += vehicle.rotors[j, ph.R_KT] * w * w * -vehicle.rotors[j, ph.R_AXIS + 2]
         thrust[i] = total
     if not np.all(np.isfinite(thrust)):
@@ -360,7 +362,7 @@ def simulate(
     mixer = params if isinstance(params, Mixer) else Mixer(_param_values(params))
     pset = mixer.params
     values = _as_float_map_full(pset)
-    veh = vehicle if vehicle is not None else vehicle_from_airframe(airframe)
+    veh = vehicle if vehicle is not None else sim_vehicle(airframe)
     sensed_batt = scenario.firmware_battery_v
     sensed_rho: float | None = None
     if scenario.firmware_air_density is not None or scenario.field_altitude_m is not None:
@@ -399,8 +401,8 @@ def simulate(
     if x[2] >= 0.0:
         x[2] = 0.0
         st[ph.ST_LANDED] = 1.0
-    st[ph.ST_BATT_V] = veh.battery_v
-    par = veh.params(wind_ned_m_s)
+    st[ph.ST_BATT_V] = battery_volts(veh)
+    par = kernel_params(veh, wind_ned_m_s)
     jmat = np.ascontiguousarray(veh.inertia_kg_m2)
     jinv = np.ascontiguousarray(np.linalg.inv(jmat))
     health = np.ones(max(n, 1))

@@ -23,11 +23,12 @@ import numpy as np
 
 from flightmix.design import Airframe
 from flightmix.errors import SimError
+from flightmix.model.vehicle import Vehicle
 from flightmix.params.paramset import ParamSet
 from flightmix.sim.allocation import FIRMWARE, check_allocator_name
 from flightmix.sim.loop import SensorModel, simulate
 from flightmix.sim.scenario import Scenario
-from flightmix.sim.vehicle import Vehicle, vehicle_from_airframe
+from flightmix.sim.vehicle import sim_vehicle
 from flightmix.sim.verdict import Criterion
 
 
@@ -214,7 +215,7 @@ def monte_carlo(
     pmap: Mapping[str, object] = (
         {k: params.value(k) for k in params} if isinstance(params, ParamSet) else dict(params)
     )
-    base = vehicle_from_airframe(airframe)
+    base = sim_vehicle(airframe)
     drawn = draw_variants(base, n, variation, seed)
     items = [(i, v, w, s) for i, (v, w, s) in enumerate(drawn)]
     n_workers = workers or os.cpu_count() or 1

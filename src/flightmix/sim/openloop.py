@@ -39,8 +39,9 @@ from numpy.typing import NDArray
 
 from flightmix.errors import SimError
 from flightmix.jit import njit as _njit
+from flightmix.model.vehicle import Vehicle
 from flightmix.sim import physics as ph
-from flightmix.sim.vehicle import Vehicle
+from flightmix.sim.vehicle import battery_volts, kernel_params
 
 #: The longest RK4 step of the replay, s (1 kHz).
 STEP_S = 1e-3
@@ -203,15 +204,15 @@ class OpenLoop:
 
     >>> import numpy as np
     >>> from flightmix.design import load_airframe       # doctest: +SKIP
-    >>> from flightmix.sim.vehicle import vehicle_from_airframe   # doctest: +SKIP
-    >>> run = OpenLoop(vehicle_from_airframe(load_airframe("quad.yaml")), 10.0)  # doctest: +SKIP
+    >>> from flightmix.sim.vehicle import sim_vehicle   # doctest: +SKIP
+    >>> run = OpenLoop(sim_vehicle(load_airframe("quad.yaml")), 10.0)  # doctest: +SKIP
     >>> rows = run.feed(t_s, raw)          # doctest: +SKIP
     >>> run.summary().final["position_m"]  # doctest: +SKIP
 
     Parameters
     ----------
     vehicle
-        The physics (:func:`flightmix.sim.vehicle.vehicle_from_airframe`).
+        The physics (:func:`flightmix.sim.vehicle.sim_vehicle`).
     start_altitude_m
         Start height, m (>= 0; 0 is on the ground).
     max_step_s
@@ -252,8 +253,8 @@ class OpenLoop:
         self._st = np.zeros(ph.N_STATUS)
         if h == 0.0:
             self._st[ph.ST_LANDED] = 1.0
-        self._st[ph.ST_BATT_V] = veh.battery_v
-        par = veh.params()
+        self._st[ph.ST_BATT_V] = battery_volts(veh)
+        par = kernel_params(veh)
         par[ph.P_ALLOW_TILT] = 1.0
         par[ph.P_BOX_HALF] = math.inf
         par[ph.P_IMPACT] = math.inf

@@ -17,10 +17,11 @@ from flightmix.design import Airframe
 from flightmix.design.maths import GRAVITY
 from flightmix.errors import ScenarioError
 from flightmix.firmware.mixer import Mixer
+from flightmix.model.vehicle import Vehicle
 from flightmix.params.paramset import ParamSet
 from flightmix.sim import physics as ph
 from flightmix.sim.scenario import BUILTIN, Scenario, builtin_scenario
-from flightmix.sim.vehicle import Vehicle, vehicle_from_airframe
+from flightmix.sim.vehicle import battery_volts, sim_vehicle
 from flightmix.sim.verdict import Criterion
 
 #: A rotor whose thrust axis points up by more than this (its -z component) is a lift rotor.
@@ -71,13 +72,14 @@ def check_scenario_fits(scenario: Scenario, airframe: Airframe) -> None:
 def lift_criterion(vehicle: Vehicle, mass_kg: float) -> Criterion:
     """The largest upward thrust (N) of the lift rotors at full throttle on a full battery,
     against the weight (N): ``passed`` when it can lift it."""
+    volts = battery_volts(vehicle)
     total = 0.0
     for j in range(vehicle.n_rotors):
-        w = ph.steady_omega(vehicle.rotors, j, vehicle.battery_v)
+        w = ph.steady_omega(vehicle.rotors, j, volts)
         total += vehicle.rotors[j, ph.R_KT] * w * w * -vehicle.rotors[j, ph.R_AXIS + 2]
     weight = mass_kg * GRAVITY
     return Criterion(
-        f"upward thrust at full throttle ({vehicle.battery_v:g} V) against the weight "
+        f"upward thrust at full throttle ({volts:g} V) against the weight "
         f"{weight:.4g} N ({mass_kg:g} kg)",
         float(total),
         weight,
@@ -118,7 +120,7 @@ def preflight(
     findings = check_params(params, airframe=airframe, mixer=mixer)
     lift = None
     if lift_rotors(airframe) and scenario.vehicle == "multirotor":
-        lift = lift_criterion(vehicle_from_airframe(airframe), airframe.mass_kg)
+        lift = lift_criterion(sim_vehicle(airframe), airframe.mass_kg)
     errors = tuple(
         f
         for f in findings
