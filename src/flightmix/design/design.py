@@ -29,7 +29,6 @@ import numpy as np
 from numpy.typing import NDArray
 
 from flightmix.analysis.authority import AxisAuthority, axis_authority, idle_command
-from flightmix.analysis.authority import AxisAuthority as Authority
 from flightmix.design import maths
 from flightmix.design.gains import Gains, design_gains
 from flightmix.design.maths import Controllability
@@ -60,7 +59,6 @@ from flightmix.params.schema import (
 )
 
 __all__ = [
-    "Authority",
     "Design",
     "DesignError",
     "DesignReport",
