@@ -53,7 +53,6 @@ REMAINING_FUNCTIONS: dict[str, int] = {
     "formats/betaflight.py::read": 115,
     "formats/px4.py::read": 159,
     "formats/px4.py::write": 102,
-    "formats/rosflight.py::read": 196,
     "formats/rosflight_sim.py::read": 154,
     "formats/rosflight_sim.py::write": 122,
     "logs/replay.py::replay": 84,
