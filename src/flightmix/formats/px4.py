@@ -25,18 +25,24 @@ reads the scalings back as N m per unit (the units are lost, the directions and 
 
 from __future__ import annotations
 
-import math
 import re
 from collections.abc import Mapping
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
 
 from flightmix.errors import FormatError, located
+from flightmix.formats._px4_rotor_model import (
+    INVENTED_BATTERY_V,
+    MODEL_KEYS,
+    MODEL_TAG,
+    full_thrust,
+    rotor_model,
+)
 from flightmix.formats.base import Read, Written, clean, fmt_float32
-from flightmix.model.airframe import Airframe, Motor, Propeller, Rotor, Surface
-from flightmix.model.constants import DEFAULT_AIR_DENSITY, GRAVITY
+from flightmix.model.airframe import Airframe, Rotor, Surface
+from flightmix.model.constants import GRAVITY
 from flightmix.model.motor import RotorModel
 
 __all__ = ["INVENTED_BATTERY_V", "full_thrust", "read", "write"]
@@ -100,6 +106,19 @@ def _lines(text: str, source: str) -> dict[str, tuple[float, int, int]]:
     return out
 
 
+#: A parsed file: parameter name -> (value, line, MAVLink type).
+_Entries = dict[str, tuple[float, int, int]]
+
+
+def _value_of(p: _Entries, source: str, name: str, default: float | None = None) -> float:
+    """The value of parameter ``name``, or ``default``; a missing one without default fails."""
+    if name in p:
+        return p[name][0]
+    if default is None:
+        raise FormatError(located(source, None, f"{name}: missing"))
+    return default
+
+
 def read(
     text: str,
     source: str,
@@ -124,17 +143,50 @@ def read(
         (its spin cannot be told); one line naming file, line and parameter.
     """
     p = _lines(text, source)
+    airframe_type, n = _frame_and_count(p, source)
+    outputs = _motor_outputs(p, source, n)
+    rotors, cts, kms = _rotors(p, source, outputs)
+    lost: list[str] = []
+    model = rotor_model(text, cts, kms, battery_v, lost)
+    if model.per_rotor:
+        rotors = [
+            replace(r, propeller=prop, motor=model.motor)
+            for r, prop in zip(rotors, model.per_rotor, strict=True)
+        ]
+    surfaces = (
+        _read_surfaces(p, source, set(outputs), lost, model.surface_scale) if airframe_type else ()
+    )
+    if mass_kg is not None:
+        mass = mass_kg
+    elif model.mass_kg is not None:
+        mass = model.mass_kg
+    else:
+        lift = sum(ct * max(-r.axis[2], 0.0) for ct, r in zip(cts, rotors, strict=True))
+        mass = clean(0.5 * lift / GRAVITY, 4) if lift > 0 else 1.0
+        why = " (hover at half the rotors' upward thrust at full command)" if lift > 0 else ""
+        lost.append(
+            f"mass: PX4 does not hold it; invented {mass:g} kg{why}; give the real one with "
+            "--mass-kg"
+        )
+    af = Airframe(
+        name=default_name,
+        rotors=tuple(rotors),
+        surfaces=surfaces,
+        propeller=model.propeller,
+        motor=model.motor,
+        battery_max_v=model.battery_v,
+        air_density=model.air_density,
+        mass_kg=mass,
+        source=source,
+    )
+    return Read(af, lost=tuple(lost))
 
-    def get(name: str, default: float | None = None) -> float:
-        if name in p:
-            return p[name][0]
-        if default is None:
-            raise FormatError(located(source, None, f"{name}: missing"))
-        return default
 
+def _frame_and_count(p: _Entries, source: str) -> tuple[float, int]:
+    """The file's ``CA_AIRFRAME`` (0 when absent) and ``CA_ROTOR_COUNT``, both checked."""
     if "CA_ROTOR_COUNT" not in p:
         raise FormatError(located(source, None, "CA_ROTOR_COUNT: missing (PX4 control allocation)"))
-    airframe_type = get("CA_AIRFRAME", 0.0)
+    airframe_type = _value_of(p, source, "CA_AIRFRAME", 0.0)
     if airframe_type not in _AIRFRAMES:
         raise FormatError(
             located(
@@ -144,7 +196,7 @@ def read(
                 "1 fixed wing, 2 standard VTOL)",
             )
         )
-    count = get("CA_ROTOR_COUNT")
+    count = _value_of(p, source, "CA_ROTOR_COUNT")
     if not count.is_integer() or not 1 <= count <= 10:
         raise FormatError(
             located(
@@ -153,7 +205,11 @@ def read(
                 f"CA_ROTOR_COUNT: expected 1..10 rotors (ROSflight outputs), got {count:g}",
             )
         )
-    n = int(count)
+    return airframe_type, int(count)
+
+
+def _motor_outputs(p: _Entries, source: str, n: int) -> list[int]:
+    """The output (0-based) of each of the ``n`` motors: ``PWM_MAIN_FUNCk``, else its index."""
     outputs = list(range(n))
     mapped: dict[int, int] = {}
     for name, (value, line, _kind) in p.items():
@@ -186,10 +242,21 @@ def read(
                 "PWM_MAIN_FUNCx: two motors on one output (set PWM_MAIN_FUNCx for every motor)",
             )
         )
+    return outputs
+
+
+def _rotors(
+    p: _Entries, source: str, outputs: list[int]
+) -> tuple[list[Rotor], list[float], list[float]]:
+    """The rotors on ``outputs`` (one per ``CA_ROTORn``), their CT (N) and their KM (m)."""
     rotors = []
     kms = []
     cts = []
-    for i in range(n):
+
+    def get(name: str, default: float | None = None) -> float:
+        return _value_of(p, source, name, default)
+
+    for i in range(len(outputs)):
         pos = (get(f"CA_ROTOR{i}_PX"), get(f"CA_ROTOR{i}_PY"), get(f"CA_ROTOR{i}_PZ", 0.0))
         axis = np.array(
             [get(f"CA_ROTOR{i}_A{c}", d) for c, d in zip("XYZ", (0.0, 0.0, -1.0), strict=True)]
@@ -233,193 +300,7 @@ def read(
                 outputs[i],
             )
         )
-    lost: list[str] = []
-    model = _rotor_model(text, cts, kms, battery_v, lost)
-    if model.per_rotor:
-        rotors = [
-            replace(r, propeller=prop, motor=model.motor)
-            for r, prop in zip(rotors, model.per_rotor, strict=True)
-        ]
-    surfaces = (
-        _read_surfaces(p, source, set(outputs), lost, model.surface_scale) if airframe_type else ()
-    )
-    if mass_kg is not None:
-        mass = mass_kg
-    elif model.mass_kg is not None:
-        mass = model.mass_kg
-    else:
-        lift = sum(ct * max(-r.axis[2], 0.0) for ct, r in zip(cts, rotors, strict=True))
-        mass = clean(0.5 * lift / GRAVITY, 4) if lift > 0 else 1.0
-        why = " (hover at half the rotors' upward thrust at full command)" if lift > 0 else ""
-        lost.append(
-            f"mass: PX4 does not hold it; invented {mass:g} kg{why}; give the real one with "
-            "--mass-kg"
-        )
-    af = Airframe(
-        name=default_name,
-        rotors=tuple(rotors),
-        surfaces=surfaces,
-        propeller=model.propeller,
-        motor=model.motor,
-        battery_max_v=model.battery_v,
-        air_density=model.air_density,
-        mass_kg=mass,
-        source=source,
-    )
-    return Read(af, lost=tuple(lost))
-
-
-#: The comment line flightmix writes with the rotor model the CT values were computed from.
-_MODEL_TAG = "# flightmix rotor model:"
-_MODEL_KEYS = (
-    "PROP_DIAMETER", "PROP_CT", "PROP_CQ", "MOTOR_RESISTANCE", "MOTOR_KV", "NO_LOAD_CURRENT",
-    "BATT_VOLT_MAX", "air_density", "mass_kg", "surface_torque_scale",
-)  # fmt: skip
-#: Relative agreement of the commented rotor model with the file's CT and KM (float32 values).
-_MODEL_AGREEMENT = 1e-6
-#: Battery voltage (V) invented when neither the file's comment nor ``--battery-v`` gives one.
-INVENTED_BATTERY_V = 25.0
-
-
-@dataclass(frozen=True)
-class _Model:
-    """The motor, propeller(s), battery and air the read-back airframe gets."""
-
-    propeller: Propeller
-    motor: Motor
-    battery_v: float
-    air_density: float
-    per_rotor: tuple[Propeller, ...] = ()
-    mass_kg: float | None = None
-    surface_scale: float | None = None
-
-
-def _comment_model(text: str) -> dict[str, float] | None:
-    """The values of flightmix's rotor-model comment line, or ``None`` (absent or garbled)."""
-    for raw in text.splitlines():
-        line = raw.strip()
-        if not line.startswith(_MODEL_TAG):
-            continue
-        values: dict[str, float] = {}
-        for item in line[len(_MODEL_TAG) :].split():
-            key, _, value = item.partition("=")
-            try:
-                values[key] = float(value)
-            except ValueError:
-                return None
-        need = _MODEL_KEYS[:8]
-        if all(k in values and math.isfinite(values[k]) for k in need):
-            return values
-        return None
-    return None
-
-
-def full_thrust(prop: Propeller, motor: Motor, rho: float, volts: float) -> float:
-    """Thrust (N) of one rotor at full command: ``kT Omega_max^2`` at ``volts``
-    (flightmix's rotor model, :mod:`flightmix.model.motor`): PX4's ``CA_ROTORn_CT``."""
-    omega = RotorModel.of(prop, motor, rho).omega(volts)
-    return prop.thrust_gain(rho) * omega * omega
-
-
-def _close(a: float, b: float) -> bool:
-    return abs(a - b) <= _MODEL_AGREEMENT * max(abs(a), abs(b))
-
-
-def _rotor_model(
-    text: str, cts: list[float], kms: list[float], battery_v: float | None, lost: list[str]
-) -> _Model:
-    """Motor, propeller and battery keeping every rotor's CT (thrust at full command, N) and
-    |KM| (torque/thrust, m): flightmix's own figures from its comment line when they give the
-    file's CT and KM, else invented ones (the firmware-default motor and propeller diameter,
-    C_T and C_Q solved for)."""
-    values = _comment_model(text)
-    if values is not None:
-        prop, motor = RotorModel.from_params(values).parts()
-        volts = values["BATT_VOLT_MAX"] if battery_v is None else battery_v
-        rho = values["air_density"]
-        try:
-            ct = full_thrust(prop, motor, rho, volts)
-            km = prop.cq * prop.diameter_m / prop.ct
-        except (ValueError, ZeroDivisionError, OverflowError):
-            ct = km = math.nan
-        if all(_close(ct, c) for c in cts) and all(_close(km, abs(k)) for k in kms):
-            if battery_v is None:
-                lost.append(
-                    "motor, propeller, battery and air density: PX4 holds only CT and KM; "
-                    f"taken from flightmix's comment line in the file (they give CT = {ct:.6g} N "
-                    f"and |KM| = {km:.6g} m); battery {volts:g} V"
-                )
-            mass = values.get("mass_kg")
-            scale = values.get("surface_torque_scale")
-            return _Model(prop, motor, volts, rho, mass_kg=mass, surface_scale=scale)
-        lost.append(
-            "flightmix's rotor-model comment does not give the file's CA_ROTORn_CT/KM (the "
-            "parameters were edited, or --battery-v differs): ignored"
-        )
-    volts = INVENTED_BATTERY_V if battery_v is None else battery_v
-    if battery_v is None:
-        lost.append(
-            f"battery: PX4 does not hold it; invented {volts:g} V; give the real one with "
-            "--battery-v"
-        )
-    rho = DEFAULT_AIR_DENSITY
-    base_prop, default_motor = Propeller.firmware_default(), Motor.firmware_default()
-    motor = _motor_for(default_motor, volts, max(cts), max(abs(k) for k in kms))
-    lowered = (
-        "" if motor == default_motor else ", R lowered so that the motor can give the largest CT"
-    )
-    props = [_propeller_for(ct, abs(km), base_prop.diameter_m, motor, rho, volts)
-             for ct, km in zip(cts, kms, strict=True)]  # fmt: skip
-    same = all(p == props[0] for p in props)
-    lost.append(
-        "motor and propeller: PX4 holds only thrust at full command (CT) and torque/thrust (KM); "
-        f"invented: motor R = {motor.resistance_ohm:.6g} ohm, K_V = {motor.kv_v_s_per_rad:.6g} "
-        f"V s/rad, i0 = {motor.no_load_current_a:.6g} A and propeller diameter "
-        f"{base_prop.diameter_m:.6g} m (the firmware defaults{lowered}), air {rho:g} kg/m^3; "
-        "C_T and "
-        "C_Q chosen so that every rotor keeps its CT and KM (the throttle-fraction mixer is "
-        "kept; the physical mixer's Omega^2 scale follows from the invented figures)"
-    )
-    if same:
-        return _Model(props[0], motor, volts, rho)
-    lost.append("rotors' different CT or |KM|: one propeller per rotor (the board holds one)")
-    return _Model(props[0], motor, volts, rho, per_rotor=tuple(props))
-
-
-def _motor_for(motor: Motor, volts: float, ct: float, km: float) -> Motor:
-    """``motor``, its resistance lowered (halved until) so that it can give thrust ``ct`` (N)
-    at ``volts`` with |KM| = ``km``: the thrust at full command is below ``V K_V / (KM R)``."""
-    while motor.resistance_ohm > 0.0 and (
-        volts * motor.kv_v_s_per_rad / (km * motor.resistance_ohm) < 4.0 * ct
-        or motor.resistance_ohm * motor.no_load_current_a > 0.5 * volts
-    ):
-        motor = replace(motor, resistance_ohm=motor.resistance_ohm / 2.0)
-    return motor
-
-
-def _propeller_for(
-    ct: float, km: float, diameter_m: float, motor: Motor, rho: float, volts: float
-) -> Propeller:
-    """The propeller of ``diameter_m`` whose C_T and C_Q = km C_T / D give thrust ``ct`` (N) at
-    full command with ``motor`` at ``volts``; the thrust at full command grows with C_T, so
-    bisection (on log C_T, to float64 precision)."""
-
-    def thrust(c: float) -> float:
-        return full_thrust(Propeller(diameter_m, c, km * c / diameter_m), motor, rho, volts)
-
-    lo, hi = 1e-9, 1e3
-    while thrust(hi) < ct:  # pragma: no cover - _motor_for leaves headroom
-        hi *= 10.0
-    for _ in range(200):
-        mid = math.sqrt(lo * hi)
-        if thrust(mid) < ct:
-            lo = mid
-        else:
-            hi = mid
-        if hi - lo <= 1e-15 * hi:
-            break
-    c = hi if abs(thrust(hi) - ct) <= abs(thrust(lo) - ct) else lo
-    return Propeller(diameter_m, c, km * c / diameter_m)
+    return rotors, cts, kms
 
 
 def _read_surfaces(
@@ -544,6 +425,18 @@ def write(airframe: Airframe, extras: Mapping[str, Any]) -> Written:
         ("CA_AIRFRAME", frame, _INT),
         ("CA_ROTOR_COUNT", len(rotors), _INT),
     ]
+    params += _surface_params(surfaces, scale)
+    params += _rotor_params(airframe, rotors)
+    params.sort(key=lambda t: t[0])
+    lines = _header(airframe, frame, scale if shared else None, bool(surfaces))
+    lines += [f"1\t1\t{name}\t{_value(v, kind)}\t{kind}" for name, v, kind in params]
+    return Written("\n".join(lines) + "\n", lost=tuple(lost))
+
+
+def _surface_params(surfaces: list[Surface], scale: float) -> list[tuple[str, float, int]]:
+    """The ``CA_SV_CS*`` and servo ``PWM_MAIN_FUNC*`` parameters of ``surfaces`` (in output
+    order), their torques divided by ``scale`` (N m)."""
+    params: list[tuple[str, float, int]] = []
     if surfaces:
         params.append(("CA_SV_CS_COUNT", len(surfaces), _INT))
     for i, surface in enumerate(surfaces):
@@ -555,6 +448,13 @@ def write(airframe: Airframe, extras: Mapping[str, Any]) -> Written:
             (f"CA_SV_CS{i}_TRQ_Y", trq[2], _REAL),
             (f"PWM_MAIN_FUNC{surface.output + 1}", _SERVO_FUNCTION + i, _INT),
         ]
+    return params
+
+
+def _rotor_params(airframe: Airframe, rotors: list[Rotor]) -> list[tuple[str, float, int]]:
+    """The ``CA_ROTOR*`` and motor ``PWM_MAIN_FUNC*`` parameters of ``rotors`` (in output
+    order): position, axis, CT (N at full command) and KM (m)."""
+    params: list[tuple[str, float, int]] = []
     rho = airframe.air_density
     for i, r in enumerate(rotors):
         k = airframe.rotors.index(r)
@@ -574,7 +474,14 @@ def write(airframe: Airframe, extras: Mapping[str, Any]) -> Written:
             (f"CA_ROTOR{i}_KM", km, _REAL),
             (f"PWM_MAIN_FUNC{r.output + 1}", _MOTOR_FUNCTION + i, _INT),
         ]
-    params.sort(key=lambda t: t[0])
+    return params
+
+
+def _header(
+    airframe: Airframe, frame: int, shared_scale: float | None, has_surfaces: bool
+) -> list[str]:
+    """The comment lines of the file; with ``shared_scale`` (the surface scale, N m, when the
+    rotors share one propeller and motor) also flightmix's rotor-model line."""
     lines = [
         "# Onboard parameters for Vehicle 1",
         "#",
@@ -584,18 +491,18 @@ def write(airframe: Airframe, extras: Mapping[str, Any]) -> Written:
         "#",
         "# Vehicle-Id Component-Id Name Value Type",
     ]
-    if shared:
+    if shared_scale is not None:
         prop, motor = airframe.propeller, airframe.motor
         figures = (
             prop.diameter_m, prop.ct, prop.cq, motor.resistance_ohm, motor.kv_v_s_per_rad,
-            motor.no_load_current_a, airframe.battery_max_v, rho, airframe.mass_kg, scale,
+            motor.no_load_current_a, airframe.battery_max_v, airframe.air_density,
+            airframe.mass_kg, shared_scale,
         )  # fmt: skip
         shown = " ".join(
             f"{key}={x!r}"
-            for key, x in zip(_MODEL_KEYS, figures, strict=True)
-            if key != "surface_torque_scale" or surfaces
+            for key, x in zip(MODEL_KEYS, figures, strict=True)
+            if key != "surface_torque_scale" or has_surfaces
         )
-        lines.insert(-1, f"{_MODEL_TAG} {shown}")
+        lines.insert(-1, f"{MODEL_TAG} {shown}")
         lines.insert(-1, "#")
-    lines += [f"1\t1\t{name}\t{_value(v, kind)}\t{kind}" for name, v, kind in params]
-    return Written("\n".join(lines) + "\n", lost=tuple(lost))
+    return lines
