@@ -150,7 +150,7 @@ def mix_text(out: MixOutput) -> str:
 def override_text(mixer: Any, override: int | str) -> str:
     """Which mixer the rows of this mix came from, in words (the text output's last line)."""
     from flightmix.firmware import kernel
-    from flightmix.firmware.mixer import parse_override
+    from flightmix.firmware.mix_inputs import parse_override
 
     which = kernel.matrix_index(parse_override(override))
     force = "primary" if which & 1 else "secondary"

@@ -8,241 +8,53 @@ as they are; canned tables pseudo-inverted) and then mixes commands exactly as
 
 from __future__ import annotations
 
-import math
-from collections.abc import Iterator, Mapping, Sequence
-from dataclasses import dataclass
-from typing import Any, Literal, TypeAlias
+from collections.abc import Iterator, Mapping
+from typing import Literal, TypeAlias
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from flightmix.errors import ArgumentTypeError, MixerError, ParamError, expect_type
+from flightmix.errors import MixerError, expect_type
 from flightmix.firmware import kernel as k
-from flightmix.firmware.canned import (
-    CUSTOM_MIXER_ID,
-    FIXED_WING_IDS,
-    canned_mixer,
+from flightmix.firmware.canned import CUSTOM_MIXER_ID, FIXED_WING_IDS
+from flightmix.firmware.mix_inputs import (
+    AuxLike,
+    OverrideLike,
+    armed_flag,
+    command_matrix,
+    command_vector,
+    finite_number,
+    parse_aux,
+    parse_override,
+    per_row_flag,
+    per_row_float,
+    per_row_override,
+)
+from flightmix.firmware.mix_output import BatchOutput, MixOutput, out_arrays
+from flightmix.firmware.mixer_init import (
+    applied_table,
+    header_warnings,
+    kernel_config,
 )
 from flightmix.firmware.tables import MixerTable, OutputType
 from flightmix.model.constants import DEFAULT_AIR_DENSITY, INPUT_LABELS, MIN_MOTOR_KV
 from flightmix.model.motor import RotorModel
 from flightmix.params.paramset import ParamSet
 from flightmix.params.schema import (
-    FLOAT32_MAX,
     N_INPUTS,
     N_MIXER_OUTPUTS,
     N_OUTPUTS,
     mixer_param,
     output_type_param,
     pwm_rate_param,
-    short,
 )
 
-#: Names accepted for the RC override, with the firmware bitfield they stand for.
-OVERRIDE_NAMES: Mapping[str, int] = {
-    "none": 0x000,
-    "attitude": 0x001,
-    "throttle": 0x002,
-    "both": 0x003,
-}
+__all__ = ["OUTPUT_WARNING_LEVEL", "BatchOutput", "MixOutput", "Mixer", "ParamsLike"]
+
 #: The firmware warns when the largest motor output before scaling exceeds this.
 OUTPUT_WARNING_LEVEL = 2.0
 
-OverrideLike: TypeAlias = int | str
-AuxLike: TypeAlias = (
-    Sequence[tuple[str | OutputType, float] | None] | Mapping[int, tuple[str | OutputType, float]]
-)
 ParamsLike: TypeAlias = ParamSet | Mapping[str, object] | None
-
-
-def parse_override(value: OverrideLike) -> int:
-    """The RC override bitfield for ``value``: an int 0..1023 or none/attitude/throttle/both.
-
-    >>> parse_override("attitude"), parse_override(0x222), parse_override("1023")
-    (1, 546, 1023)
-    """
-    if isinstance(value, bool):
-        raise MixerError(
-            f"override: expected none, attitude, throttle, both or 0..1023, got {value}"
-        )
-    if isinstance(value, str):
-        key = value.strip().lower()
-        if key in OVERRIDE_NAMES:
-            return OVERRIDE_NAMES[key]
-        try:
-            value = int(key, 0)
-        except ValueError:
-            raise MixerError(
-                f"override: expected none, attitude, throttle, both or 0..1023, got {value!r}"
-            ) from None
-    if isinstance(value, float) and float(value).is_integer():
-        value = int(value)
-    if not isinstance(value, int | np.integer) or not 0 <= int(value) <= 0x3FF:
-        raise MixerError(
-            f"override: expected none, attitude, throttle, both or 0..1023, got {value!r}"
-        )
-    return int(value)
-
-
-def parse_aux(aux: AuxLike | None) -> tuple[NDArray[np.int8], NDArray[np.float32]]:
-    """Aux commands as (types (14,) int8, values (14,) float32) arrays.
-
-    ``aux`` is a sequence of up to 14 ``(type, value)`` pairs (or ``None`` for "no command"),
-    one per output channel, or a mapping channel -> ``(type, value)``. Types are ``aux``,
-    ``servo`` or ``motor`` (or the firmware's ``AUX``, ``S``, ``M``).
-
-    >>> t, v = parse_aux({4: ("servo", 0.3), 12: ("motor", 0.25)})
-    >>> t[4], float(v[4]), t[12], t[0]
-    (np.int8(1), 0.30000001192092896, np.int8(2), np.int8(0))
-    """
-    types = np.zeros(N_OUTPUTS, dtype=np.int8)
-    values = np.zeros(N_OUTPUTS, dtype=np.float32)
-    if aux is None:
-        return types, values
-    if isinstance(aux, Mapping):
-        items = list(aux.items())
-    elif isinstance(aux, str | bytes) or not isinstance(aux, Sequence):
-        raise ArgumentTypeError(
-            "aux: expected a sequence of (type, value) pairs or a mapping channel -> "
-            f"(type, value), got {type(aux).__name__}"
-        )
-    else:
-        if len(aux) > N_OUTPUTS:
-            raise MixerError(f"aux: at most {N_OUTPUTS} commands (one per output), got {len(aux)}")
-        items = [(i, a) for i, a in enumerate(aux) if a is not None]
-    for channel, command in items:
-        if isinstance(channel, bool) or not isinstance(channel, int | np.integer):
-            raise MixerError(f"aux: channel must be an integer 0..13, got {channel!r}")
-        if not 0 <= int(channel) < N_OUTPUTS:
-            raise MixerError(f"aux: channel must be 0..13, got {channel}")
-        try:
-            kind, value = command
-        except (TypeError, ValueError):
-            raise MixerError(
-                f"aux channel {channel}: expected a (type, value) pair, got {command!r}"
-            ) from None
-        try:
-            t = kind if isinstance(kind, OutputType) else OutputType.parse(str(kind))
-        except ValueError:
-            raise MixerError(
-                f"aux channel {channel}: type must be aux, servo or motor, got {kind!r}"
-            ) from None
-        if t == OutputType.GPIO:
-            raise MixerError(f"aux channel {channel}: type must be aux, servo or motor, got gpio")
-        try:
-            x = float(value)
-        except OverflowError:  # an integer past any float
-            x = math.inf
-        except (TypeError, ValueError):
-            raise MixerError(
-                f"aux channel {channel}: value must be a number, got {short(value)}"
-            ) from None
-        if not abs(x) <= FLOAT32_MAX:
-            raise MixerError(
-                f"aux channel {channel}: value must be a finite number that fits in float32, "
-                f"got {short(value)}"
-            )
-        types[int(channel)] = int(t)
-        values[int(channel)] = np.float32(x)
-    return types, values
-
-
-def custom_table(params: ParamSet, prefix: Literal["PRI", "SEC"] = "PRI") -> MixerTable:
-    """The custom mixer (id 11) stored in ``params``: the matrix ``PRI_MIXER_a_b`` (or
-    ``SEC_MIXER_a_b``) and the header ``PRI_MIXER_OUT_i`` / ``PRI_MIXER_PWM_i``; absent entries
-    take the firmware defaults. (The firmware has no secondary header: a custom secondary
-    contributes only its matrix, and the header always comes from the primary.)"""
-    matrix = custom_matrix(params, prefix)
-    return MixerTable("custom", CUSTOM_MIXER_ID, *_custom_header(params), matrix)
-
-
-def custom_matrix(params: ParamSet, prefix: Literal["PRI", "SEC"] = "PRI") -> NDArray[np.float32]:
-    """The 10x10 matrix (input x output) stored in ``PRI_MIXER_a_b`` or ``SEC_MIXER_a_b``."""
-    return np.array(
-        [
-            [params.float_value(mixer_param(prefix, a, b)) for b in range(N_MIXER_OUTPUTS)]
-            for a in range(N_INPUTS)
-        ],
-        dtype=np.float32,
-    )
-
-
-def _custom_header(params: ParamSet) -> tuple[tuple[OutputType, ...], tuple[float, ...]]:
-    types = []
-    for i in range(N_MIXER_OUTPUTS):
-        name = output_type_param(i)
-        code = params.int_value(name)
-        if not 0 <= code <= 3:
-            raise ParamError(
-                f"{params.where(name)}: expected an integer 0..3 "
-                f"(0 AUX, 1 servo, 2 motor, 3 GPIO), got {code}"
-            )
-        types.append(OutputType(code))
-    rates = tuple(params.float_value(pwm_rate_param(i)) for i in range(N_MIXER_OUTPUTS))
-    return tuple(types), rates
-
-
-@dataclass(frozen=True, eq=False)
-class MixOutput:
-    """What the board outputs for one command.
-
-    Attributes
-    ----------
-    raw : numpy.ndarray, float32 (14,)
-        Raw output per channel: motors in [0, 1], servos mapped to [0, 1] (0.5 is centre).
-    pwm_us : numpy.ndarray, int32 (14,)
-        STM32 pulse width per channel, microseconds (1000..2000), truncated as the firmware does.
-    types : tuple of str (14,)
-        What drives each channel: ``motor``, ``servo``, ``aux`` (nothing written) or ``gpio``.
-    max_output : float
-        The firmware's saturation divisor (largest |motor output| before scaling, at least 1).
-    warnings, errors : tuple of str
-        What the firmware would log.
-    """
-
-    raw: NDArray[np.float32]
-    pwm_us: NDArray[np.int32]
-    types: tuple[str, ...]
-    max_output: float
-    warnings: tuple[str, ...]
-    errors: tuple[str, ...]
-
-    def to_json(self) -> dict[str, Any]:
-        """The stable JSON form of one mix (``flightmix mix --json``): per channel its type, raw
-        output (``null`` where it is not finite) and pulse width in microseconds.
-
-        >>> out = Mixer({"PRIMARY_MIXER": 2}).mix([0, 0, -0.5, 0, 0, 0])
-        >>> out.to_json()["outputs"][0]
-        {'channel': 0, 'type': 'motor', 'raw': 0.5000000596046448, 'pwm_us': 1500}
-        """
-        return {
-            "outputs": [
-                {"channel": i, "type": t, "raw": _json_float(r), "pwm_us": int(p)}
-                for i, (t, r, p) in enumerate(zip(self.types, self.raw, self.pwm_us, strict=True))
-            ],
-            "warnings": list(self.warnings),
-            "errors": list(self.errors),
-        }
-
-
-def _json_float(x: object) -> float | None:
-    """A float for JSON, or None (``null``) for NaN and infinities (not valid JSON)."""
-    v = float(x)  # type: ignore[arg-type]
-    return v if math.isfinite(v) else None
-
-
-@dataclass(frozen=True, eq=False)
-class BatchOutput:
-    """What the board outputs for N commands: ``raw`` (N, 14) float32, ``pwm_us`` (N, 14) int32,
-    ``max_output`` (N,) float32, channel ``types`` (14,), and the warnings and errors of all rows
-    (each message once, with how many rows it concerns)."""
-
-    raw: NDArray[np.float32]
-    pwm_us: NDArray[np.int32]
-    types: tuple[str, ...]
-    max_output: NDArray[np.float32]
-    warnings: tuple[str, ...]
-    errors: tuple[str, ...]
 
 
 class Mixer:
@@ -291,7 +103,7 @@ class Mixer:
         secondary_id = params.int_value("SECONDARY_MIXER")
         use_motor_param = params.int_value("USE_MOTOR_PARAM") != 0
 
-        primary = self._table(params, primary_id, "PRI", as_secondary=False)
+        primary = applied_table(params, primary_id, "PRI", as_secondary=False)
         if primary is None:
             errors.append(
                 f"Invalid mixer choice: PRIMARY_MIXER = {primary_id} (valid: 0..11); "
@@ -303,7 +115,7 @@ class Mixer:
             self.pwm_rate_hz: tuple[float, ...] = (50.0,) * N_MIXER_OUTPUTS
             m_pri = m_sec = np.zeros((N_INPUTS, N_MIXER_OUTPUTS), dtype=np.float32)
         else:
-            secondary = self._table(params, secondary_id, "SEC", as_secondary=True)
+            secondary = applied_table(params, secondary_id, "SEC", as_secondary=True)
             if secondary is None:
                 secondary = primary
             elif secondary_id in FIXED_WING_IDS:
@@ -326,7 +138,7 @@ class Mixer:
         if self._use_motor_param and primary is not None and kq < MIN_MOTOR_KV:
             errors.append("MOTOR_KV is below 1e-7: every motor output is 0 (USE_MOTOR_PARAM = 1)")
         if primary is not None:
-            warnings.extend(_header_warnings(params, primary))
+            warnings.extend(header_warnings(params, primary))
         unknown = params.unknown_names()
         if unknown:
             warnings.append(
@@ -339,7 +151,7 @@ class Mixer:
         self._m_sec = np.ascontiguousarray(m_sec, dtype=np.float32)
         self._mats = np.stack([self._rows_for(w) for w in range(4)])
         self._live_rows = k.live_rows_of(self._mats)
-        self._icfg, self._fcfg = self._config(params, enabled=primary is not None, kq=kq)
+        self._icfg, self._fcfg = kernel_config(params, enabled=primary is not None, kq=kq)
         self._default_battery = params.float_value("BATT_VOLT_MAX")
         self._default_channels = self._channels(None)
 
@@ -416,47 +228,6 @@ class Mixer:
         if idle is not None:
             values["MOTOR_IDLE_THR"] = idle
         return cls(base.updated(values))
-
-    # -- initialisation -------------------------------------------------------------------------
-    @staticmethod
-    def _table(
-        params: ParamSet, mixer_id: int, prefix: Literal["PRI", "SEC"], *, as_secondary: bool
-    ) -> MixerTable | None:
-        if 0 <= mixer_id < CUSTOM_MIXER_ID:
-            return canned_mixer(mixer_id, as_secondary=as_secondary)
-        if mixer_id == CUSTOM_MIXER_ID and prefix == "SEC":
-            # No secondary header on the board: the matrix only, under a neutral header.
-            return MixerTable(
-                "custom", CUSTOM_MIXER_ID, (OutputType.AUX,) * N_MIXER_OUTPUTS,
-                (50.0,) * N_MIXER_OUTPUTS, custom_matrix(params, "SEC"),
-            )  # fmt: skip
-        if mixer_id == CUSTOM_MIXER_ID:
-            return custom_table(params, prefix)
-        return None
-
-    @staticmethod
-    def _config(
-        params: ParamSet, *, enabled: bool, kq: float
-    ) -> tuple[NDArray[np.int32], NDArray[np.float32]]:
-        icfg = np.zeros(k.N_ICFG, dtype=np.int32)
-        icfg[k.I_FIXED_WING] = params.int_value("FIXED_WING") != 0
-        icfg[k.I_REV_AILERON] = params.int_value("REV_AILERON") != 0
-        icfg[k.I_REV_ELEVATOR] = params.int_value("REV_ELEVATOR") != 0
-        icfg[k.I_REV_RUDDER] = params.int_value("REV_RUDDER") != 0
-        icfg[k.I_THROTTLE_AXIS] = max(-1, min(3, params.int_value("RC_F_AXIS")))
-        icfg[k.I_SPIN_WHEN_ARMED] = params.int_value("ARM_SPIN_MOTORS") != 0
-        icfg[k.I_USE_MOTOR_PARAM] = params.int_value("USE_MOTOR_PARAM") != 0
-        icfg[k.I_MIXING_ENABLED] = enabled
-        icfg[k.I_MOTOR_KQ_OK] = kq >= MIN_MOTOR_KV
-        fcfg = np.zeros(k.N_FCFG, dtype=np.float32)
-        fcfg[k.F_IDLE] = params.float_value("MOTOR_IDLE_THR")
-        # The one motor model (flightmix.model.motor); the kernel multiplies in float32.
-        c1, k0, kv = RotorModel.from_params(params, DEFAULT_AIR_DENSITY).firmware_constants()
-        with np.errstate(over="ignore"):  # extreme motor parameters: float32 inf, as the board
-            fcfg[k.F_MOTOR_C1] = c1
-            fcfg[k.F_MOTOR_K0] = k0
-            fcfg[k.F_MOTOR_KV] = kv
-        return icfg, fcfg
 
     def _rows_for(self, which: int) -> NDArray[np.float32]:
         """The applied matrix for :func:`kernel.matrix_index` ``which``."""
@@ -538,14 +309,14 @@ class Mixer:
         aux
             Aux commands (see :func:`parse_aux`).
         """
-        vec = _command_vector(u)
+        vec = command_vector(u)
         if type(override) is int and 0 <= override <= 0x3FF:  # fast path for a valid int
             which = k.matrix_index(override)
         else:
             which = k.matrix_index(parse_override(override))
         batt = self._battery(battery_voltage)
         standard = type(rho) is float and rho == DEFAULT_AIR_DENSITY
-        r = rho if standard else _finite(rho, "rho", positive=True)
+        r = rho if standard else finite_number(rho, "rho", positive=True)
         kinds, aux_values, types = self._default_channels if aux is None else self._channels(aux)
         raw = np.empty((1, N_OUTPUTS), dtype=np.float32)
         pwm = np.empty((1, N_OUTPUTS), dtype=np.int32)
@@ -558,7 +329,7 @@ class Mixer:
             aux_values,
             self._icfg,
             self._fcfg,
-            armed if armed is True or armed is False else _armed_flag(armed),
+            armed if armed is True or armed is False else armed_flag(armed),
             batt,
             r,
             raw,
@@ -642,22 +413,22 @@ class Mixer:
             the program keep the cores busy (a replay's reader and writer do): numba's
             workers would compete with them.
         """
-        cmd = _command_matrix(commands)
+        cmd = command_matrix(commands)
         n = cmd.shape[0]
-        which = _per_row_override(override, n)
-        arm = _per_row_flag(armed, n)
+        which = per_row_override(override, n)
+        arm = per_row_flag(armed, n)
         if battery_voltage is None or np.ndim(battery_voltage) == 0:
             batt = np.array([self._battery(battery_voltage)], dtype=np.float32)  # type: ignore[arg-type]
         else:
-            batt = _per_row_float(battery_voltage, n, "battery_voltage")
-        r = _finite(rho, "rho", positive=True)
+            batt = per_row_float(battery_voltage, n, "battery_voltage")
+        r = finite_number(rho, "rho", positive=True)
         kinds, aux_values, types = self._default_channels if aux is None else self._channels(aux)
         if out is None:
             raw = np.empty((n, N_OUTPUTS), dtype=np.float32)
             pwm = np.empty((n, N_OUTPUTS), dtype=np.int32)
             peak = np.empty(n, dtype=np.float32)
         else:
-            raw, pwm, peak = _out_arrays(out, n)
+            raw, pwm, peak = out_arrays(out, n)
         if n:
             threads = n >= k.PARALLEL_MIN_ROWS if parallel is None else parallel
             kernel = k.mix_many_parallel if threads else k.mix_many_serial
@@ -806,7 +577,7 @@ class Mixer:
     def _battery(self, battery_voltage: float | None) -> float:
         if battery_voltage is None:
             return self._default_battery
-        return _finite(battery_voltage, "battery_voltage")
+        return finite_number(battery_voltage, "battery_voltage")
 
     def __repr__(self) -> str:
         p = self.primary.name if self.primary else "invalid"
@@ -819,165 +590,3 @@ _NO_BATTERY = (
     "= 1), so the motors sit at 0, or at MOTOR_IDLE_THR armed with ARM_SPIN_MOTORS, whatever "
     "the command"
 )
-
-
-def _header_warnings(params: ParamSet, primary: MixerTable) -> list[str]:
-    """What the firmware does silently with this header and mode that a user should know."""
-    out = []
-    for i, (t, rate) in enumerate(zip(primary.output_types, primary.pwm_rate_hz, strict=True)):
-        if t in (OutputType.SERVO, OutputType.MOTOR) and rate == 0:
-            out.append(
-                f"{pwm_rate_param(i)} = 0 on a {t.label} output: the STM32 driver divides by zero"
-            )
-        elif t in (OutputType.SERVO, OutputType.MOTOR) and rate >= DSHOT_MIN_RATE_HZ:
-            out.append(
-                f"{pwm_rate_param(i)} = {rate:g} selects DShot: the board sends "
-                "trunc(raw * 1999 + 48), not the pulse width shown"
-            )
-    fixed_wing_table = primary.id in FIXED_WING_IDS
-    if params.int_value("FIXED_WING") != int(fixed_wing_table) and primary.id != CUSTOM_MIXER_ID:
-        out.append(
-            f"FIXED_WING = {params.int_value('FIXED_WING')} with the "
-            f"{'fixed-wing' if fixed_wing_table else 'multirotor'} mixer {primary.name}: "
-            f"the {'fixed-wing' if params.int_value('FIXED_WING') else 'multirotor'} path is used"
-        )
-    if primary.id == 0:
-        out.append(
-            "ESC calibration mixes +Fz to every output while RC throttle arrives as -Fz: "
-            "the outputs stay at 0 or idle unless Fz is positive"
-        )
-    return out
-
-
-#: PWM rates at or above this select DShot on the STM32 boards (Hz).
-DSHOT_MIN_RATE_HZ = 150_000.0
-
-
-def _finite(x: object, name: str, *, positive: bool = False) -> float:
-    """``x`` as a float that fits in float32 (and is > 0 if ``positive``), else MixerError."""
-    try:
-        v = float(x)  # type: ignore[arg-type]
-    except (TypeError, ValueError, OverflowError):
-        raise MixerError(f"{name}: expected a number, got {short(x)}") from None
-    if not abs(v) <= FLOAT32_MAX:
-        raise MixerError(f"{name}: expected a finite number that fits in float32, got {short(x)}")
-    if positive and not v > 0:
-        raise MixerError(f"{name}: expected a positive number, got {short(x)}")
-    return v
-
-
-def _command_vector(u: ArrayLike) -> NDArray[np.float64]:
-    """One command as a (1, 6) or (1, 10) float64 array; the kernel checks the values."""
-    try:
-        a = np.array((u,), dtype=np.float64)
-    except (TypeError, ValueError, OverflowError):
-        raise MixerError(f"command: expected 6 or 10 numbers, got {short(u)}") from None
-    if a.ndim != 2 or a.shape[1] not in (6, N_INPUTS):
-        shape = np.shape(u)
-        raise MixerError(
-            f"command: expected 6 or 10 values (Fx, Fy, Fz, Qx, Qy, Qz[, u6..u9]), "
-            f"got shape {shape}"
-        )
-    return a
-
-
-def _command_matrix(commands: ArrayLike) -> NDArray[np.floating]:
-    """Commands as a C-contiguous float32 or float64 (N, 6|10) array; the kernel checks the
-    values (and rounds them to float32) without copying a float array."""
-    try:
-        a = np.asarray(commands)
-    except (TypeError, ValueError):
-        raise MixerError("commands: expected an (N, 6) or (N, 10) array of numbers") from None
-    if a.ndim != 2 or a.shape[1] not in (6, N_INPUTS):
-        raise MixerError(f"commands: expected shape (N, 6) or (N, 10), got {a.shape}")
-    if a.dtype.kind not in "iuf" or a.dtype == np.float16:
-        raise MixerError(f"commands: expected real numbers, got dtype {a.dtype}")
-    if a.dtype in (np.float32, np.float64) and a.flags.c_contiguous:
-        return a
-    return np.ascontiguousarray(a, dtype=np.float64)
-
-
-def _per_row_override(override: object, n: int) -> NDArray[np.int8]:
-    """The kernel's matrix index for one override, or one per command."""
-    if isinstance(override, int | str | float | np.integer | np.floating):
-        return np.array([k.matrix_index(parse_override(override))], dtype=np.int8)  # type: ignore[arg-type]
-    a = np.asarray(override)
-    if a.shape != (n,):
-        raise MixerError(f"override: expected one value or {n} (one per command), got {a.shape}")
-    if a.dtype.kind in "USO":
-        bits = np.array([parse_override(str(x)) for x in a], dtype=np.int32)
-    elif a.dtype.kind in "iuf":
-        if a.dtype.kind == "f" and not np.array_equal(a, np.round(a)):
-            raise MixerError("override: per-command values must be integers 0..1023")
-        if a.size and (a.min() < 0 or a.max() > 0x3FF):
-            raise MixerError("override: per-command values must be integers 0..1023")
-        bits = a.astype(np.int32)
-    else:
-        raise MixerError(f"override: per-command values must be integers 0..1023, got {a.dtype}")
-    thr = (bits & k.THROTTLE_OVERRIDE_MASK) != 0
-    att = (bits & k.ATTITUDE_OVERRIDE_MASK) != 0
-    index: NDArray[np.int8] = (thr.astype(np.int8) | (att.astype(np.int8) << 1)).astype(np.int8)
-    return index
-
-
-def _out_arrays(
-    out: object, n: int
-) -> tuple[NDArray[np.float32], NDArray[np.int32], NDArray[np.float32]]:
-    """The caller's output arrays for ``mix_batch(..., out=...)``, checked."""
-    arrays: Any = (out.raw, out.pwm_us, out.max_output) if isinstance(out, BatchOutput) else out
-    try:
-        raw, pwm, peak = arrays
-    except (TypeError, ValueError):
-        raise MixerError("out: expected a BatchOutput or (raw, pwm_us, max_output)") from None
-    for name, a, dtype, shape in (
-        ("raw", raw, np.float32, (n, N_OUTPUTS)),
-        ("pwm_us", pwm, np.int32, (n, N_OUTPUTS)),
-        ("max_output", peak, np.float32, (n,)),
-    ):
-        if not isinstance(a, np.ndarray) or a.dtype != dtype or a.shape != shape:
-            raise MixerError(
-                f"out: {name}: expected a {np.dtype(dtype).name} array of shape {shape}, got "
-                f"{getattr(a, 'dtype', type(a).__name__)} {getattr(a, 'shape', '')}"
-            )
-        if not (a.flags.c_contiguous or a.flags.f_contiguous) or not a.flags.writeable:
-            raise MixerError(f"out: {name}: expected a writable contiguous array")
-    if raw.flags.c_contiguous != pwm.flags.c_contiguous:
-        raise MixerError("out: raw and pwm_us: expected the same memory order (both C or both F)")
-    return raw, pwm, peak
-
-
-def _armed_flag(flag: object) -> bool:
-    """One armed flag: a bool or 0/1 (anything else is a mistake, not 'truthy')."""
-    if isinstance(flag, bool | np.bool_):
-        return bool(flag)
-    if isinstance(flag, int | np.integer) and int(flag) in (0, 1):
-        return bool(flag)
-    raise MixerError(f"armed: expected True/False (or 1/0), got {short(flag)}")
-
-
-def _per_row_flag(flag: object, n: int) -> NDArray[np.uint8]:
-    if np.ndim(flag) == 0:  # type: ignore[arg-type]
-        return np.array([1 if _armed_flag(flag) else 0], dtype=np.uint8)
-    a = np.asarray(flag)
-    if a.shape != (n,):
-        raise MixerError(f"armed: expected one value or {n} (one per command), got {a.shape}")
-    if a.dtype != np.bool_ and not (a.dtype.kind in "iu" and np.isin(a, (0, 1)).all()):
-        raise MixerError("armed: per-command values must be booleans or 0/1")
-    return a.astype(np.uint8)
-
-
-def _per_row_float(x: object, n: int, name: str) -> NDArray[np.float32]:
-    try:
-        a = np.asarray(x, dtype=np.float64)
-    except (TypeError, ValueError, OverflowError):
-        raise MixerError(
-            f"{name}: expected one number or {n} (one per command), got {short(x)}"
-        ) from None
-    if a.shape != (n,):
-        raise MixerError(f"{name}: expected one value or {n} (one per command), got {a.shape}")
-    if not (np.abs(a) <= FLOAT32_MAX).all():
-        row = int(np.argmin(np.abs(a) <= FLOAT32_MAX))
-        raise MixerError(
-            f"{name}: row {row}: expected a finite number that fits in float32, got {a[row]!r}"
-        )
-    return a.astype(np.float32)

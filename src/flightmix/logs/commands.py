@@ -18,7 +18,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from flightmix.errors import CommandFileError, MixerError, expect_type, located
-from flightmix.firmware.mixer import BatchOutput, parse_override
+from flightmix.firmware.mix_inputs import parse_override
+from flightmix.firmware.mix_output import BatchOutput
 from flightmix.model.constants import INPUT_LABELS
 from flightmix.params.schema import FLOAT32_MAX, N_OUTPUTS, short
 

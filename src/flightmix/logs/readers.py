@@ -26,7 +26,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from flightmix.errors import CommandFileError, MixerError, located
-from flightmix.firmware.mixer import parse_override
+from flightmix.firmware.mix_inputs import parse_override
 from flightmix.firmware.tables import INPUT_LABELS
 from flightmix.logs.commands import (
     _FALSE,

@@ -23,7 +23,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from flightmix import jit
-from flightmix.firmware.mixer import OUTPUT_WARNING_LEVEL, AuxLike, Mixer
+from flightmix.firmware.mix_inputs import AuxLike
+from flightmix.firmware.mixer import OUTPUT_WARNING_LEVEL, Mixer
 from flightmix.logs.commands import CommandLog
 from flightmix.logs.readers import CHUNK_ROWS, CSV_BLOCK_BYTES, open_commands
 from flightmix.logs.writers import OutputWriter, open_outputs
