@@ -492,7 +492,7 @@ def test_parquet_and_arrow_logs_are_cut_into_full_chunks(
     """Whatever the sizes of a file's row groups or record batches, chunks are full (the last
     one shorter) and the rows are the same. A Parquet row group up to WHOLE_GROUP_ROWS is
     read whole; a larger one in batches (bounded memory)."""
-    import flightmix.logs.readers as readers
+    import flightmix.logs.binary_readers as binary_readers
 
     table = pa.table(_columns(N_ROWS))
     batched: list[int] = []
@@ -511,7 +511,7 @@ def test_parquet_and_arrow_logs_are_cut_into_full_chunks(
         (mixed, 1000, True),
     ]:
         batched.clear()
-        monkeypatch.setattr(readers, "WHOLE_GROUP_ROWS", limit)
+        monkeypatch.setattr(binary_readers, "WHOLE_GROUP_ROWS", limit)
         for kind in ("parquet", "arrow"):
             src = tmp_path / f"in{len(sizes)}_{limit}.{kind}"
             if kind == "parquet":

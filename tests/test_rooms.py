@@ -74,7 +74,6 @@ REMAINING_FILES: dict[str, int] = {
     "design/design.py": 898,
     "design/gains.py": 719,
     "firmware/flight_controller.py": 678,
-    "logs/readers.py": 711,
     "model/airframe.py": 1066,
     "plot/draw.py": 750,
     "plot/geometry.py": 876,

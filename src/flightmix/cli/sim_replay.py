@@ -293,9 +293,10 @@ class _OutputsArrow:
     """A Parquet or Arrow IPC outputs log, in chunks (the command logs' readers' batching)."""
 
     def __init__(self, f: BinaryIO, source: str, kind: str) -> None:
-        from flightmix.logs.readers import CHUNK_ROWS, _need_pyarrow
+        from flightmix.logs.reader_base import need_pyarrow
+        from flightmix.logs.readers import CHUNK_ROWS
 
-        pa = _need_pyarrow(source, "Parquet" if kind == "parquet" else "Arrow")
+        pa = need_pyarrow(source, "Parquet" if kind == "parquet" else "Arrow")
         self.source = source
         self._f = f
         self._chunk = CHUNK_ROWS
@@ -336,12 +337,12 @@ class _OutputsArrow:
         """``(columns, None)`` per chunk."""
         import pyarrow as pa
 
-        from flightmix.logs.readers import _arrow_columns_of, _rechunk
+        from flightmix.logs.binary_readers import arrow_columns_of, rechunk
 
         row = 1
         try:
-            for batch in _rechunk(self._batches(), self._chunk):
-                cols = _arrow_columns_of(batch, self.source, row)
+            for batch in rechunk(self._batches(), self._chunk):
+                cols = arrow_columns_of(batch, self.source, row)
                 for c, v in cols.items():
                     if v.dtype.kind not in "iuf":
                         raise CommandFileError(

@@ -19,25 +19,17 @@ import io
 import os
 import sys
 import warnings
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Iterator
 from typing import Any, BinaryIO
 
 import numpy as np
 from numpy.typing import NDArray
 
-from flightmix.errors import CommandFileError, MixerError, located
-from flightmix.firmware.mix_inputs import parse_override
-from flightmix.firmware.tables import INPUT_LABELS
-from flightmix.logs.commands import (
-    _FALSE,
-    _TRUE,
-    OPTIONAL_COLUMNS,
-    REQUIRED_COLUMNS,
-    CommandLog,
-    header_columns,
-    parse_commands,
-)
-from flightmix.params.schema import FLOAT32_MAX, short
+from flightmix.errors import CommandFileError, located
+from flightmix.logs.binary_readers import ArrowReader, NpyReader, ParquetReader
+from flightmix.logs.columns import log_from_columns
+from flightmix.logs.commands import CommandLog, header_columns, parse_commands
+from flightmix.logs.reader_base import CommandReader, have_pyarrow, need_pyarrow
 from flightmix.textio import open_regular
 
 #: Bytes of CSV text parsed at a time (whole lines; about 60,000 rows of commands).
@@ -63,56 +55,6 @@ def format_of(path: str) -> str:
     if lower.endswith(".npy"):
         return "npy"
     return "csv"
-
-
-def have_pyarrow() -> bool:
-    """True when pyarrow (the ``arrow`` extra) can be imported."""
-    try:
-        import pyarrow  # noqa: F401
-    except ImportError:
-        return False
-    return True
-
-
-def _need_pyarrow(source: str, kind: str) -> Any:
-    try:
-        import pyarrow
-    except ImportError:
-        raise CommandFileError(
-            f"{source}: {kind} files need pyarrow: pip install 'flightmix[arrow]'"
-        ) from None
-    return pyarrow
-
-
-class CommandReader:
-    """Chunks of a command log; iterate it, then close it (or use it in a ``with`` block).
-
-    Attributes
-    ----------
-    source : str
-        The file name (``<stdin>`` for ``-``).
-    columns : list of str
-        The log's columns.
-    """
-
-    source: str
-    columns: list[str]
-
-    def __iter__(self) -> Iterator[CommandLog]:  # pragma: no cover - abstract
-        raise NotImplementedError
-
-    def fraction_done(self) -> float | None:
-        """How much of the log has been read (0..1), if known."""
-        return None
-
-    def close(self) -> None:
-        """Release the file."""
-
-    def __enter__(self) -> CommandReader:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
 
 
 def open_commands(
@@ -154,111 +96,6 @@ def open_commands(
         raise
 
 
-# -- column checks shared by every format ---------------------------------------------------------
-def check_columns(columns: list[str], source: str) -> None:
-    """The columns of a binary log (any order): known names, Fx..Qz present."""
-    known = set(REQUIRED_COLUMNS) | set(OPTIONAL_COLUMNS)
-    for c in columns:
-        if c not in known:
-            raise CommandFileError(
-                f"{source}: unknown column {c!r}: expected {','.join(REQUIRED_COLUMNS)} and "
-                f"optionally {','.join(OPTIONAL_COLUMNS)}"
-            )
-    missing = [c for c in REQUIRED_COLUMNS if c not in columns]
-    if missing:
-        raise CommandFileError(f"{source}: missing column(s) {', '.join(missing)}")
-
-
-def _bad_row(source: str, row: int, column: str, message: str) -> CommandFileError:
-    return CommandFileError(f"{source}: row {row}: {column}: {message}")
-
-
-def _numbers(values: NDArray[Any], column: str, source: str, first_row: int) -> NDArray[Any]:
-    """A numeric column as float32 or float64, every value finite and within float32."""
-    if values.dtype.kind not in "iuf" or values.dtype == np.float16:
-        raise CommandFileError(f"{source}: {column}: expected numbers, got {values.dtype}")
-    a = values if values.dtype.kind == "f" else values.astype(np.float64)
-    ok = np.abs(a) <= FLOAT32_MAX
-    if not ok.all():
-        r = int(np.argmin(ok))
-        x = float(a[r])
-        what = "a finite number" if not np.isfinite(x) else "a number that fits in float32"
-        raise _bad_row(source, first_row + r, column, f"expected {what}, got {x!r}")
-    return a
-
-
-def _texts(values: NDArray[Any]) -> tuple[list[str], NDArray[np.intp]]:
-    """The distinct values of a text column (stripped, lower case) and each row's index."""
-    uniq, inverse = np.unique(values, return_inverse=True)
-    texts = [
-        (x.decode("utf-8", "replace") if isinstance(x, bytes) else str(x)).strip().lower()
-        for x in uniq.tolist()
-    ]
-    return texts, inverse.reshape(-1)
-
-
-def _overrides(values: NDArray[Any], source: str, first_row: int) -> NDArray[np.int32]:
-    if values.dtype.kind in "USO":
-        texts, inverse = _texts(values)
-        bits = np.empty(len(texts), dtype=np.int32)
-        for i, t in enumerate(texts):
-            try:
-                bits[i] = parse_override(t)
-            except MixerError as exc:
-                r = int(np.argmax(inverse == i))
-                raise CommandFileError(f"{source}: row {first_row + r}: {exc}") from None
-        return bits[inverse]
-    if values.dtype.kind not in "iuf":
-        raise CommandFileError(f"{source}: override: expected integers 0..1023, got {values.dtype}")
-    ok = (values >= 0) & (values <= 0x3FF) & (values == np.round(values))
-    if not ok.all():
-        r = int(np.argmin(ok))
-        raise _bad_row(
-            source, first_row + r, "override", f"expected an integer 0..1023, got {values[r]!r}"
-        )
-    return values.astype(np.int32)
-
-
-def _armed(values: NDArray[Any], source: str, first_row: int) -> NDArray[np.bool_]:
-    if values.dtype == np.bool_:
-        return values
-    if values.dtype.kind in "USO":
-        texts, inverse = _texts(values)
-        flags = np.empty(len(texts), dtype=np.bool_)
-        for i, t in enumerate(texts):
-            if t not in _TRUE and t not in _FALSE:
-                r = int(np.argmax(inverse == i))
-                raise _bad_row(
-                    source, first_row + r, "armed", f"expected 1/0 or true/false, got {short(t)}"
-                )
-            flags[i] = t in _TRUE
-        return flags[inverse]
-    if values.dtype.kind not in "iuf":
-        raise CommandFileError(f"{source}: armed: expected booleans or 0/1, got {values.dtype}")
-    ok = (values == 0) | (values == 1)
-    if not ok.all():
-        r = int(np.argmin(ok))
-        raise _bad_row(source, first_row + r, "armed", f"expected 1/0, got {values[r]!r}")
-    nonzero: NDArray[np.bool_] = values != 0
-    return nonzero
-
-
-def log_from_columns(columns: dict[str, NDArray[Any]], source: str, first_row: int) -> CommandLog:
-    """A chunk from its columns (name -> (n,) array); rows are counted from ``first_row``."""
-    n = len(next(iter(columns.values()))) if columns else 0
-    commands = np.zeros((n, 10), dtype=np.float32)
-    for j, label in enumerate(INPUT_LABELS):
-        if label in columns:
-            commands[:, j] = _numbers(columns[label], label, source, first_row)
-    override = _overrides(columns["override"], source, first_row) if "override" in columns else None
-    armed = _armed(columns["armed"], source, first_row) if "armed" in columns else None
-    battery = None
-    if "battery" in columns:
-        battery = _numbers(columns["battery"], "battery", source, first_row).astype(np.float32)
-    return CommandLog(commands, override, armed, battery)
-
-
-# -- CSV ------------------------------------------------------------------------------------------
 class CsvReader(CommandReader):
     """A CSV command log read in blocks of whole lines (see the module docstring)."""
 
@@ -280,7 +117,7 @@ class CsvReader(CommandReader):
         if engine not in ("pyarrow", "numpy"):
             raise CommandFileError(f"engine: expected pyarrow or numpy, got {engine!r}")
         if engine == "pyarrow":
-            _need_pyarrow(source, "fast CSV")
+            need_pyarrow(source, "fast CSV")
         self.engine = engine
         try:
             self._total: int | None = os.fstat(stream.fileno()).st_size
@@ -483,229 +320,3 @@ class CsvReader(CommandReader):
                     usecols=[k], ndmin=1, quotechar=None,
                 )  # fmt: skip
         return out
-
-
-# -- binary formats -------------------------------------------------------------------------------
-class NpyReader(CommandReader):
-    """A ``.npy`` log: a structured array with the named columns, or a plain (N, 6) or
-    (N, 10) numeric array of commands. Read in chunks, without loading the whole file."""
-
-    def __init__(self, f: BinaryIO, source: str, chunk_rows: int) -> None:
-        self.source = source
-        self._f = f
-        self._chunk = max(1, chunk_rows)
-        try:
-            version = np.lib.format.read_magic(f)
-            read = (
-                np.lib.format.read_array_header_1_0
-                if version == (1, 0)
-                else np.lib.format.read_array_header_2_0
-            )
-            shape, fortran, dtype = read(f)
-        except ValueError as exc:
-            raise CommandFileError(f"{source}: not a .npy file: {exc}") from None
-        if dtype.hasobject:
-            raise CommandFileError(f"{source}: object arrays are not read (not safe)")
-        if dtype.names is not None:
-            if len(shape) != 1:
-                raise CommandFileError(f"{source}: expected a 1-D structured array, got {shape}")
-            self.columns = list(dtype.names)
-            check_columns(self.columns, source)
-            self._rows, self._row_items = shape[0], 1
-        else:
-            if len(shape) != 2 or shape[1] not in (6, 10) or fortran:
-                raise CommandFileError(
-                    f"{source}: expected an (N, 6) or (N, 10) array of commands or a structured "
-                    f"array with named columns, got shape {shape}"
-                )
-            self.columns = list(INPUT_LABELS[: shape[1]])
-            self._rows, self._row_items = shape[0], shape[1]
-        self._dtype = dtype
-        self._done = 0
-
-    def fraction_done(self) -> float | None:
-        return self._done / self._rows if self._rows else 1.0
-
-    def close(self) -> None:
-        self._f.close()
-
-    def __iter__(self) -> Iterator[CommandLog]:
-        row_bytes = self._dtype.itemsize * self._row_items
-        while self._done < self._rows:
-            n = min(self._chunk, self._rows - self._done)
-            data = self._f.read(n * row_bytes)
-            if len(data) != n * row_bytes:
-                raise CommandFileError(
-                    f"{self.source}: truncated: {self._rows} rows announced, "
-                    f"{self._done + len(data) // row_bytes} present"
-                )
-            a = np.frombuffer(data, dtype=self._dtype)
-            if self._dtype.names is not None:
-                cols = {c: a[c] for c in self.columns}
-            else:
-                a = a.reshape(n, self._row_items)
-                cols = {c: a[:, j] for j, c in enumerate(self.columns)}
-            yield log_from_columns(cols, self.source, self._done + 1)
-            self._done += n
-
-
-def _arrow_columns_of(batch: Any, source: str, first_row: int) -> dict[str, NDArray[Any]]:
-    import pyarrow as pa
-
-    out: dict[str, NDArray[Any]] = {}
-    for name, col in zip(batch.schema.names, batch.columns, strict=True):
-        if col.null_count:
-            r = int(np.argmax(col.is_null().to_numpy(zero_copy_only=False)))
-            raise _bad_row(source, first_row + r, name, "missing value (null)")
-        if pa.types.is_dictionary(col.type):
-            col = col.cast(col.type.value_type)
-        if pa.types.is_string(col.type) or pa.types.is_large_string(col.type):
-            out[name] = np.array(col.to_pylist(), dtype=object)
-        else:
-            out[name] = col.to_numpy(zero_copy_only=False)
-    return out
-
-
-#: Rows of a Parquet row group read at once (pyarrow writes groups of 1,048,576 by default: at
-#: most 80 MB of commands, as float64 with every column).
-WHOLE_GROUP_ROWS = 1 << 20
-
-
-class ParquetReader(CommandReader):
-    """A Parquet log, read a row group (or a batch of a large one) at a time, in chunks of
-    ``chunk_rows``."""
-
-    def __init__(self, f: BinaryIO, source: str, chunk_rows: int) -> None:
-        pa = _need_pyarrow(source, "Parquet")
-        import pyarrow.parquet as pq
-
-        self.source = source
-        self._f = f
-        try:
-            self._file = pq.ParquetFile(f)
-        except (pa.ArrowException, OSError) as exc:
-            raise CommandFileError(f"{source}: not a Parquet file: {exc}") from None
-        self.columns = list(self._file.schema_arrow.names)
-        check_columns(self.columns, source)
-        self._chunk = max(1, chunk_rows)
-        self._rows = self._file.metadata.num_rows
-        self._done = 0
-
-    def fraction_done(self) -> float | None:
-        return self._done / self._rows if self._rows else 1.0
-
-    def close(self) -> None:
-        self._file.close()
-        self._f.close()
-
-    def __iter__(self) -> Iterator[CommandLog]:
-        import pyarrow as pa
-
-        try:
-            for batch in _rechunk(self._batches(), self._chunk):
-                cols = _arrow_columns_of(batch, self.source, self._done + 1)
-                yield log_from_columns(cols, self.source, self._done + 1)
-                self._done += batch.num_rows
-        except (pa.ArrowException, OSError) as exc:
-            raise CommandFileError(f"{self.source}: cannot read: {exc}") from None
-
-    def _batches(self) -> Iterator[Any]:
-        """The file's record batches, one row group after the other (:func:`_rechunk` then
-        cuts them into chunks).
-
-        A row group of up to :data:`WHOLE_GROUP_ROWS` is read whole (in 60% of the time
-        ``iter_batches`` takes); a larger one in batches, so that memory stays bounded. The
-        file is never asked for all its groups at once: pyarrow then reads ahead and holds a
-        growing share of the file (280 MB more for 10 M rows).
-        """
-        meta = self._file.metadata
-        for group in range(self._file.num_row_groups):
-            if meta.row_group(group).num_rows <= WHOLE_GROUP_ROWS:
-                yield from self._file.read_row_group(group).to_batches()
-            else:
-                yield from self._file.iter_batches(batch_size=self._chunk, row_groups=[group])
-
-
-def _rechunk(batches: Iterable[Any], rows: int) -> Iterator[Any]:
-    """Record batches regrouped into batches of ``rows`` (the last one shorter).
-
-    A file of small row groups or record batches (say 1,000 rows) still gives full chunks:
-    10 M rows would otherwise make 10,000 chunks, each with its own overhead (and its own row
-    group in a Parquet output). Rows wait here until they fill a chunk: memory holds at most one
-    chunk and one batch.
-    """
-    import pyarrow as pa
-
-    pending: list[Any] = []
-    have = 0
-    for batch in batches:
-        if batch.num_rows == 0:
-            continue
-        if not pending and batch.num_rows == rows:
-            yield batch  # as it is: no copy
-            continue
-        pending.append(batch)
-        have += batch.num_rows
-        if have >= rows:
-            # One buffer per column (no copy when it already is), cut at the chunk size.
-            table = pa.Table.from_batches(pending).combine_chunks()
-            whole = have - have % rows
-            yield from table.slice(0, whole).to_batches(max_chunksize=rows)
-            rest = table.slice(whole)
-            pending, have = rest.to_batches(), rest.num_rows
-    if have:
-        yield from pa.Table.from_batches(pending).combine_chunks().to_batches(max_chunksize=rows)
-
-
-class ArrowReader(CommandReader):
-    """An Arrow IPC log (the file format, or the stream format), a record batch at a time,
-    regrouped into chunks of ``chunk_rows`` (a batch is the smallest piece the format reads)."""
-
-    def __init__(self, f: BinaryIO, source: str, chunk_rows: int) -> None:
-        pa = _need_pyarrow(source, "Arrow")
-        self.source = source
-        self._f = f
-        self._chunk = max(1, chunk_rows)
-        self._reader: Any
-        try:
-            self._reader = pa.ipc.open_file(f)
-            self._batches = self._reader.num_record_batches
-        except pa.ArrowInvalid:
-            f.seek(0)
-            try:
-                self._reader = pa.ipc.open_stream(f)
-            except pa.ArrowInvalid as exc:
-                raise CommandFileError(f"{source}: not an Arrow IPC file: {exc}") from None
-            self._batches = -1
-        self.columns = list(self._reader.schema.names)
-        check_columns(self.columns, source)
-        self._done_batches = 0
-
-    def fraction_done(self) -> float | None:
-        if self._batches < 0:
-            return None
-        return self._done_batches / self._batches if self._batches else 1.0
-
-    def close(self) -> None:
-        self._f.close()
-
-    def __iter__(self) -> Iterator[CommandLog]:
-        import pyarrow as pa
-
-        row = 1
-        try:
-            for batch in _rechunk(self._file_batches(), self._chunk):
-                yield log_from_columns(_arrow_columns_of(batch, self.source, row), self.source, row)
-                row += batch.num_rows
-        except (pa.ArrowException, OSError) as exc:
-            raise CommandFileError(f"{self.source}: cannot read: {exc}") from None
-
-    def _file_batches(self) -> Iterator[Any]:
-        batches: Iterable[Any]
-        if self._batches >= 0:
-            batches = (self._reader.get_batch(i) for i in range(self._batches))
-        else:
-            batches = self._reader
-        for batch in batches:
-            self._done_batches += 1
-            yield batch
