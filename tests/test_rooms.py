@@ -73,7 +73,6 @@ REMAINING_FILES: dict[str, int] = {
     "design/airframe_file.py": 704,
     "design/design.py": 898,
     "design/gains.py": 719,
-    "firmware/flight_controller.py": 678,
     "model/airframe.py": 1066,
     "plot/draw.py": 750,
     "plot/geometry.py": 876,
