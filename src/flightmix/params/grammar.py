@@ -190,19 +190,7 @@ def read_entry(index: int, node: Node) -> Entry:
         )
         return Entry(index, line, node, {}, (), None, None, None, None, None, shape)
 
-    fields: dict[str, Node] = {}
-    extra: list[Key] = []
-    problem: Problem | None = None
-    for key_node, value_node in node.value:
-        key = key_node.value if isinstance(key_node, ScalarNode) else None
-        if isinstance(key, str) and key in ENTRY_KEYS and key not in fields:
-            fields[key] = value_node
-            continue
-        repeated = isinstance(key, str) and key in fields
-        extra.append(Key(key if isinstance(key, str) else None, key_node, repeated))
-        if repeated and problem is None:
-            problem = Problem("entry", node_line(key_node), f"{where}: key '{key}' given twice")
-
+    fields, extra, problem = _entry_keys(node, where)
     name_node = fields.get("name")
     name_text: str | None = None
     if isinstance(name_node, ScalarNode) and name_node.tag == STR_TAG:
@@ -232,40 +220,10 @@ def read_entry(index: int, node: Node) -> Entry:
             problem,
         )
 
+    if problem is None:
+        problem = _key_problem(fields, extra, name_text, where, line)
     if problem is not None:
         return entry(problem)
-    if name_node is not None and not name_text:
-        got = describe(name_node)
-        if (
-            isinstance(name_node, ScalarNode)
-            and name_node.value
-            and name_node.tag.startswith(YAML_TAG)
-        ):
-            got += f", which YAML reads as {name_node.tag[len(YAML_TAG) :]}"
-        return entry(
-            Problem("entry", node_line(name_node), f"{where}: name must be a string, got {got}")
-        )
-    prefix = f"{name_text}: " if name_text else f"{where}: "
-    if extra:
-        shown = [repr(clip(k.text)) if k.text is not None else describe(k.node) for k in extra]
-        return entry(
-            Problem(
-                "entry",
-                line,
-                f"{prefix}unexpected key{'s' if len(shown) > 1 else ''} {', '.join(shown)}; "
-                "an entry has only name, type and value",
-            )
-        )
-    missing = [k for k in ENTRY_KEYS if k not in fields]
-    if missing:
-        return entry(
-            Problem(
-                "entry",
-                line,
-                f"{prefix}missing key{'s' if len(missing) > 1 else ''} "
-                f"{', '.join(repr(k) for k in missing)}; an entry needs name, type and value",
-            )
-        )
     assert name_text and type_node is not None and value_node is not None
     problem = _type_problem(type_node, name_text, code)
     if problem is not None:
@@ -275,6 +233,59 @@ def read_entry(index: int, node: Node) -> Entry:
     if isinstance(value, Problem):
         return entry(value)
     return entry(None, value)
+
+
+def _entry_keys(node: MappingNode, where: str) -> tuple[dict[str, Node], list[Key], Problem | None]:
+    """An entry's known keys (name -> value node, the first of each), its other keys, and the
+    problem of a key given twice."""
+    fields: dict[str, Node] = {}
+    extra: list[Key] = []
+    problem: Problem | None = None
+    for key_node, value_node in node.value:
+        key = key_node.value if isinstance(key_node, ScalarNode) else None
+        if isinstance(key, str) and key in ENTRY_KEYS and key not in fields:
+            fields[key] = value_node
+            continue
+        repeated = isinstance(key, str) and key in fields
+        extra.append(Key(key if isinstance(key, str) else None, key_node, repeated))
+        if repeated and problem is None:
+            problem = Problem("entry", node_line(key_node), f"{where}: key '{key}' given twice")
+    return fields, extra, problem
+
+
+def _key_problem(
+    fields: dict[str, Node], extra: list[Key], name_text: str | None, where: str, line: int
+) -> Problem | None:
+    """The first problem of an entry's keys: a name that is not a string, keys other than name,
+    type and value, or one of these missing."""
+    name_node = fields.get("name")
+    if name_node is not None and not name_text:
+        got = describe(name_node)
+        if (
+            isinstance(name_node, ScalarNode)
+            and name_node.value
+            and name_node.tag.startswith(YAML_TAG)
+        ):
+            got += f", which YAML reads as {name_node.tag[len(YAML_TAG) :]}"
+        return Problem("entry", node_line(name_node), f"{where}: name must be a string, got {got}")
+    prefix = f"{name_text}: " if name_text else f"{where}: "
+    if extra:
+        shown = [repr(clip(k.text)) if k.text is not None else describe(k.node) for k in extra]
+        return Problem(
+            "entry",
+            line,
+            f"{prefix}unexpected key{'s' if len(shown) > 1 else ''} {', '.join(shown)}; "
+            "an entry has only name, type and value",
+        )
+    missing = [k for k in ENTRY_KEYS if k not in fields]
+    if missing:
+        return Problem(
+            "entry",
+            line,
+            f"{prefix}missing key{'s' if len(missing) > 1 else ''} "
+            f"{', '.join(repr(k) for k in missing)}; an entry needs name, type and value",
+        )
+    return None
 
 
 def _type_problem(node: Node, name: str, code: int | None) -> Problem | None:
