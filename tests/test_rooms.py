@@ -37,7 +37,6 @@ REMAINING_FUNCTIONS: dict[str, int] = {
     "analysis/allocation.py::analyse": 100,
     "analysis/authority.py::authority": 119,
     "analysis/redesign.py::redesign": 96,
-    "board/push.py::push_params": 110,
     "check/rules_airframe.py::airframe_rules": 144,
     "check/rules_header.py::timer_groups": 91,
     "check/rules_layout.py::layout_pattern": 86,

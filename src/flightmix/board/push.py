@@ -262,6 +262,32 @@ def push_params(
     _send_plan(link, [(s.name, s.value) for s in plan.steps], codes)
     seconds["sets"] = time.perf_counter() - t0
     t0 = time.perf_counter()
+    final, mismatches = _verified(link, targets, tolerant, codes)
+    seconds["verify"] = time.perf_counter() - t0
+    written: bool | None = None
+    write_error = None
+    verified = not (not_on_board or wrong_type or skipped or mismatches)
+    notes = board_derived(final, wanted, tolerant)
+    if write:
+        written, write_error = _write_to_flash(link, verified, len(not_lasting))
+    return PushReport(
+        **common,  # type: ignore[arg-type]
+        mismatches=tuple(mismatches),
+        derived=notes,
+        written=written,
+        write_error=write_error,
+        seconds=seconds,
+    )
+
+
+def _verified(
+    link: BoardLink,
+    targets: Mapping[str, int | float],
+    tolerant: Mapping[str, Derivation],
+    codes: Mapping[str, int],
+) -> tuple[dict[str, int | float], list[Mismatch]]:
+    """The board's values after the sets, pulled again, and the targets they miss; a miss is
+    set again (:data:`REPAIR_ROUNDS` times at most)."""
     mismatches: list[Mismatch] = []
     for round_ in range(REPAIR_ROUNDS + 1):
         final = link.pull().decoded()
@@ -275,40 +301,35 @@ def push_params(
             break
         repair = plan_load(final, {m.name: m.wanted for m in mismatches})
         _send_plan(link, [(s.name, s.value) for s in repair.steps], codes)
-    seconds["verify"] = time.perf_counter() - t0
-    written: bool | None = None
-    write_error = None
-    complete = not (not_on_board or wrong_type or skipped or mismatches or not_lasting)
-    notes = board_derived(final, wanted, tolerant)
-    if write and complete:
+    return final, mismatches
+
+
+def _write_to_flash(
+    link: BoardLink, verified: bool, not_lasting: int
+) -> tuple[bool | None, str | None]:
+    """``--write``: whether WRITE_PARAMS was acknowledged (None: not sent) and why the values
+    are not stored, if they are not. Sent only when the push ``verified`` and no value of the
+    file would be lost at a restart (``not_lasting`` of them would)."""
+    if verified and not not_lasting:
         ack = link.command(CMD_WRITE_PARAMS)
-        written = bool(ack)
         if ack is None:
             waited = 3 * link.timeouts.ack
-            write_error = (
+            return False, (
                 f"{link.transport.name}: no acknowledgement of WRITE_PARAMS within {waited:.1f} s "
                 "(3 tries): the values are set in RAM but may not be stored"
             )
-        elif not ack:
-            write_error = (
+        if not ack:
+            return False, (
                 f"{link.transport.name}: the board refused WRITE_PARAMS (armed, or its storage "
                 "failed): the values are set in RAM only"
             )
-    elif write and not_lasting and not (not_on_board or wrong_type or skipped or mismatches):
-        write_error = (
-            f"not written to flash: {len(not_lasting)} value(s) of the file would not last a "
+        return True, None
+    if not_lasting and verified:
+        return None, (
+            f"not written to flash: {not_lasting} value(s) of the file would not last a "
             "restart (the board computes them at boot)"
         )
-    elif write:
-        write_error = "not written to flash: the push did not verify"
-    return PushReport(
-        **common,  # type: ignore[arg-type]
-        mismatches=tuple(mismatches),
-        derived=notes,
-        written=written,
-        write_error=write_error,
-        seconds=seconds,
-    )
+    return None, "not written to flash: the push did not verify"
 
 
 def _send_plan(
