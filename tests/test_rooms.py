@@ -41,7 +41,6 @@ REMAINING_FUNCTIONS: dict[str, int] = {
     "check/rules_header.py::timer_groups": 91,
     "check/rules_layout.py::layout_pattern": 86,
     "cli/design.py::run": 84,
-    "cli/sim.py::add_parser": 101,
     "design/airframe_file.py::_roscopter": 85,
     "design/degraded.py::redesigned": 82,
     "design/design.py::design_mixer": 151,

@@ -43,6 +43,21 @@ def add_parser(subparsers: Any) -> None:
             "checked on the airframe (flightmix check's rules)."
         ),
     )
+    _add_flight_arguments(p)
+    _add_control_arguments(p)
+    _add_monte_carlo_arguments(p)
+    from flightmix.cli.sim_replay import add_arguments as add_replay_arguments
+
+    add_replay_arguments(p)
+    p.add_argument("-o", "--output", metavar="TRACE.csv", help="write the trace (CSV)")
+    p.add_argument("--plot", metavar="FILE", help="draw the flight (.png, .svg or .pdf)")
+    p.add_argument("--json", action="store_true", help="print the result as JSON")
+    p.add_argument("--force", action="store_true", help="overwrite output files")
+    p.set_defaults(run=run)
+
+
+def _add_flight_arguments(p: Any) -> None:
+    """The flight: parameters, airframe, scenario, what the firmware measures, the rates."""
     p.add_argument(
         "params", metavar="PARAMS", nargs="?",
         help="parameter file (or a canned mixer name); none with --outputs-log",
@@ -83,6 +98,10 @@ def add_parser(subparsers: Any) -> None:
     p.add_argument(
         "--set", action="append", default=[], metavar="NAME=VALUE", help="set a parameter"
     )
+
+
+def _add_control_arguments(p: Any) -> None:
+    """The sensors the controller reads, the allocator and the preflight check."""
     p.add_argument("--gyro-noise", type=float, default=0.0, metavar="RAD_S", help="gyro noise")
     p.add_argument(
         "--gyro-bias", default="0,0,0", metavar="P,Q,R", help="gyro bias, rad/s (default 0,0,0)"
@@ -104,6 +123,10 @@ def add_parser(subparsers: Any) -> None:
         help="fly even when the preflight check (flightmix check with the airframe) finds errors; "
         "the verdict then says it was flown unchecked",
     )
+
+
+def _add_monte_carlo_arguments(p: Any) -> None:
+    """The Monte-Carlo run: how many variants, seed, engine, one variant again."""
     p.add_argument(
         "--monte-carlo",
         type=int,
@@ -123,14 +146,6 @@ def add_parser(subparsers: Any) -> None:
         metavar="I",
         help="with --monte-carlo: fly only variant I of that run, with its full report",
     )
-    from flightmix.cli.sim_replay import add_arguments as add_replay_arguments
-
-    add_replay_arguments(p)
-    p.add_argument("-o", "--output", metavar="TRACE.csv", help="write the trace (CSV)")
-    p.add_argument("--plot", metavar="FILE", help="draw the flight (.png, .svg or .pdf)")
-    p.add_argument("--json", action="store_true", help="print the result as JSON")
-    p.add_argument("--force", action="store_true", help="overwrite output files")
-    p.set_defaults(run=run)
 
 
 def _fail(message: str) -> Any:
