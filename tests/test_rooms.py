@@ -51,7 +51,6 @@ REMAINING_FUNCTIONS: dict[str, int] = {
     "formats/betaflight.py::read": 115,
     "formats/rosflight_sim.py::read": 154,
     "formats/rosflight_sim.py::write": 122,
-    "logs/replay.py::replay": 84,
     "plot/authority_set.py::render_attainable": 95,
     "plot/draw.py::_draw_rotors": 110,
     "plot/draw.py::draw_authority": 113,

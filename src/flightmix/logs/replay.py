@@ -104,8 +104,7 @@ def replay(
     OutputExistsError
         ``dest`` exists and ``force`` is false.
     """
-    rows = over = low = yaw_cut = downward = small = 0
-    largest = 1.0
+    tally = _Tally()
     with (
         open_commands(source, engine=engine, chunk_rows=chunk_rows, block_bytes=block_bytes) as r,
         open_outputs(dest, force=force) as w,
@@ -134,22 +133,51 @@ def replay(
                     parallel=parallel,
                 )
                 writes.write(batch.raw, batch.pwm_us)
-                rows += n
-                peak = batch.max_output
-                high = int(np.count_nonzero(peak > OUTPUT_WARNING_LEVEL))
-                if high:
-                    over += high
-                    largest = max(largest, float(peak.max()))
-                low += _low_battery(mixer, log, battery_voltage, n)
-                yaw_cut += mixer.yaw_cut_rows(log.commands)
-                fz = np.abs(log.commands[:, 2]) if n else np.zeros(0)
-                downward += int(np.count_nonzero(log.commands[:, 2] > 0)) if n else 0
-                small += int(np.count_nonzero((fz > 0) & (fz <= 1))) if n else 0
+                tally = tally.after(mixer, log, batch.max_output, battery_voltage)
                 if progress is not None:
-                    progress(rows, r.fraction_done())
+                    progress(tally.rows, r.fraction_done())
             writes.wait()
-    warnings, errors = mixer.batch_report(rows, over, largest, low, yaw_cut=yaw_cut)
-    return ReplayResult(rows, warnings, errors, downward, small)
+    warnings, errors = mixer.batch_report(
+        tally.rows, tally.over, tally.largest, tally.low, yaw_cut=tally.yaw_cut
+    )
+    return ReplayResult(tally.rows, warnings, errors, tally.downward, tally.small)
+
+
+@dataclass(frozen=True)
+class _Tally:
+    """What a replay counts over its chunks for its report: rows mixed, rows ``over`` the
+    output warning level (the ``largest`` output of them), rows mixed on a ``low`` battery,
+    rows whose yaw the motor model's idle cut dropped, rows with Fz > 0 (``downward``) and with
+    0 < |Fz| <= 1 (``small``)."""
+
+    rows: int = 0
+    over: int = 0
+    largest: float = 1.0
+    low: int = 0
+    yaw_cut: int = 0
+    downward: int = 0
+    small: int = 0
+
+    def after(
+        self,
+        mixer: Mixer,
+        log: CommandLog,
+        peak: NDArray[np.float32],
+        battery_voltage: float | None,
+    ) -> _Tally:
+        """The tally with one more chunk: its commands ``log`` and their outputs' ``peak``."""
+        n = log.commands.shape[0]
+        high = int(np.count_nonzero(peak > OUTPUT_WARNING_LEVEL))
+        fz = np.abs(log.commands[:, 2]) if n else np.zeros(0)
+        return _Tally(
+            rows=self.rows + n,
+            over=self.over + high,
+            largest=max(self.largest, float(peak.max())) if high else self.largest,
+            low=self.low + _low_battery(mixer, log, battery_voltage, n),
+            yaw_cut=self.yaw_cut + mixer.yaw_cut_rows(log.commands),
+            downward=self.downward + (int(np.count_nonzero(log.commands[:, 2] > 0)) if n else 0),
+            small=self.small + (int(np.count_nonzero((fz > 0) & (fz <= 1))) if n else 0),
+        )
 
 
 class _OutputBuffers:
