@@ -40,7 +40,6 @@ REMAINING_FUNCTIONS: dict[str, int] = {
     "check/rules_airframe.py::airframe_rules": 144,
     "check/rules_header.py::timer_groups": 91,
     "check/rules_layout.py::layout_pattern": 86,
-    "cli/design.py::run": 84,
     "design/airframe_file.py::_roscopter": 85,
     "design/degraded.py::redesigned": 82,
     "design/design.py::design_mixer": 151,

@@ -159,7 +159,6 @@ def run(args: argparse.Namespace) -> int:
     from flightmix.design.airframe_file import load_airframe
     from flightmix.design.design import MERGE_ADVICE, MERGED_NOTE, design_mixer
     from flightmix.params import load_params, save_params
-    from flightmix.params.loading import load_instructions
 
     airframe = load_airframe(args.airframe)
     degraded = _redesign(args, airframe)
@@ -210,6 +209,16 @@ def run(args: argparse.Namespace) -> int:
         print(report.text(with_warnings=False))  # the warnings go to stderr, once
     for w in warnings:
         print(f"flightmix: warning: {w}", file=sys.stderr)
+    _print_what_was_written(args, params, degraded)
+    hover = report.hover
+    return EXIT_CANNOT_HOVER if hover is not None and not hover.feasible else EXIT_OK
+
+
+def _print_what_was_written(args: argparse.Namespace, params: Any, degraded: Any) -> None:
+    """On stderr: the file written (and, for a degraded mixer, the check to run on it, then how
+    to load it on the board), or that nothing was written."""
+    from flightmix.params.loading import load_instructions
+
     if args.output is not None:
         merged = f" (merged into {args.merge})" if args.merge else ""
         print(
@@ -237,8 +246,6 @@ def run(args: argparse.Namespace) -> int:
             "flightmix: note: nothing written: give -o FILE to write the parameter file",
             file=sys.stderr,
         )
-    hover = report.hover
-    return EXIT_CANNOT_HOVER if hover is not None and not hover.feasible else EXIT_OK
 
 
 def parse_failed(text: str) -> list[int]:
