@@ -13,7 +13,8 @@ measured on their own too. Two kinds of code are left out:
 :data:`REMAINING_FUNCTIONS` and :data:`REMAINING_FILES` list the giants that are still there,
 with their lengths. The test requires the lists to be exactly the current giants, and a listed
 one to be no longer than listed: the tables can only shrink. Fixing a giant fails the test until
-its row is removed; a new giant (or a listed one that grows) fails it at once.
+its row is removed; a new giant (or a listed one that grows) fails it at once. The message
+prints today's table, to copy once the change is the one meant (a split, not a new giant).
 """
 
 from __future__ import annotations
@@ -175,7 +176,8 @@ def _compare(kind: str, current: dict[str, int], listed: dict[str, int], limit: 
         problems.append(f"listed {kind} grew (listed, now): {grown}")
     if fixed:
         problems.append(f"{kind} now within {limit} lines: remove them from the table: {fixed}")
-    assert not problems, "; ".join(problems)
+    table = "".join(f'    "{k}": {v},\n' for k, v in sorted(current.items()))
+    assert not problems, "; ".join(problems) + f"\nthe {kind} today:\n{table}"
 
 
 def test_no_new_long_function() -> None:
