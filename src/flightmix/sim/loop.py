@@ -38,7 +38,7 @@ from flightmix.sim import physics as ph
 from flightmix.sim.allocation import FIRMWARE, MotorAllocator, check_allocator_name
 from flightmix.sim.attitude import euler_from_quaternion, quaternion_from_euler
 from flightmix.sim.board import BoardController, board_controller
-from flightmix.sim.scenario import Event, InitialState, Scenario
+from flightmix.sim.scenario import InitialState, Scenario
 from flightmix.sim.vehicle import battery_volts, kernel_params, sim_vehicle
 from flightmix.sim.verdict import Criterion, judge
 

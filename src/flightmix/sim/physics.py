@@ -48,7 +48,6 @@ import numpy as np
 
 from flightmix.firmware import kernel as fk
 from flightmix.jit import njit as _njit
-from flightmix.sim.attitude import euler_into
 
 # The columns of the rotor and surface tables, defined with the vehicle (flightmix.model).
 from flightmix.model.actuator_tables import N_ROTOR_COLS as N_ROTOR_COLS
@@ -76,6 +75,7 @@ from flightmix.model.actuator_tables import S_DEFL as S_DEFL
 from flightmix.model.actuator_tables import S_FORCE as S_FORCE
 from flightmix.model.actuator_tables import S_OUT as S_OUT
 from flightmix.model.actuator_tables import S_TORQUE as S_TORQUE
+from flightmix.sim.attitude import euler_into
 
 # Entries of the parameter vector.
 P_MASS = 0
