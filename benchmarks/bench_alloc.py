@@ -20,10 +20,10 @@ import timeit
 
 import numpy as np
 
-from flightmix.alloc.strategies import STRATEGY_NAMES, strategy
-from flightmix.analysis.attainable import sample_polytope, torque_slice, zonotope_halfspaces
-from flightmix.firmware.canned import canned_mixer
-from flightmix.model.effectiveness import thrust_torque_rows
+from flightmix.alloc import STRATEGY_NAMES, strategy
+from flightmix.analysis import sample_polytope, torque_slice, zonotope_halfspaces
+from flightmix.firmware import canned_mixer
+from flightmix.model import thrust_torque_rows
 
 
 def rows_of(name: str) -> np.ndarray:

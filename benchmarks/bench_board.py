@@ -36,7 +36,7 @@ def _serve(conn: Any, loss: float, seed: int) -> None:
 
 
 def _custom_mixer() -> Any:
-    from flightmix.params.paramset import ParamSet
+    from flightmix.params import ParamSet
 
     values: dict[str, object] = {"PRIMARY_MIXER": 11, "USE_MOTOR_PARAM": 0}
     for k in range(10):
@@ -49,9 +49,7 @@ def _custom_mixer() -> Any:
 
 
 def main() -> None:
-    from flightmix.board.link import BoardLink
-    from flightmix.board.push import push_params
-    from flightmix.board.transport import UdpTransport
+    from flightmix.board import BoardLink, UdpTransport, push_params
 
     ctx = mp.get_context("spawn")
     for loss in (0.0, 0.05):

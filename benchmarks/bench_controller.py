@@ -21,7 +21,7 @@ import time
 import numpy as np
 
 from flightmix import FlightController, OffboardCommand, RCFrame, StateEstimate
-from flightmix.firmware import controller_kernel
+from flightmix.firmware import _controller_kernel as controller_kernel
 
 RATE_HZ = 500
 SECONDS = 10.0

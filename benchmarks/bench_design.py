@@ -17,7 +17,7 @@ import time
 from pathlib import Path
 
 import flightmix
-from flightmix.formats.flightmix_file import load_airframe
+from flightmix.formats import load_airframe
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples" / "airframes"
 

@@ -2,9 +2,9 @@
 
 For each example multirotor (``examples/airframes``): ``design_mixer`` (the file
 ``flightmix design`` writes), the four standard scenarios (hover, roll-step, pitch-step,
-yaw-step) judged by the simulator's own verdict (:mod:`flightmix.sim.verdict`), and a
+yaw-step) judged by the simulator's own verdict (:mod:`flightmix.sim._verdict`), and a
 Monte-Carlo of ``--n`` variants (default 100, seed ``--seed``) with the default
-:class:`~flightmix.sim.montecarlo.Variation` on each of the four: how many flew.
+:class:`~flightmix.sim.Variation` on each of the four: how many flew.
 
 ::
 
@@ -20,12 +20,9 @@ import sys
 import time
 from pathlib import Path
 
-from flightmix.design.design import design_mixer
-from flightmix.design.gains import parse_bandwidth
-from flightmix.formats.flightmix_file import load_airframe
-from flightmix.sim.loop import simulate
-from flightmix.sim.montecarlo import monte_carlo
-from flightmix.sim.scenario import builtin_scenario
+from flightmix.design import design_mixer, parse_bandwidth
+from flightmix.formats import load_airframe
+from flightmix.sim import builtin_scenario, monte_carlo, simulate
 
 ROOT = Path(__file__).resolve().parents[1]
 #: The example multirotors the simulator can fly (roscopter's file has no inertia).

@@ -21,7 +21,7 @@ import tracemalloc
 import numpy as np
 
 import flightmix
-from flightmix.firmware import kernel
+from flightmix.firmware import _kernel as kernel
 
 
 def bench_single(mixer: flightmix.Mixer, repeat: int) -> tuple[float, float]:

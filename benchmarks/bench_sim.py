@@ -21,9 +21,8 @@ import time
 from pathlib import Path
 
 from flightmix.design import design_mixer
-from flightmix.formats.flightmix_file import load_airframe
-from flightmix.sim import builtin_scenario, simulate
-from flightmix.sim.montecarlo import monte_carlo
+from flightmix.formats import load_airframe
+from flightmix.sim import builtin_scenario, monte_carlo, simulate
 
 AIRFRAMES = Path(__file__).resolve().parents[1] / "examples" / "airframes"
 #: Gains for the physical (N m) mixers flightmix designs (the firmware defaults are too soft).

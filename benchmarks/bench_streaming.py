@@ -42,17 +42,17 @@ for line in open("/proc/self/status"):
 """
 CONTROL = "import sys\nfrom flightmix import cli\ncode = cli.main(sys.argv[1:])\n" + _PEAK
 CONTROL_WHOLE = (
-    "import sys\nfrom flightmix import cli\nfrom flightmix.firmware.corpus import read_cases\n"
+    "import sys\nfrom flightmix import cli\nfrom flightmix.firmware._corpus import read_cases\n"
     "text = open(sys.argv[1], encoding='utf-8').read()\n"
     "cases = list(read_cases(text.splitlines(), sys.argv[1]))\n" + _PEAK
 )
 SCENARIO = (
-    "import sys\nfrom flightmix.sim.scenario_file import load_scenario\n"
+    "import sys\nfrom flightmix.sim._scenario_file import load_scenario\n"
     "n = len(load_scenario(sys.argv[1]).events)\n" + _PEAK
 )
 SCENARIO_WHOLE = (
     "import sys\nfrom flightmix.errors import ScenarioError\n"
-    "from flightmix.sim.scenario_file import _Reader\nfrom flightmix.yamlnodes import compose\n"
+    "from flightmix.sim._scenario_file import _Reader\nfrom flightmix.yamlnodes import compose\n"
     "reader = _Reader(sys.argv[1])\n"
     "root = compose(open(sys.argv[1], encoding='utf-8').read(), sys.argv[1], ScenarioError)\n"
     "events = [reader.event(n, 'e') for n in root.value[-1][1].value]\n" + _PEAK

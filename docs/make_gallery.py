@@ -13,7 +13,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "src"))
 
-from flightmix.plot.gallery import make_gallery  # noqa: E402
+from flightmix.plot import make_gallery  # noqa: E402
 
 
 def main() -> int:

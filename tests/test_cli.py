@@ -14,7 +14,7 @@ import pytest
 
 from flightmix.cli import main
 from flightmix.params import load_params, save_params
-from flightmix.params.paramset import ParamSet
+from flightmix.params._paramset import ParamSet
 
 DATA = Path(__file__).parent / "data"
 ROOT = Path(__file__).resolve().parents[1]

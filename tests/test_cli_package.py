@@ -13,8 +13,8 @@ from pathlib import Path
 import pytest
 
 import flightmix.cli
-from flightmix.firmware.canned import canned_mixer
-from flightmix.firmware.mixer import Mixer
+from flightmix.firmware._canned import canned_mixer
+from flightmix.firmware._mixer import Mixer
 
 ROOT = Path(__file__).resolve().parents[1]
 HEAVY = ("numba", "matplotlib", "numpy", "yaml", "flightmix.check", "flightmix.design")

@@ -9,7 +9,7 @@ import pytest
 
 from flightmix import Mixer
 from flightmix.errors import CommandFileError, FlightmixError
-from flightmix.logs.commands import OUTPUT_COLUMNS, read_commands, write_outputs
+from flightmix.logs._commands import OUTPUT_COLUMNS, read_commands, write_outputs
 
 
 def _write(tmp_path: Path, text: str) -> Path:

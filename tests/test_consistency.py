@@ -9,9 +9,9 @@ from pathlib import Path
 import pytest
 
 from flightmix.check import check_file
-from flightmix.check.findings import Severity
+from flightmix.check._findings import Severity
 from flightmix.cli import main
-from flightmix.firmware.canned import CANNED_NAMES, LAYOUTS, canned_mixer
+from flightmix.firmware._canned import CANNED_NAMES, LAYOUTS, canned_mixer
 from flightmix.params import load_params
 
 #: Every canned mixer a board can fly (esc_calibration is a procedure, not a vehicle).
@@ -100,7 +100,7 @@ def test_design_of_every_example_airframe_passes_check(
 
 
 def test_design_writes_the_default_failsafe_throttle_and_takes_set(tmp_path: Path) -> None:
-    from flightmix.firmware.selection import DEFAULT_FAILSAFE_THROTTLE
+    from flightmix.firmware._selection import DEFAULT_FAILSAFE_THROTTLE
 
     af = str(AIRFRAMES[0].parent / "quad_x.yaml")
     out = tmp_path / "a.yaml"
@@ -155,8 +155,8 @@ def test_design_refuses_a_layout_the_board_cannot_drive(
 
 
 def test_design_refuses_a_motor_and_a_servo_on_one_timer(tmp_path: Path) -> None:
-    from flightmix.design.design import DesignError, design_mixer
-    from flightmix.formats.flightmix_file import load_airframe
+    from flightmix.design._design import DesignError, design_mixer
+    from flightmix.formats._flightmix_file import load_airframe
 
     text = (AIRFRAMES[0].parent / "quadplane.yaml").read_text()
     # the pusher onto output 7: on the Pixracer Pro it shares outputs 6, 7 with the rudder

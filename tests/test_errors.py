@@ -11,7 +11,7 @@ import pytest
 
 import flightmix
 from flightmix import errors
-from flightmix.params.paramset import ParamSet
+from flightmix.params._paramset import ParamSet
 
 SRC = Path(__file__).resolve().parents[1] / "src" / "flightmix"
 
@@ -45,12 +45,12 @@ BUILTIN_OF = {
 #: Old import paths that must keep working: module -> names re-exported there.
 OLD_PATHS = {
     "flightmix": ["FlightmixError", "MixerError", "ParamError", "ParamFileError"],
-    "flightmix.model.airframe": ["AirframeError"],
-    "flightmix.design.design": ["DesignError"],
+    "flightmix.model._airframe": ["AirframeError"],
+    "flightmix.design._design": ["DesignError"],
     "flightmix.design": ["AirframeError", "DesignError"],
-    "flightmix.firmware.boards": ["BoardError"],
+    "flightmix.firmware._boards": ["BoardError"],
     "flightmix.plot": ["PlotError", "PlotUnavailableError"],
-    "flightmix.check.scan": ["CheckInputError"],
+    "flightmix.check._scan": ["CheckInputError"],
     "flightmix.check": ["CheckInputError"],
 }
 

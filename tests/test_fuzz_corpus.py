@@ -183,7 +183,7 @@ def test_command_csv_errors_speak_like_the_parameter_reader(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     from flightmix.errors import CommandFileError
-    from flightmix.logs.commands import read_commands
+    from flightmix.logs._commands import read_commands
 
     with pytest.raises(CommandFileError) as info:
         read_commands(tmp_path / "none.csv")

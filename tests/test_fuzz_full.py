@@ -72,8 +72,8 @@ def test_names_longer_than_100_characters_are_refused_at_their_field(
 
 def test_long_surface_names_are_drawn_short_and_without_warnings(tmp_path: Path) -> None:
     pytest.importorskip("matplotlib")
-    from flightmix.plot.draw import render
-    from flightmix.plot.source import load_source
+    from flightmix.plot._draw import render
+    from flightmix.plot._source import load_source
 
     path = tmp_path / "long.yaml"
     text = (AIRFRAMES / "quadplane.yaml").read_text()

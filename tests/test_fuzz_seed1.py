@@ -209,7 +209,7 @@ def test_command_logs_that_never_end_are_refused(
         assert "not a regular file" in err
     assert sorted(os.listdir(tmp_path)) == ["fifo.csv"]
     with pytest.raises(CommandFileError, match="not a regular file"):
-        flightmix.logs.commands.read_commands(fifo)  # type: ignore[attr-defined]
+        flightmix.logs._commands.read_commands(fifo)  # type: ignore[attr-defined]
 
 
 def test_plot_names_files_it_cannot_draw_in_text(
@@ -331,7 +331,7 @@ def test_a_swallowed_ctrl_c_still_interrupts(
     exited 0. Now the output is not put in place and the exit is 130, with one line."""
     import signal
 
-    import flightmix.cli.show as show
+    import flightmix.cli._show as show
     from flightmix.atomic import write_text_atomic
 
     out = tmp_path / "out.csv"
@@ -387,7 +387,7 @@ def test_json_output_is_always_json(capsys: pytest.CaptureFixture[str]) -> None:
     """``--json`` never prints NaN or Infinity: such a number is null, and stderr names it."""
     import json
 
-    from flightmix.cli.common import dumps_json
+    from flightmix.cli._common import dumps_json
 
     text = dumps_json({"a": [1.5, float("nan")], "b": {"c": float("-inf")}, "d": [{"e": 2}]})
     assert json.loads(text) == {"a": [1.5, None], "b": {"c": None}, "d": [{"e": 2}]}

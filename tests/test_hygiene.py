@@ -37,7 +37,7 @@ def test_all_is_the_public_surface() -> None:
 
 
 def test_every_module_is_found() -> None:
-    assert {"flightmix.errors", "flightmix.cli.mix", "flightmix.plot.draw"} <= set(MODULES)
+    assert {"flightmix.errors", "flightmix.cli._mix", "flightmix.plot._draw"} <= set(MODULES)
 
 
 @pytest.mark.parametrize("module_name", MODULES)

@@ -57,7 +57,7 @@ def test_single_mixes_run_before_numba_loads_and_the_next_one_loads_it() -> None
         "    seen.append('numba' in sys.modules)\n"
         "    m.mix([0, 0, -0.5, 0.1, 0, 0])\n"
         "seen.append('numba' in sys.modules)\n"
-        "import flightmix.firmware.kernel as k\n"
+        "import flightmix.firmware._kernel as k\n"
         "print(seen, type(k.mix_row).__name__, type(k.mix_one_compiled).__name__)\n"
     )
     assert out == "[False, False, False, False, True] CPUDispatcher CPUDispatcher"
@@ -81,8 +81,8 @@ def test_kernels_of_a_module_imported_after_numba_loaded_are_compiled() -> None:
     out = _run(
         "import sys, numpy as np, flightmix\n"
         "flightmix.Mixer({'PRIMARY_MIXER': 2}).mix_batch(np.zeros((3, 6)))\n"
-        "fresh = [m for m in sys.modules if m.startswith('flightmix.logs.csvformat')]\n"
-        "from flightmix.logs import csvformat\n"
+        "fresh = [m for m in sys.modules if m.startswith('flightmix.logs._csvformat')]\n"
+        "from flightmix.logs import _csvformat as csvformat\n"
         "b = flightmix.Mixer({'PRIMARY_MIXER': 2}).mix_batch(np.zeros((3, 6)))\n"
         "text = b''.join(csvformat.RowFormatter().format(b.raw, b.pwm_us))\n"
         "print(fresh, type(csvformat.format_kernel).__name__, text.count(b'\\n'))\n"
@@ -117,8 +117,8 @@ def test_extreme_commands_mix_without_numpy_warnings_before_and_after_numba_load
 @pytest.mark.skipif(not jit.HAVE_JIT, reason="numba is not in use")
 def test_warm_up_compiles_the_single_mix_too() -> None:
     out = _run(
-        "from flightmix.logs.replay import warm_up\n"
-        "import flightmix.firmware.kernel as k\n"
+        "from flightmix.logs._replay import warm_up\n"
+        "import flightmix.firmware._kernel as k\n"
         "names = [name for name, _ in warm_up(include_readonly=False)]\n"
         "print(names[:2], len(k.mix_one_compiled.signatures))\n"
     )
@@ -132,8 +132,8 @@ def test_parallel_code_and_its_serial_twin_give_the_same_bits() -> None:
     import numpy as np
 
     import flightmix
-    from flightmix.firmware import kernel as k
-    from flightmix.logs import csvformat
+    from flightmix.firmware import _kernel as k
+    from flightmix.logs import _csvformat as csvformat
 
     jit.load()
     rng = np.random.default_rng(7)
@@ -188,7 +188,7 @@ def test_a_slow_compile_prints_one_line_and_a_fast_one_nothing(
 
     import numpy as np
 
-    from flightmix.cli.common import CompileNotes
+    from flightmix.cli._common import CompileNotes
 
     jit.load()
     assert jit.njit is not None

@@ -33,10 +33,10 @@ from pathlib import Path
 import numpy as np
 import flightmix
 from flightmix.design import design_mixer
-from flightmix.formats.flightmix_file import load_airframe
-from flightmix.logs.replay import replay
+from flightmix.formats._flightmix_file import load_airframe
+from flightmix.logs._replay import replay
 from flightmix.sim import builtin_scenario, simulate
-from flightmix.alloc.strategies import strategy
+from flightmix.alloc._strategies import strategy
 
 folder = Path(sys.argv[1])
 out = {}
@@ -83,7 +83,7 @@ flight = attempt("physics", lambda: simulate(params, airframe, scenario))
 for name in ("raw", "omega_rad_s", "position_m", "euler_rad", "rates_rad_s"):
     out["sim_" + name] = np.asarray(getattr(flight, name))
 
-table = flightmix.firmware.canned.canned_mixer("quad_x")
+table = flightmix.firmware._canned.canned_mixer("quad_x")
 b = np.linalg.pinv(table.matrix[:6, :4].astype(np.float64).T)
 px4 = strategy("px4", b, np.zeros(4), np.ones(4))
 wanted = np.array([[-0.5, 0.1, 0.0, 0.0], [-0.9, 0.4, -0.3, 0.2], [-0.1, 0.0, 0.0, 0.3]])
@@ -101,10 +101,10 @@ from numba.core import codegen
 MODE = "jit"
 targets = {
     "mixer": ("hook", "_mix_block"),  # swallowed by numba's callback, as in the bug report
-    "logs": ("event", "flightmix.logs.csvformat._format_all_threads"),
-    "physics": ("event", "flightmix.sim.physics._derivative"),
+    "logs": ("event", "flightmix.logs._csvformat._format_all_threads"),
+    "physics": ("event", "flightmix.sim._physics._derivative"),
     "controller": ("hook", "_torques"),
-    "alloc": ("event", "flightmix.alloc.kernels._desat"),
+    "alloc": ("event", "flightmix.alloc._kernels._desat"),
 }
 armed = {}
 

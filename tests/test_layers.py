@@ -51,9 +51,9 @@ LAYERS: tuple[Layer, ...] = (
 EXTERNAL_ONLY_IN: dict[str, set[str]] = {
     # The drawing modules of plot.
     "matplotlib": {
-        "flightmix.plot.draw",
-        "flightmix.plot.sim_trace",
-        "flightmix.plot.authority_set",
+        "flightmix.plot._draw",
+        "flightmix.plot._sim_trace",
+        "flightmix.plot._authority_set",
     },
     # Loaded once, for every compiled kernel.
     "numba": {"flightmix.jit"},

@@ -10,19 +10,19 @@ import pytest
 
 import flightmix
 from flightmix import ParamSet
-from flightmix.params.schema import MAX_NAME_LENGTH, SCHEMA
+from flightmix.params._schema import MAX_NAME_LENGTH, SCHEMA
 
 DOCTEST_MODULES = [
     "flightmix.errors",
-    "flightmix.params.schema",
-    "flightmix.firmware.tables",
-    "flightmix.firmware.canned",
-    "flightmix.firmware.mixer",
-    "flightmix.params.paramset",
-    "flightmix.firmware.f32",
-    "flightmix.firmware.rc",
-    "flightmix.firmware.controller",
-    "flightmix.firmware.flight_controller",
+    "flightmix.params._schema",
+    "flightmix.firmware._tables",
+    "flightmix.firmware._canned",
+    "flightmix.firmware._mixer",
+    "flightmix.params._paramset",
+    "flightmix.firmware._f32",
+    "flightmix.firmware._rc",
+    "flightmix.firmware._controller",
+    "flightmix.firmware._flight_controller",
 ]
 
 

@@ -19,11 +19,11 @@ import pytest
 from flightmix import Mixer
 from flightmix.cli import main
 from flightmix.errors import CommandFileError, MixerError, OutputExistsError
-from flightmix.logs.commands import OUTPUT_COLUMNS, read_commands
-from flightmix.logs.csvformat import RowFormatter, python_row
-from flightmix.logs.readers import open_commands
-from flightmix.logs.replay import replay
-from flightmix.logs.writers import NPY_DTYPE, ParquetWriter
+from flightmix.logs._commands import OUTPUT_COLUMNS, read_commands
+from flightmix.logs._csvformat import RowFormatter, python_row
+from flightmix.logs._readers import open_commands
+from flightmix.logs._replay import replay
+from flightmix.logs._writers import NPY_DTYPE, ParquetWriter
 
 FORMATS = ("csv", "parquet", "arrow", "npy")
 N_ROWS = 3000
@@ -423,10 +423,10 @@ def test_mix_chunks_equals_one_batch(tmp_path: Path) -> None:
 def test_warmup_command_prints_each_variant(
     capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    import flightmix.logs.replay as r
+    import flightmix.logs._replay as r
 
     monkeypatch.setattr(r, "warm_up", lambda: [("mix (one command)", 0.5), ("CSV formatter", 1.0)])
-    monkeypatch.setattr("flightmix.cli.warmup.warm_up_rest", lambda: [])
+    monkeypatch.setattr("flightmix.cli._warmup.warm_up_rest", lambda: [])
     assert main(["warmup"]) == 0
     out = capsys.readouterr().out
     assert "mix (one command)" in out and "total" in out and "1.500" in out
@@ -492,7 +492,7 @@ def test_parquet_and_arrow_logs_are_cut_into_full_chunks(
     """Whatever the sizes of a file's row groups or record batches, chunks are full (the last
     one shorter) and the rows are the same. A Parquet row group up to WHOLE_GROUP_ROWS is
     read whole; a larger one in batches (bounded memory)."""
-    import flightmix.logs.binary_readers as binary_readers
+    import flightmix.logs._binary_readers as binary_readers
 
     table = pa.table(_columns(N_ROWS))
     batched: list[int] = []

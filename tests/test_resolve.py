@@ -9,9 +9,9 @@ import subprocess
 import sys
 from pathlib import Path
 
-from flightmix.analysis.allocation import vehicle_of_source
-from flightmix.analysis.source import VehicleSource
-from flightmix.plot.source import load_source as plot_source
+from flightmix.analysis._allocation import vehicle_of_source
+from flightmix.analysis._source import VehicleSource
+from flightmix.plot._source import load_source as plot_source
 from flightmix.resolve import load_source
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -46,7 +46,7 @@ sys.exit(code)
 _WHOLE = """
 import sys
 from flightmix import cli
-from flightmix.firmware.corpus import read_cases, run_case
+from flightmix.firmware._corpus import read_cases, run_case
 text = open(sys.argv[1], encoding="utf-8").read()
 cases = list(read_cases(text.splitlines(), sys.argv[1]))
 for case in cases[:1]:
@@ -126,7 +126,7 @@ PER_STEP_BOUND_BYTES = 1536
 _HOLD_RECORDS = """
 import sys
 from flightmix import cli
-from flightmix.firmware.corpus import read_cases, result_line, run_case
+from flightmix.firmware._corpus import read_cases, result_line, run_case
 for case in read_cases(open(sys.argv[1], encoding="utf-8"), sys.argv[1]):
     line = result_line(case.name, run_case(case))
 for line in open("/proc/self/status"):
@@ -151,7 +151,7 @@ def test_one_long_case_is_written_a_step_at_a_time(tmp_path: pathlib.Path) -> No
     written = json.loads(result)
     assert written["name"] == "long" and len(written["outputs"]) == n_steps
     # The same bytes as the whole-case writer of the library.
-    from flightmix.firmware.corpus import read_cases, result_line, run_case
+    from flightmix.firmware._corpus import read_cases, result_line, run_case
 
     (case,) = read_cases([one.read_text("utf-8")])
     assert result == result_line(case.name, run_case(case))
@@ -181,7 +181,7 @@ def test_a_malformed_line_deep_in_a_large_file_is_named_and_nothing_is_written(
 def test_compare_on_a_file_of_mismatches_lists_a_bounded_number(
     tmp_path: pathlib.Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    from flightmix.cli import control
+    from flightmix.cli import _control as control
 
     monkeypatch.setattr(control, "MAX_LISTED", 3)
     first = json.loads(DATA.read_text("utf-8").splitlines()[0])
@@ -227,7 +227,7 @@ PER_EVENT_BOUND_BYTES = 1536
 
 _LOAD_SCENARIO = """
 import sys
-from flightmix.sim.scenario_file import load_scenario
+from flightmix.sim._scenario_file import load_scenario
 scenario = load_scenario(sys.argv[1])
 print(len(scenario.events), scenario.events[-1].t_s, scenario.events[-1].data["us"][2])
 for line in open("/proc/self/status"):
@@ -239,7 +239,7 @@ for line in open("/proc/self/status"):
 _COMPOSE_WHOLE = """
 import sys
 from flightmix.errors import ScenarioError
-from flightmix.sim.scenario_file import _Reader
+from flightmix.sim._scenario_file import _Reader
 from flightmix.yamlnodes import compose
 reader = _Reader(sys.argv[1])
 root = compose(open(sys.argv[1], encoding="utf-8").read(), sys.argv[1], ScenarioError)
@@ -294,7 +294,7 @@ def test_a_scenario_past_the_old_4_mb_limit_streams_its_events(tmp_path: pathlib
 
 def test_a_bad_event_in_a_long_scenario_is_named_by_line_and_field(tmp_path: pathlib.Path) -> None:
     from flightmix.errors import ScenarioError
-    from flightmix.sim.scenario_file import load_scenario
+    from flightmix.sim._scenario_file import load_scenario
 
     path = tmp_path / "long.yaml"
     long_scenario(path, 400_000, bad_at=3000)  # over 64 kB: libyaml's parser, where installed
@@ -307,7 +307,7 @@ def test_a_scenario_that_is_not_text_or_not_a_file_is_refused_in_one_line(
     tmp_path: pathlib.Path,
 ) -> None:
     from flightmix.errors import ScenarioError
-    from flightmix.sim.scenario_file import load_scenario
+    from flightmix.sim._scenario_file import load_scenario
 
     path = tmp_path / "s.yaml"
     path.write_bytes(b"name: caf\xc3\xa9\nevents:\n  - {t_s: 0, arm: true, label: \xff}\n")

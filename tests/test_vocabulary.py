@@ -11,11 +11,11 @@ import pytest
 
 from flightmix.cli import main
 from flightmix.errors import FlightmixError
-from flightmix.firmware.mixer import Mixer
-from flightmix.formats.convert import FORMATS, convert_text
+from flightmix.firmware._mixer import Mixer
+from flightmix.formats._convert import FORMATS, convert_text
 from flightmix.params import load_params
-from flightmix.params.paramfile import real32_text
-from flightmix.params.paramset import ParamSet
+from flightmix.params._paramfile import real32_text
+from flightmix.params._paramset import ParamSet
 
 ROOT = Path(__file__).resolve().parents[1]
 AIRFRAMES = sorted((ROOT / "examples" / "airframes").glob("*.yaml"))
@@ -165,8 +165,8 @@ def test_no_suggestion_for_names_far_from_any_mixer_or_for_file_names(
 def test_authority_names_rotors_as_the_picture_does(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    from flightmix.plot.draw import render
-    from flightmix.plot.source import load_source
+    from flightmix.plot._draw import render
+    from flightmix.plot._source import load_source
 
     text = (ROOT / "examples" / "airframes" / "quad_x.yaml").read_text(encoding="utf-8")
     # rotors listed out of output order, one named: the index is the list's, not the output

@@ -19,20 +19,22 @@ if _typing.TYPE_CHECKING:  # pragma: no cover - for type checkers; at run time s
     from flightmix.check import CheckReport, Finding, check_file, check_params
     from flightmix.design import Airframe, Design, design_mixer
     from flightmix.errors import FlightmixError, MixerError, ParamError, ParamFileError
-    from flightmix.firmware.canned import canned_mixer
-    from flightmix.firmware.flight_controller import (
+    from flightmix.firmware import (
+        BatchOutput,
         CommandRecord,
         FlightController,
+        Mixer,
+        MixerTable,
+        MixOutput,
         OffboardCommand,
+        OutputType,
         RCFrame,
         StateEstimate,
         StepOutput,
+        canned_mixer,
     )
-    from flightmix.firmware.mixer import BatchOutput, Mixer, MixOutput
-    from flightmix.firmware.tables import MixerTable, OutputType
-    from flightmix.formats.flightmix_file import load_airframe
-    from flightmix.params import load_params, save_params
-    from flightmix.params.paramset import ParamSet
+    from flightmix.formats import load_airframe
+    from flightmix.params import ParamSet, load_params, save_params
     from flightmix.sim import Scenario, SimResult, builtin_scenario, simulate
 
 __version__ = "0.1.0"
@@ -40,32 +42,32 @@ __version__ = "0.1.0"
 #: Where each public name is defined: name -> module.
 _EXPORTS: dict[str, str] = {
     "Airframe": "flightmix.design",
-    "BatchOutput": "flightmix.firmware.mixer",
+    "BatchOutput": "flightmix.firmware",
     "CheckReport": "flightmix.check",
     "Design": "flightmix.design",
     "Finding": "flightmix.check",
     "FlightmixError": "flightmix.errors",
-    "MixOutput": "flightmix.firmware.mixer",
-    "Mixer": "flightmix.firmware.mixer",
+    "MixOutput": "flightmix.firmware",
+    "Mixer": "flightmix.firmware",
     "MixerError": "flightmix.errors",
-    "MixerTable": "flightmix.firmware.tables",
-    "OutputType": "flightmix.firmware.tables",
+    "MixerTable": "flightmix.firmware",
+    "OutputType": "flightmix.firmware",
     "ParamError": "flightmix.errors",
     "ParamFileError": "flightmix.errors",
-    "ParamSet": "flightmix.params.paramset",
-    "canned_mixer": "flightmix.firmware.canned",
+    "ParamSet": "flightmix.params",
+    "canned_mixer": "flightmix.firmware",
     "check_file": "flightmix.check",
     "check_params": "flightmix.check",
     "design_mixer": "flightmix.design",
-    "load_airframe": "flightmix.formats.flightmix_file",
+    "load_airframe": "flightmix.formats",
     "load_params": "flightmix.params",
     "save_params": "flightmix.params",
-    "CommandRecord": "flightmix.firmware.flight_controller",
-    "FlightController": "flightmix.firmware.flight_controller",
-    "OffboardCommand": "flightmix.firmware.flight_controller",
-    "RCFrame": "flightmix.firmware.flight_controller",
-    "StateEstimate": "flightmix.firmware.flight_controller",
-    "StepOutput": "flightmix.firmware.flight_controller",
+    "CommandRecord": "flightmix.firmware",
+    "FlightController": "flightmix.firmware",
+    "OffboardCommand": "flightmix.firmware",
+    "RCFrame": "flightmix.firmware",
+    "StateEstimate": "flightmix.firmware",
+    "StepOutput": "flightmix.firmware",
     "Scenario": "flightmix.sim",
     "SimResult": "flightmix.sim",
     "builtin_scenario": "flightmix.sim",

@@ -91,27 +91,27 @@ class CompileObserver(Protocol):
 #: after mix_row was inlined, scaled by the CPU time saved: the physics now compiles the
 #: mixing loop itself, as a cold first sim no longer compiles the single mix before it).
 KERNEL_NOTES: dict[tuple[str, str], tuple[str, float | None]] = {
-    ("flightmix.firmware.kernel", "mix_one"): ("the single mix", 4.0),
-    ("flightmix.firmware.kernel", "mix_many"): ("the batch mixer", 5.0),
-    ("flightmix.firmware.kernel", "mix_many_threads"): ("the batch mixer on all cores", 10.0),
-    ("flightmix.firmware.kernel", "saturate_rows"): ("the output stage", None),
-    ("flightmix.logs.csvformat", "_format_all_threads"): ("the CSV formatter on all cores", 4.3),
-    ("flightmix.logs.csvformat", "_format_all_threads__serial"): ("the CSV formatter", 3.0),
-    ("flightmix.sim.physics", "control_cycle"): ("the simulator's physics", 11.0),
-    ("flightmix.sim.physics", "control_cycle_outputs"): ("the simulator's physics", None),
-    ("flightmix.sim.physics", "_integrate"): ("the simulator's physics", None),
-    ("flightmix.firmware.controller_kernel", "control_cycle"): ("the firmware controller", 1.5),
-    ("flightmix.alloc.kernels", "px4_one"): ("the PX4 allocator", 3.0),
-    ("flightmix.alloc.kernels", "ardupilot_one"): ("the ArduPilot allocator", None),
-    ("flightmix.alloc.kernels", "betaflight_one"): ("the Betaflight allocator", None),
-    ("flightmix.alloc.kernels", "ardupilot_batch"): ("the ArduPilot allocator", None),
-    ("flightmix.alloc.kernels", "betaflight_batch"): ("the Betaflight allocator", None),
+    ("flightmix.firmware._kernel", "mix_one"): ("the single mix", 4.0),
+    ("flightmix.firmware._kernel", "mix_many"): ("the batch mixer", 5.0),
+    ("flightmix.firmware._kernel", "mix_many_threads"): ("the batch mixer on all cores", 10.0),
+    ("flightmix.firmware._kernel", "saturate_rows"): ("the output stage", None),
+    ("flightmix.logs._csvformat", "_format_all_threads"): ("the CSV formatter on all cores", 4.3),
+    ("flightmix.logs._csvformat", "_format_all_threads__serial"): ("the CSV formatter", 3.0),
+    ("flightmix.sim._physics", "control_cycle"): ("the simulator's physics", 11.0),
+    ("flightmix.sim._physics", "control_cycle_outputs"): ("the simulator's physics", None),
+    ("flightmix.sim._physics", "_integrate"): ("the simulator's physics", None),
+    ("flightmix.firmware._controller_kernel", "control_cycle"): ("the firmware controller", 1.5),
+    ("flightmix.alloc._kernels", "px4_one"): ("the PX4 allocator", 3.0),
+    ("flightmix.alloc._kernels", "ardupilot_one"): ("the ArduPilot allocator", None),
+    ("flightmix.alloc._kernels", "betaflight_one"): ("the Betaflight allocator", None),
+    ("flightmix.alloc._kernels", "ardupilot_batch"): ("the ArduPilot allocator", None),
+    ("flightmix.alloc._kernels", "betaflight_batch"): ("the Betaflight allocator", None),
 }
 
 #: A ``parallel=True`` kernel whose serial twin is another kernel of its module (the same
 #: arguments and bits), so that small and large batches share one compiled serial variant.
 SERIAL_TWINS: dict[tuple[str, str], str] = {
-    ("flightmix.firmware.kernel", "mix_many_threads"): "mix_many",
+    ("flightmix.firmware._kernel", "mix_many_threads"): "mix_many",
 }
 
 _observer: CompileObserver | None = None

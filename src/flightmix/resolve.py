@@ -1,8 +1,8 @@
 """The input resolver: a canned mixer name or id, a parameter file or an airframe file named on
-the command line becomes a :class:`~flightmix.analysis.source.VehicleSource` (its
+the command line becomes a :class:`~flightmix.analysis.VehicleSource` (its
 firmware-equivalent mixer, the vehicle it acts on, the hover thrust).
 
-Below the shells: ``flightmix plot`` (:mod:`flightmix.plot.source`, which adds the top view)
+Below the shells: ``flightmix plot`` (:mod:`flightmix.plot._source`, which adds the top view)
 and ``flightmix authority`` call :func:`load_source`. An airframe's mixer is the one
 :func:`flightmix.design.design_mixer` makes (imported only for an airframe, so resolving a
 canned mixer or a parameter file does not load the design package).
@@ -15,16 +15,11 @@ from pathlib import Path
 
 import yaml
 
-from flightmix.analysis.authority import vehicle_of_mixer
-from flightmix.analysis.source import VehicleSource
+from flightmix.analysis import VehicleSource, vehicle_of_mixer
 from flightmix.errors import ArgumentTypeError, AuthorityError, MixerError, PlotError
-from flightmix.firmware.canned import FIXED_WING_IDS, canned_id
-from flightmix.firmware.mixer import Mixer
-from flightmix.model.airframe import Airframe, AirframeError
-from flightmix.model.constants import GRAVITY
-from flightmix.model.vehicle import Vehicle, vehicle_of_airframe
-from flightmix.params import load_params
-from flightmix.params.paramset import ParamSet
+from flightmix.firmware import FIXED_WING_IDS, Mixer, canned_id
+from flightmix.model import GRAVITY, Airframe, AirframeError, Vehicle, vehicle_of_airframe
+from flightmix.params import ParamSet, load_params
 from flightmix.textio import stat_refusal
 
 __all__ = [
@@ -101,7 +96,7 @@ def airframe_source(airframe: Airframe, name: str | None = None) -> VehicleSourc
 
 def _designed_params(airframe: Airframe) -> ParamSet:
     """The parameters :func:`flightmix.design.design_mixer` writes for ``airframe``."""
-    from flightmix.design.design import design_mixer
+    from flightmix.design import design_mixer
 
     return design_mixer(airframe).params
 
@@ -111,7 +106,7 @@ def load_source(text: str | os.PathLike[str]) -> VehicleSource:
 
     A canned mixer name or id 0..10; else a file: a YAML *sequence* is a parameter file
     (``rosflight_io`` format), anything else an airframe file
-    (:func:`flightmix.formats.flightmix_file.load_airframe`).
+    (:func:`flightmix.formats.load_airframe`).
 
     Raises
     ------
@@ -163,6 +158,6 @@ def _looks_like_params(path: Path) -> bool:
 
 
 def _load_airframe(path: Path) -> Airframe:
-    from flightmix.formats.flightmix_file import load_airframe
+    from flightmix.formats import load_airframe
 
     return load_airframe(path)

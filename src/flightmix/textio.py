@@ -14,7 +14,7 @@ Two kinds of file, two ways of reading:
 - A log-like file, as long as the flight it records (controller cases, one JSON object per
   line), streams through :class:`LineStream`: no limit on the file, one line in memory at a time
   (at most :data:`MAX_LINE_BYTES`), a malformed line named by its number. Command logs stream
-  through :mod:`flightmix.logs.readers` the same way; a scenario (YAML listing events) is fed to
+  through :mod:`flightmix.logs._readers` the same way; a scenario (YAML listing events) is fed to
   its parser a block at a time through :class:`TextStream`.
 """
 

@@ -9,9 +9,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from flightmix.alloc.strategies import strategy
-from flightmix.firmware.canned import canned_mixer
-from flightmix.model.effectiveness import thrust_torque_rows
+from flightmix.alloc._strategies import strategy
+from flightmix.firmware._canned import canned_mixer
+from flightmix.model._effectiveness import thrust_torque_rows
 
 
 def canned_w(name: str) -> np.ndarray:

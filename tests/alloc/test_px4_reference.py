@@ -17,8 +17,8 @@ import numpy as np
 import pytest
 
 import flightmix
-import flightmix.alloc.px4 as px4
-from flightmix.alloc.strategies import strategy
+import flightmix.alloc._px4 as px4
+from flightmix.alloc._strategies import strategy
 
 DATA = pathlib.Path(__file__).resolve().parents[1] / "data" / "px4_alloc_examples.jsonl"
 CASES: list[dict[str, Any]] = [json.loads(line) for line in DATA.read_text().splitlines() if line]
@@ -69,7 +69,7 @@ _NO_JIT_SCRIPT = """
 import json, sys
 import numpy as np
 from flightmix import jit
-from flightmix.alloc.strategies import strategy
+from flightmix.alloc._strategies import strategy
 worst = 0.0
 cases = [json.loads(line) for line in open(sys.argv[1]) if line.strip()]
 for c in cases:

@@ -5,13 +5,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from flightmix.alloc.base import pinv_mixer
-from flightmix.alloc.firmware import FirmwareAllocator
-from flightmix.alloc.strategies import STRATEGY_NAMES, strategy
-from flightmix.analysis.attainable import sample_polytope, torque_slice, zonotope_halfspaces
+from flightmix.alloc._base import pinv_mixer
+from flightmix.alloc._firmware import FirmwareAllocator
+from flightmix.alloc._strategies import STRATEGY_NAMES, strategy
+from flightmix.analysis._attainable import sample_polytope, torque_slice, zonotope_halfspaces
 from flightmix.errors import AllocationError
-from flightmix.firmware.canned import canned_mixer
-from flightmix.model.effectiveness import thrust_torque_rows
+from flightmix.firmware._canned import canned_mixer
+from flightmix.model._effectiveness import thrust_torque_rows
 
 R = 0.7071  # the canned tables' arm factor
 
@@ -136,7 +136,7 @@ def test_firmware_is_the_kernel_bit_for_bit() -> None:
 def test_firmware_of_a_canned_mixer_saturates_like_the_board() -> None:
     """Quad X canned, Fz = -0.9 and roll 0.5: the board divides by the largest output 1.07678,
     so every motor shrinks and the roll falls short."""
-    from flightmix.firmware.mixer import Mixer
+    from flightmix.firmware._mixer import Mixer
 
     w = canned_w("quad_x")
     mixer = Mixer({"PRIMARY_MIXER": 2, "MOTOR_IDLE_THR": 0.0, "ARM_SPIN_MOTORS": 0})

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.optimize import linprog
 
-from flightmix.analysis.attainable import (
+from flightmix.analysis._attainable import (
     acai,
     polytope_vertices,
     polytope_volume,
@@ -15,8 +15,8 @@ from flightmix.analysis.attainable import (
     zonotope_halfspaces,
     zonotope_volume,
 )
-from flightmix.firmware.canned import canned_mixer
-from flightmix.model.effectiveness import rank, thrust_torque_rows
+from flightmix.firmware._canned import canned_mixer
+from flightmix.model._effectiveness import rank, thrust_torque_rows
 
 GRAVITY_PAPER = 9.8  # Du, Quan, Cai use g = 9.8 m/s^2
 

@@ -8,17 +8,17 @@ import numpy as np
 import pytest
 
 from flightmix import Mixer, canned_mixer
-from flightmix.analysis.authority import (
+from flightmix.analysis._authority import (
     PLANES,
     SATURATION_FACTOR,
     authority,
     hover_command,
     vehicle_of_mixer,
 )
-from flightmix.firmware.canned import CANNED_NAMES, LAYOUTS
-from flightmix.model.airframe import Airframe
-from flightmix.model.vehicle import vehicle_of_airframe
-from flightmix.plot.source import airframe_source, canned_params, canned_source
+from flightmix.firmware._canned import CANNED_NAMES, LAYOUTS
+from flightmix.model._airframe import Airframe
+from flightmix.model._vehicle import vehicle_of_airframe
+from flightmix.plot._source import airframe_source, canned_params, canned_source
 
 MULTIROTOR_IDS = sorted(LAYOUTS)
 IDLE = 0.1  # MOTOR_IDLE_THR default; ARM_SPIN_MOTORS default 1: motors never go below it

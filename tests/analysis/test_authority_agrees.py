@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from flightmix.cli import main
-from flightmix.plot.source import load_source
+from flightmix.plot._source import load_source
 
 AIRFRAMES = Path(__file__).resolve().parents[2] / "examples" / "airframes"
 MULTIROTORS = ["quad_x", "quad_plus", "hex_x", "hex_tilted", "y6", "x8", "octo_x",

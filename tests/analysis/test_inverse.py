@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from flightmix.analysis.inverse import degraded_inverse, max_authority_inverse
+from flightmix.analysis._inverse import degraded_inverse, max_authority_inverse
 from flightmix.errors import AllocationError
-from flightmix.firmware.canned import canned_mixer
-from flightmix.model.effectiveness import thrust_torque_rows
+from flightmix.firmware._canned import canned_mixer
+from flightmix.model._effectiveness import thrust_torque_rows
 
 
 def canned_w(name: str, n: int) -> np.ndarray:

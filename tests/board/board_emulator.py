@@ -35,8 +35,8 @@ from typing import Any
 
 import numpy as np
 
-from flightmix.firmware.canned import canned_mixer
-from flightmix.params.schema import SCHEMA
+from flightmix.firmware._canned import canned_mixer
+from flightmix.params._schema import SCHEMA
 
 CRC_EXTRA = {
     0: 50,

@@ -13,16 +13,16 @@ import pytest
 pytest.importorskip("pymavlink")
 
 from flightmix import cli
-from flightmix.board.derived import TOLERANCE, boot_derived
-from flightmix.board.link import BoardLink, LinkTimeouts
-from flightmix.board.mavlink import Codec, decode_value, encode_value
-from flightmix.board.push import push_params
-from flightmix.board.transport import UdpTransport
+from flightmix.board._derived import TOLERANCE, boot_derived
+from flightmix.board._link import BoardLink, LinkTimeouts
+from flightmix.board._mavlink import Codec, decode_value, encode_value
+from flightmix.board._push import push_params
+from flightmix.board._transport import UdpTransport
 from flightmix.errors import BoardRefusedError
-from flightmix.firmware.canned import canned_mixer
+from flightmix.firmware._canned import canned_mixer
 from flightmix.params import dumps_params, load_params, loads_params
-from flightmix.params.paramset import ParamSet
-from flightmix.params.schema import SCHEMA
+from flightmix.params._paramset import ParamSet
+from flightmix.params._schema import SCHEMA
 
 sys.path.insert(0, str(Path(__file__).parent))
 from board_emulator import BoardEmulator, frame
@@ -294,7 +294,7 @@ def test_serial_transport_through_a_pseudo_terminal(board: BoardEmulator) -> Non
     import threading
 
     pytest.importorskip("serial")
-    from flightmix.board.transport import SerialTransport
+    from flightmix.board._transport import SerialTransport
 
     master, slave = os.openpty()
     sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)

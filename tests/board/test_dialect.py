@@ -1,7 +1,7 @@
 """The MAVLink dialect (issue 23, item 4): pymavlink's generated code for ``rosflight.xml`` packs
 and parses every board message, with the firmware's message ids and CRC_EXTRA bytes.
 
-The tables below are the literals ``board/mavlink.py`` held before it was generated (hand-packed
+The tables below are the literals ``board/_mavlink.py`` held before it was generated (hand-packed
 frames, CRC_EXTRA per id) and the frames that code packed; the generated code must give the same.
 """
 
@@ -16,9 +16,9 @@ import pytest
 
 from flightmix.board._dialect import GENERATED, XML, generate
 from flightmix.board._dialect import rosflight as dialect
-from flightmix.board.mavlink import Codec, encode_value
+from flightmix.board._mavlink import Codec, encode_value
 
-#: id -> (name, CRC_EXTRA, payload length), from the hand-written tables of board/mavlink.py and
+#: id -> (name, CRC_EXTRA, payload length), from the hand-written tables of board/_mavlink.py and
 #: the board emulator (docs/firmware/board.md §3).
 BEFORE = {
     0: ("HEARTBEAT", 50, 9),

@@ -13,9 +13,9 @@ from check_helpers import ROOT
 from flightmix.check import Finding, Severity, check_file, check_params
 from flightmix.cli import main
 from flightmix.design import design_mixer
-from flightmix.formats.flightmix_file import load_airframe
-from flightmix.model.airframe import Airframe, Motor, Propeller
-from flightmix.params.paramset import ParamSet
+from flightmix.formats._flightmix_file import load_airframe
+from flightmix.model._airframe import Airframe, Motor, Propeller
+from flightmix.params._paramset import ParamSet
 
 EXAMPLES = ROOT / "examples" / "airframes"
 QUADPLANE = EXAMPLES / "quadplane.yaml"

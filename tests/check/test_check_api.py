@@ -13,21 +13,21 @@ from check_helpers import AIRFRAMES, GOOD, ROOT
 
 import flightmix
 from flightmix.check import RULES, Finding, Severity, check_params
-from flightmix.check.airframes import direction_name, expected_airframe, from_canned
-from flightmix.check.context import NOMINAL_HOVER_THROTTLE, build_context, max_thrust
+from flightmix.check._airframes import direction_name, expected_airframe, from_canned
+from flightmix.check._context import NOMINAL_HOVER_THROTTLE, build_context, max_thrust
 from flightmix.design import design_mixer
-from flightmix.firmware.boards import BOARDS, BoardError, board, rate_kind
-from flightmix.formats.flightmix_file import load_airframe
+from flightmix.firmware._boards import BOARDS, BoardError, board, rate_kind
+from flightmix.formats._flightmix_file import load_airframe
 from flightmix.params import load_params
-from flightmix.params.paramset import ParamSet
+from flightmix.params._paramset import ParamSet
 
 DOCTEST_MODULES = [
-    "flightmix.firmware.boards",
-    "flightmix.check.findings",
-    "flightmix.check.scan",
-    "flightmix.check.api",
-    "flightmix.check.airframes",
-    "flightmix.check.render",
+    "flightmix.firmware._boards",
+    "flightmix.check._findings",
+    "flightmix.check._scan",
+    "flightmix.check._api",
+    "flightmix.check._airframes",
+    "flightmix.check._render",
 ]
 
 

@@ -11,7 +11,7 @@ import pytest
 from check_helpers import GOOD, Entries, sets
 
 from flightmix.check import check_file
-from flightmix.check.render import render_text, summary_line, use_colour
+from flightmix.check._render import render_text, summary_line, use_colour
 from flightmix.cli import main
 
 QUAD = GOOD["quad_x"][0]

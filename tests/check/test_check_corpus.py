@@ -18,7 +18,7 @@ from check_helpers import (
 )
 
 from flightmix.check import RULES, Severity, check_file
-from flightmix.firmware.boards import BOARDS
+from flightmix.firmware._boards import BOARDS
 
 QUAD_AIRFRAME = str(AIRFRAMES / "quad_x.yaml")
 

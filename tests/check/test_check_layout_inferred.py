@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from flightmix import ParamSet, canned_mixer, check_params
-from flightmix.analysis.layout import column_rotors, infer_rotors, spin_breaks
-from flightmix.firmware.selection import selection_params
+from flightmix.analysis._layout import column_rotors, infer_rotors, spin_breaks
+from flightmix.firmware._selection import selection_params
 
 #: Outputs of each rotor in a numbering no canned layout uses (not one swap away either).
 ORDER = {

@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 from flightmix.check import RULES, check_params
 from flightmix.cli import main
 from flightmix.params import load_params
-from flightmix.params.paramset import ParamSet
+from flightmix.params._paramset import ParamSet
 
 BASES = [load_params(GOOD[name][0]) for name in ("quad_normalised", "quad_physical", "vtail")]
 

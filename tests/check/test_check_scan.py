@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 
 from flightmix.check import CheckInputError, scan_file, scan_text
-from flightmix.check.scan import LEGACY_NAMES, close_names
+from flightmix.check._scan import LEGACY_NAMES, close_names
 from flightmix.errors import FlightmixError, ParamFileError
 from flightmix.params import loads_params
-from flightmix.params.schema import SCHEMA
+from flightmix.params._schema import SCHEMA
 
 
 def _rules(text: str) -> list[tuple[str, int | None]]:

@@ -11,10 +11,10 @@ from check_helpers import ROOT
 
 from flightmix.check import Finding, Severity, check_params
 from flightmix.design import design_mixer
-from flightmix.formats.flightmix_file import load_airframe
-from flightmix.model.airframe import Airframe
-from flightmix.model.constants import GRAVITY
-from flightmix.params.paramset import ParamSet
+from flightmix.formats._flightmix_file import load_airframe
+from flightmix.model._airframe import Airframe
+from flightmix.model._constants import GRAVITY
+from flightmix.params._paramset import ParamSet
 
 EXAMPLES = ROOT / "examples" / "airframes"
 QUAD = load_airframe(EXAMPLES / "quad_x.yaml")

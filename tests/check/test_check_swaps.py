@@ -12,10 +12,10 @@ import numpy as np
 import pytest
 
 import flightmix
-from flightmix.firmware.canned import CANNED_NAMES, canned_mixer
-from flightmix.firmware.selection import mode_params
-from flightmix.firmware.tables import MixerTable, OutputType
-from flightmix.params.paramset import ParamSet
+from flightmix.firmware._canned import CANNED_NAMES, canned_mixer
+from flightmix.firmware._selection import mode_params
+from flightmix.firmware._tables import MixerTable, OutputType
+from flightmix.params._paramset import ParamSet
 
 ROOT = Path(__file__).resolve().parents[2]
 AIRFRAME_FILES = sorted((ROOT / "examples" / "airframes").glob("*.yaml"))

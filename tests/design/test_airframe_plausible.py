@@ -10,7 +10,7 @@ import pytest
 
 from flightmix.cli import main
 from flightmix.errors import AirframeError
-from flightmix.formats.flightmix_file import load_airframe, loads_airframe
+from flightmix.formats._flightmix_file import load_airframe, loads_airframe
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = ROOT / "examples" / "airframes"

@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from flightmix.design import Airframe, AirframeError, Motor, Rotor, design_mixer
-from flightmix.formats.flightmix_file import load_airframe, loads_airframe
+from flightmix.formats._flightmix_file import load_airframe, loads_airframe
 
 EXAMPLE_NAMES = [
     "quad_x",

@@ -18,7 +18,7 @@ def test_exported_from_flightmix() -> None:
     assert flightmix.Airframe is Airframe and flightmix.design_mixer is design_mixer
 
 
-@pytest.mark.parametrize("module_name", ["flightmix.design.design", "flightmix.model.airframe"])
+@pytest.mark.parametrize("module_name", ["flightmix.design._design", "flightmix.model._airframe"])
 def test_doctests(module_name: str) -> None:
     result = doctest.testmod(importlib.import_module(module_name), verbose=False, report=True)
     assert result.attempted > 0 and result.failed == 0
@@ -72,8 +72,8 @@ def test_the_hover_balance_names_an_idling_pushers_force() -> None:
     # error is the idling pusher's forward force, not a vertical imbalance.
     from pathlib import Path
 
-    from flightmix.design.design import design_mixer
-    from flightmix.formats.flightmix_file import load_airframe
+    from flightmix.design._design import design_mixer
+    from flightmix.formats._flightmix_file import load_airframe
 
     path = Path(__file__).resolve().parents[2] / "examples/airframes/quadplane.yaml"
     d = design_mixer(load_airframe(path))

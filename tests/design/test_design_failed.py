@@ -11,8 +11,8 @@ import pytest
 
 from flightmix.cli import main
 from flightmix.design import design_mixer
-from flightmix.formats.flightmix_file import load_airframe
-from flightmix.model.constants import GRAVITY
+from flightmix.formats._flightmix_file import load_airframe
+from flightmix.model._constants import GRAVITY
 from flightmix.params import load_params, save_params
 
 ROWS = range(6)

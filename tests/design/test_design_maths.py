@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 
 from flightmix.design import Airframe, Motor, Propeller, Rotor, Surface, design_mixer
-from flightmix.firmware.canned import LAYOUTS
-from flightmix.formats.flightmix_file import load_airframe
-from flightmix.model.airframe import effectiveness
+from flightmix.firmware._canned import LAYOUTS
+from flightmix.formats._flightmix_file import load_airframe
+from flightmix.model._airframe import effectiveness
 
 #: Canned id of each example laid out like a canned mixer.
 CANNED_EXAMPLES = {"quad_plus": 1, "quad_x": 2, "hex_x": 4, "octo_x": 6, "y6": 7, "x8": 8}

@@ -11,7 +11,7 @@ import pytest
 import flightmix
 from flightmix.design import DesignError
 from flightmix.params import load_params
-from flightmix.params.schema import SCHEMA, to_float32
+from flightmix.params._schema import SCHEMA, to_float32
 
 SAVED = Path(__file__).resolve().parents[1] / "data" / "example-saved-params-vtail.yaml"
 MOTOR_PARAMS = [
@@ -39,7 +39,7 @@ def _expected_names(prefix: str) -> set[str]:
         "RC_F_AXIS",
         "FAILSAFE_THR",
     }
-    # the controller gains designed for the vehicle (flightmix.design.gains)
+    # the controller gains designed for the vehicle (flightmix.design._gains)
     names |= {f"PID_{loop}_{t}" for loop in GAIN_LOOPS for t in "PID"}
     if prefix == "PRI":
         names.add("PRIMARY_MIXER")
@@ -239,7 +239,7 @@ def test_normalised_and_physical_share_one_geometry(airframes_dir: Path) -> None
 def test_merge_writes_a_valid_failsafe_throttle(airframes_dir: Path) -> None:
     # FAILSAFE_THR defaults to -1: a multirotor board refuses to arm until it is set in 0..1, so
     # the design writes DEFAULT_FAILSAFE_THROTTLE unless the saved set holds a valid one.
-    from flightmix.firmware.selection import DEFAULT_FAILSAFE_THROTTLE
+    from flightmix.firmware._selection import DEFAULT_FAILSAFE_THROTTLE
 
     d = flightmix.design_mixer(flightmix.load_airframe(airframes_dir / "quad_x.yaml"))
     board = flightmix.ParamSet.from_mapping({"RC_ARM_THRESHOLD": 0.2})

@@ -1,9 +1,9 @@
-"""Designed controller gains (flightmix.design.gains): the poles they place, the limits they
+"""Designed controller gains (flightmix.design._gains): the poles they place, the limits they
 respect, the file ``design`` writes, and flights of every example multirotor on its own file.
 
 The closed-loop polynomials are written out here from the firmware's PID form
 (controller_kernel: angle ``P e + I int e - D p``, rate ``P e + I int e``) and the rigid body
-with a first-order motor lag, not taken from flightmix.design.gains.
+with a first-order motor lag, not taken from flightmix.design._gains.
 """
 
 from __future__ import annotations
@@ -15,8 +15,8 @@ from typing import Any
 import numpy as np
 import pytest
 
-from flightmix.design.design import design_mixer
-from flightmix.design.gains import (
+from flightmix.design._design import design_mixer
+from flightmix.design._gains import (
     DAMPING,
     DEFAULT_MOTOR_TIME_CONSTANT_S,
     INTEGRAL_RATIO,
@@ -32,12 +32,12 @@ from flightmix.design.gains import (
     report_lines,
 )
 from flightmix.errors import DesignError
-from flightmix.formats.flightmix_file import load_airframe
+from flightmix.formats._flightmix_file import load_airframe
 from flightmix.params import load_params
-from flightmix.sim.loop import simulate
-from flightmix.sim.montecarlo import monte_carlo
-from flightmix.sim.scenario import builtin_scenario
-from flightmix.sim.vehicle import sim_vehicle
+from flightmix.sim._loop import simulate
+from flightmix.sim._montecarlo import monte_carlo
+from flightmix.sim._scenario import builtin_scenario
+from flightmix.sim._vehicle import sim_vehicle
 
 ROOT = Path(__file__).resolve().parents[2]
 AIRFRAMES = ROOT / "examples" / "airframes"
@@ -264,7 +264,7 @@ def test_monte_carlo_short_no_crash_where_defaults_crash() -> None:
 
 def load_params_defaults() -> dict[str, float]:
     """The firmware's default PID gains (the schema)."""
-    from flightmix.params.schema import SCHEMA
+    from flightmix.params._schema import SCHEMA
 
     return {
         n: float(s.default) for n, s in SCHEMA.items() if n.startswith("PID_") and n != "PID_TAU"

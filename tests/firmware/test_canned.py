@@ -8,13 +8,13 @@ import numpy as np
 import pytest
 
 from flightmix import MixerError, MixerTable, OutputType, canned_mixer
-from flightmix.firmware.canned import (
+from flightmix.firmware._canned import (
     CANNED_NAMES,
     FIRMWARE_NAMES,
     canned_id,
     stored_table,
 )
-from flightmix.firmware.tables import INPUT_LABELS
+from flightmix.firmware._tables import INPUT_LABELS
 
 IDS = list(range(11))
 

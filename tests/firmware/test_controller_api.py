@@ -18,8 +18,8 @@ from flightmix import (
     cli,
 )
 from flightmix.errors import ArmingError, ControllerInputError, FlightmixError, ParamError
-from flightmix.firmware.controller import max_thrust
-from flightmix.firmware.flight_controller import ERROR_INVALID_FAILSAFE
+from flightmix.firmware._controller import max_thrust
+from flightmix.firmware._flight_controller import ERROR_INVALID_FAILSAFE
 
 DATA = pathlib.Path(__file__).parents[1] / "data" / "controller_examples.jsonl"
 

@@ -14,7 +14,7 @@ from typing import Any
 import pytest
 
 from flightmix import cli
-from flightmix.firmware.corpus import OUTPUT_KEYS, differences, jsonable, read_cases, run_case
+from flightmix.firmware._corpus import OUTPUT_KEYS, differences, jsonable, read_cases, run_case
 
 DATA = pathlib.Path(__file__).parents[1] / "data" / "controller_examples.jsonl"
 CASES = list(read_cases(DATA.read_text("utf-8").splitlines(), str(DATA)))

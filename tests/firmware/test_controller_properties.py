@@ -181,8 +181,8 @@ def test_the_pure_python_kernel_gives_the_same_bits() -> None:
     data = pathlib.Path(__file__).parents[1] / "data" / "controller_examples.jsonl"
     code = (
         "import json, sys\n"
-        "from flightmix.firmware import controller_kernel as ck\n"
-        "from flightmix.firmware.corpus import read_cases, run_case, jsonable, differences\n"
+        "from flightmix.firmware import _controller_kernel as ck\n"
+        "from flightmix.firmware._corpus import read_cases, run_case, jsonable, differences\n"
         "from flightmix.jit import HAVE_JIT\n"
         "assert not HAVE_JIT\n"
         "bad = 0\n"

@@ -13,22 +13,23 @@ import textwrap
 import numpy as np
 import pytest
 
-from flightmix.firmware import canned, inversion
-from flightmix.firmware.canned import (
+from flightmix.firmware import _canned as canned
+from flightmix.firmware import _inversion as inversion
+from flightmix.firmware._canned import (
     CANNED_NAMES,
     FIXED_WING_IDS,
     canned_mixer,
     firmware_derived_matrix,
     stored_table,
 )
-from flightmix.firmware.inversion import (
+from flightmix.firmware._inversion import (
     FIRMWARE_SVD_THRESHOLD,
     FIRMWARE_ZERO_BELOW,
     eigen_jacobi_svd,
     eigen_pinv,
     invert_mixer,
 )
-from flightmix.firmware.tables import firmware_pinv
+from flightmix.firmware._tables import firmware_pinv
 
 IDS = list(range(11))
 
@@ -165,7 +166,7 @@ def test_inversion_is_lazy_cached_and_fast():
     code = textwrap.dedent(
         """
         import time
-        from flightmix.firmware import canned
+        from flightmix.firmware import _canned as canned
         assert canned._inverted.cache_info().currsize == 0, "computed at import"
         t0 = time.perf_counter()
         for i in range(11):

@@ -102,8 +102,8 @@ def test_every_pulse_width_is_exact(example_cases, pwm_stats):
 def test_pulse_widths_need_the_firmware_inversion(example_cases, monkeypatch):
     # The "no" on a real broken set-up: with the canned matrices rounded from a float64
     # pseudo-inverse (what flightmix did before), some pulse widths are 1 us off.
-    from flightmix.firmware import canned
-    from flightmix.firmware.tables import firmware_pinv
+    from flightmix.firmware import _canned as canned
+    from flightmix.firmware._tables import firmware_pinv
 
     canned._canned.cache_clear()
     monkeypatch.setattr(canned, "_inverted", lambda i: firmware_pinv(canned.stored_table(i)))

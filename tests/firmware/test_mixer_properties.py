@@ -19,7 +19,7 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 from flightmix import Mixer, MixerError
-from flightmix.firmware import kernel
+from flightmix.firmware import _kernel as kernel
 
 N_CHANNELS = 14
 SETTINGS = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])

@@ -6,12 +6,12 @@ import numpy as np
 import pytest
 
 from flightmix import Mixer, canned_mixer
-from flightmix.alloc.saturation import FIRMWARE_SCALING, NO_SATURATION
+from flightmix.alloc._saturation import FIRMWARE_SCALING, NO_SATURATION
 from flightmix.design import design_mixer
-from flightmix.firmware.canned import CANNED_NAMES, FIXED_WING_IDS
-from flightmix.formats.flightmix_file import load_airframe
-from flightmix.model.motor import RotorModel
-from flightmix.plot.source import canned_params
+from flightmix.firmware._canned import CANNED_NAMES, FIXED_WING_IDS
+from flightmix.formats._flightmix_file import load_airframe
+from flightmix.model._motor import RotorModel
+from flightmix.plot._source import canned_params
 
 RNG = np.random.default_rng(7)
 COMMANDS = RNG.uniform(-1.5, 1.5, size=(2000, 6))

@@ -1,4 +1,4 @@
-"""flightmix.firmware.param_diff and ``flightmix diff`` on real parameter files."""
+"""flightmix.firmware._param_diff and ``flightmix diff`` on real parameter files."""
 
 from __future__ import annotations
 
@@ -8,12 +8,12 @@ from pathlib import Path
 import pytest
 
 from flightmix import cli
-from flightmix.firmware.canned import CANNED_NAMES, canned_mixer
-from flightmix.firmware.param_diff import diff_params, plan_load, push_order
-from flightmix.firmware.param_effects import same_value
-from flightmix.firmware.selection import selection_params
+from flightmix.firmware._canned import CANNED_NAMES, canned_mixer
+from flightmix.firmware._param_diff import diff_params, plan_load, push_order
+from flightmix.firmware._param_effects import same_value
+from flightmix.firmware._selection import selection_params
 from flightmix.params import load_params
-from flightmix.params.paramset import ParamSet
+from flightmix.params._paramset import ParamSet
 
 ROOT = Path(__file__).resolve().parents[2]
 QUAD_X = ROOT / "examples" / "params" / "quad_x.yaml"

@@ -14,9 +14,9 @@ import pytest
 from flightmix.cli import main
 from flightmix.design import Airframe
 from flightmix.errors import FormatError
-from flightmix.formats.convert import convert_file, convert_text, read_as
-from flightmix.formats.factors import mixer_factors
-from flightmix.formats.flightmix_file import loads_airframe
+from flightmix.formats._convert import convert_file, convert_text, read_as
+from flightmix.formats._factors import mixer_factors
+from flightmix.formats._flightmix_file import loads_airframe
 
 ROOT = Path(__file__).resolve().parents[2]
 AIRFRAMES = ROOT / "examples" / "airframes"
@@ -47,7 +47,7 @@ def _flown(af: Airframe) -> dict[int, np.ndarray]:
 
 def _convert(af: Airframe, tmp_path: Path) -> tuple[str, str, tuple[str, ...]]:
     """The airframe as flightmix file -> ArduPilot: (Lua text, .parm text, notes)."""
-    from flightmix.formats import flightmix_file
+    from flightmix.formats import _flightmix_file as flightmix_file
 
     src = tmp_path / f"{af.name}.yaml"
     src.write_text(flightmix_file.write(af, {}).text)

@@ -11,8 +11,8 @@ import pytest
 
 from flightmix.cli import main
 from flightmix.errors import FormatError
-from flightmix.formats import betaflight
-from flightmix.formats.convert import convert_text, detect, read_as
+from flightmix.formats import _betaflight as betaflight
+from flightmix.formats._convert import convert_text, detect, read_as
 
 #: A ``diff all`` as Betaflight 4.4 prints it (its header lines, sections, a non-default mixer).
 DIFF_ALL = """# diff all

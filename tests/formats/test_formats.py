@@ -14,10 +14,10 @@ from flightmix import canned_mixer, design_mixer
 from flightmix.cli import main
 from flightmix.design import Airframe
 from flightmix.errors import FlightmixError, FormatError
-from flightmix.formats import flightmix_file
-from flightmix.formats.convert import FORMATS, convert_text, detect, read_as
-from flightmix.formats.flightmix_file import loads_airframe
-from flightmix.model.airframe import AirframeError
+from flightmix.formats import _flightmix_file as flightmix_file
+from flightmix.formats._convert import FORMATS, convert_text, detect, read_as
+from flightmix.formats._flightmix_file import loads_airframe
+from flightmix.model._airframe import AirframeError
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = sorted((ROOT / "examples" / "airframes").glob("*.yaml"))
@@ -335,7 +335,7 @@ def test_uncontrollable_lift_rotors_are_refused_for_factor_formats() -> None:
 def test_designed_parameter_file_reads_back_into_the_same_mixer(
     path: Path, normalised: bool
 ) -> None:
-    from flightmix.params.paramfile import dumps_params
+    from flightmix.params._paramfile import dumps_params
 
     af = _load(path)
     if not normalised and (af.air_density != 1.225 or any(r.propeller for r in af.rotors)):

@@ -14,9 +14,9 @@ import pytest
 from flightmix import design_mixer
 from flightmix.cli import main
 from flightmix.design import Airframe
-from flightmix.formats import px4
-from flightmix.formats.convert import convert_text, read_as
-from flightmix.formats.flightmix_file import loads_airframe
+from flightmix.formats import _px4 as px4
+from flightmix.formats._convert import convert_text, read_as
+from flightmix.formats._flightmix_file import loads_airframe
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = sorted((ROOT / "examples" / "airframes").glob("*.yaml"))

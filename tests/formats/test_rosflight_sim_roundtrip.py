@@ -18,11 +18,11 @@ import yaml
 
 from flightmix.cli import main
 from flightmix.errors import FormatError
-from flightmix.formats import rosflight_sim as rs
-from flightmix.formats.convert import convert_text, read_as
-from flightmix.formats.flightmix_file import load_airframe
-from flightmix.model.constants import GRAVITY
-from flightmix.sim.vehicle import kernel_params, sim_vehicle
+from flightmix.formats import _rosflight_sim as rs
+from flightmix.formats._convert import convert_text, read_as
+from flightmix.formats._flightmix_file import load_airframe
+from flightmix.model._constants import GRAVITY
+from flightmix.sim._vehicle import kernel_params, sim_vehicle
 
 ROOT = Path(__file__).resolve().parents[2]
 DATA = ROOT / "tests" / "data" / "rosflight_sim_multirotor_dynamics.yaml"

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from flightmix.cli import main
-from flightmix.formats.thrust import (
+from flightmix.formats._thrust import (
     ardupilot_curve,
     betaflight_curve,
     fit,

@@ -14,13 +14,13 @@ import pytest
 import yaml
 
 from flightmix import Mixer, ParamSet
-from flightmix.check.context import max_thrust, motor_speed
-from flightmix.design.maths import full_scale, omega_for_voltage, voltage_for_omega
-from flightmix.firmware import kernel as k
-from flightmix.formats.flightmix_file import load_airframe, loads_airframe
-from flightmix.model.airframe import Airframe, AirframeError, Motor, Propeller, Rotor
-from flightmix.model.motor import MotorModel, RotorModel
-from flightmix.model.vehicle import vehicle_of_airframe, vehicle_of_table
+from flightmix.check._context import max_thrust, motor_speed
+from flightmix.design._maths import full_scale, omega_for_voltage, voltage_for_omega
+from flightmix.firmware import _kernel as k
+from flightmix.formats._flightmix_file import load_airframe, loads_airframe
+from flightmix.model._airframe import Airframe, AirframeError, Motor, Propeller, Rotor
+from flightmix.model._motor import MotorModel, RotorModel
+from flightmix.model._vehicle import vehicle_of_airframe, vehicle_of_table
 
 ROOT = Path(__file__).resolve().parents[2]
 AIRFRAMES = sorted((ROOT / "examples" / "airframes").glob("*.yaml"))
@@ -29,12 +29,12 @@ AIRFRAMES = sorted((ROOT / "examples" / "airframes").glob("*.yaml"))
 @pytest.mark.parametrize(
     "module_name",
     [
-        "flightmix.model.constants",
-        "flightmix.model.motor",
-        "flightmix.model.airframe",
-        "flightmix.model.vehicle",
-        "flightmix.analysis.authority",
-        "flightmix.alloc.saturation",
+        "flightmix.model._constants",
+        "flightmix.model._motor",
+        "flightmix.model._airframe",
+        "flightmix.model._vehicle",
+        "flightmix.analysis._authority",
+        "flightmix.alloc._saturation",
     ],
 )
 def test_doctests(module_name: str) -> None:

@@ -1,5 +1,5 @@
 """The one rotor model entry point (issue 23): parameters <-> :class:`RotorModel`, the one speed
-solver, and every physical constant written once, in :mod:`flightmix.model.constants`."""
+solver, and every physical constant written once, in :mod:`flightmix.model._constants`."""
 
 from __future__ import annotations
 
@@ -12,17 +12,17 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from flightmix.check.context import max_thrust as check_max_thrust
+from flightmix.check._context import max_thrust as check_max_thrust
 from flightmix.design import design_mixer
-from flightmix.firmware import kernel as k
-from flightmix.firmware.controller import max_thrust as firmware_max_thrust
-from flightmix.firmware.f32 import round_f32
-from flightmix.firmware.mixer import Mixer
-from flightmix.formats.flightmix_file import load_airframe
-from flightmix.model.constants import DEFAULT_AIR_DENSITY
-from flightmix.model.motor import ROTOR_PARAMS, MotorModel, RotorModel, steady_speed
+from flightmix.firmware import _kernel as k
+from flightmix.firmware._controller import max_thrust as firmware_max_thrust
+from flightmix.firmware._f32 import round_f32
+from flightmix.firmware._mixer import Mixer
+from flightmix.formats._flightmix_file import load_airframe
+from flightmix.model._constants import DEFAULT_AIR_DENSITY
+from flightmix.model._motor import ROTOR_PARAMS, MotorModel, RotorModel, steady_speed
 from flightmix.params import load_params
-from flightmix.params.paramset import ParamSet
+from flightmix.params._paramset import ParamSet
 
 ROOT = Path(__file__).resolve().parents[2]
 SRC = ROOT / "src" / "flightmix"
@@ -203,7 +203,7 @@ def test_one_solver_for_floats_and_arrays() -> None:
 
 
 # -- every physical constant once ---------------------------------------------------------------
-#: Values that are physical constants or firmware limits: written only in model/constants.py.
+#: Values that are physical constants or firmware limits: written only in model/_constants.py.
 CONSTANTS = (1.225, 9.80665, 9.81, 0.0254)
 #: The motor-model limit MIN_MOTOR_KV (1e-7 is also a plain float tolerance elsewhere: it counts
 #: on a line about K_V).
@@ -229,7 +229,7 @@ def _number_literals(path: Path) -> list[tuple[int, float, str]]:
 
 
 def test_physical_constants_are_written_only_in_model_constants() -> None:
-    home = SRC / "model" / "constants.py"
+    home = SRC / "model" / "_constants.py"
     stray = []
     for path in sorted(SRC.rglob("*.py")):
         if path == home:
@@ -238,7 +238,7 @@ def test_physical_constants_are_written_only_in_model_constants() -> None:
             kv_limit = math.isclose(value, KV_LIMIT, rel_tol=0.0) and _KV_LINE.search(text)
             if value in CONSTANTS or kv_limit:
                 stray.append(f"{path.relative_to(ROOT)}:{line}: {text.strip()}")
-    assert not stray, "import it from flightmix.model.constants:\n" + "\n".join(stray)
+    assert not stray, "import it from flightmix.model._constants:\n" + "\n".join(stray)
 
 
 def test_the_literal_test_finds_a_literal(tmp_path: Path) -> None:

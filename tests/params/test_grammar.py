@@ -1,5 +1,5 @@
 """One grammar for parameter files: the strict reader and check's lenient scanner read entries
-the same way (flightmix.params.grammar), and one "did you mean" helper serves every message."""
+the same way (flightmix.params._grammar), and one "did you mean" helper serves every message."""
 
 from __future__ import annotations
 
@@ -7,10 +7,10 @@ from pathlib import Path
 
 import pytest
 
-from flightmix.check.scan import scan_text
+from flightmix.check._scan import scan_text
 from flightmix.errors import ParamFileError
 from flightmix.params import loads_params
-from flightmix.params.grammar import compose_entries, read_entries
+from flightmix.params._grammar import compose_entries, read_entries
 
 SRC = Path(__file__).resolve().parents[2] / "src" / "flightmix"
 
@@ -66,7 +66,7 @@ def test_the_grammar_and_did_you_mean_are_written_once() -> None:
     for path in SRC.rglob("*.py"):
         text = path.read_text(encoding="utf-8")
         rel = path.relative_to(SRC).as_posix()
-        if rel != "params/grammar.py":
+        if rel != "params/_grammar.py":
             assert 'r"[-+]?[0-9]+"' not in text, rel
             assert "nan|inf|infinity" not in text, rel
         if rel != "textio.py":

@@ -1,4 +1,4 @@
-"""Tests of flightmix.params.paramfile: reading and writing rosflight_io parameter files."""
+"""Tests of flightmix.params._paramfile: reading and writing rosflight_io parameter files."""
 
 from __future__ import annotations
 
@@ -14,9 +14,9 @@ from hypothesis import strategies as st
 
 from flightmix.errors import OutputExistsError, ParamError, ParamFileError
 from flightmix.params import dumps_params, load_params, loads_params, save_params
-from flightmix.params.paramfile import real32_text
-from flightmix.params.paramset import ParamSet
-from flightmix.params.schema import INT32_MAX, INT32_MIN, SCHEMA
+from flightmix.params._paramfile import real32_text
+from flightmix.params._paramset import ParamSet
+from flightmix.params._schema import INT32_MAX, INT32_MIN, SCHEMA
 
 DATA = pathlib.Path(__file__).parent.parent / "data"
 EXAMPLE = DATA / "example-saved-params-vtail.yaml"

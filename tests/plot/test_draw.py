@@ -12,12 +12,12 @@ import pytest
 
 pytest.importorskip("matplotlib")
 
-from flightmix.firmware.canned import CANNED_NAMES, LAYOUTS, canned_id
-from flightmix.model.airframe import Airframe, Rotor
+from flightmix.firmware._canned import CANNED_NAMES, LAYOUTS, canned_id
+from flightmix.model._airframe import Airframe, Rotor
 from flightmix.plot import PlotError
-from flightmix.plot.draw import Drawing, figure_bytes, render, render_layout
-from flightmix.plot.geometry import airframe_layout
-from flightmix.plot.source import canned_source
+from flightmix.plot._draw import Drawing, figure_bytes, render, render_layout
+from flightmix.plot._geometry import airframe_layout
+from flightmix.plot._source import canned_source
 
 EXPECTED_ROTORS = {0: 10, 9: 1, 10: 1, **{i: len(r) for i, r in LAYOUTS.items()}}
 
@@ -193,8 +193,8 @@ def test_spin_arrows_in_the_picture_and_nose_up(
 @pytest.mark.parametrize("name", ["quad_x", "hex_tilted", "y6", "x8"])
 def test_designed_params_spin_arrows_match_the_airframe(name: str) -> None:
     from flightmix.design import design_mixer
-    from flightmix.formats.flightmix_file import load_airframe
-    from flightmix.plot.source import params_source
+    from flightmix.formats._flightmix_file import load_airframe
+    from flightmix.plot._source import params_source
 
     path = Path(__file__).resolve().parents[2] / "examples" / "airframes" / f"{name}.yaml"
     af = load_airframe(path)

@@ -7,8 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from flightmix.firmware.canned import CANNED_NAMES
-from flightmix.plot.gallery import gallery_entries, make_gallery
+from flightmix.firmware._canned import CANNED_NAMES
+from flightmix.plot._gallery import gallery_entries, make_gallery
 
 ROOT = Path(__file__).resolve().parents[2]
 AIRFRAMES = ROOT / "examples" / "airframes"

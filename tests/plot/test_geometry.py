@@ -11,11 +11,11 @@ import numpy as np
 import pytest
 
 from flightmix import Mixer, canned_mixer
-from flightmix.firmware.canned import CANNED_NAMES, LAYOUTS
-from flightmix.model.airframe import Airframe, Rotor, Surface, effectiveness
-from flightmix.params.paramset import ParamSet
+from flightmix.firmware._canned import CANNED_NAMES, LAYOUTS
+from flightmix.model._airframe import Airframe, Rotor, Surface, effectiveness
+from flightmix.params._paramset import ParamSet
 from flightmix.plot import PlotError
-from flightmix.plot.geometry import (
+from flightmix.plot._geometry import (
     NOMINAL_ARM_M,
     RotorGlyph,
     airframe_layout,
@@ -229,7 +229,7 @@ def test_airframe_layout_to_scale_with_coaxial_and_surfaces() -> None:
 
 @pytest.mark.parametrize(
     "module",
-    ["flightmix.plot.geometry", "flightmix.analysis.authority", "flightmix.plot.draw"],
+    ["flightmix.plot._geometry", "flightmix.analysis._authority", "flightmix.plot._draw"],
 )
 def test_doctests(module: str) -> None:
     result = doctest.testmod(importlib.import_module(module))
@@ -241,7 +241,7 @@ def test_table_layout_of_canned_table() -> None:
     assert [r.spin for r in layout.rotors] == ["CCW", "CW"] * 3
 
 
-# Reference section 9, written out independently of flightmix.firmware.canned.LAYOUTS:
+# Reference section 9, written out independently of flightmix.firmware._canned.LAYOUTS:
 # motor number -> (angle from the nose, clockwise, deg; spin seen from above; coaxial upper?).
 SECTION_9: dict[str, list[tuple[float, str, bool | None]]] = {
     "quad_plus": [(0, "CCW", None), (90, "CW", None), (180, "CCW", None), (270, "CW", None)],
@@ -297,7 +297,7 @@ def test_designed_params_are_drawn_like_their_airframe(name: str) -> None:
     """``flightmix design AIRFRAME`` then ``flightmix plot PARAMS``: the layout inferred from the
     physical matrix is the airframe's, to scale: hubs, discs, axes, spins (seen from above)."""
     from flightmix.design import design_mixer
-    from flightmix.formats.flightmix_file import load_airframe
+    from flightmix.formats._flightmix_file import load_airframe
 
     path = ROOT / "examples" / "airframes" / f"{name}.yaml"
     af = load_airframe(path)
@@ -320,7 +320,7 @@ def test_designed_params_are_drawn_like_their_airframe(name: str) -> None:
 
 def test_normalised_design_is_drawn_at_nominal_size() -> None:
     from flightmix.design import design_mixer
-    from flightmix.formats.flightmix_file import load_airframe
+    from flightmix.formats._flightmix_file import load_airframe
 
     af = load_airframe(ROOT / "examples" / "airframes" / "octo_x.yaml")
     layout = params_layout(design_mixer(af, normalised=True).params)

@@ -13,7 +13,7 @@ from flightmix.atomic import write_bytes_atomic
 from flightmix.cli import main
 from flightmix.errors import OutputExistsError
 from flightmix.params import save_params
-from flightmix.params.paramset import ParamSet
+from flightmix.params._paramset import ParamSet
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = ROOT / "examples"
@@ -163,7 +163,7 @@ def test_without_matplotlib(
 def test_cli_imports_without_matplotlib() -> None:
     code = (
         "import sys; sys.modules['matplotlib'] = None\n"
-        "import flightmix.cli.plot, flightmix.plot.source, flightmix.plot.draw\n"
+        "import flightmix.cli._plot, flightmix.plot._source, flightmix.plot._draw\n"
         "from flightmix.cli import main\n"
         "raise SystemExit(main(['plot', 'quad_x', '-o', 'never.png']))\n"
     )
@@ -263,8 +263,8 @@ def test_bad_sources_and_outputs_one_line_exit_2(
 
 def test_importing_the_cli_does_not_import_matplotlib() -> None:
     code = (
-        "import flightmix.cli, sys; import flightmix.cli.plot\n"
-        "import flightmix.plot.source, flightmix.plot.draw, flightmix.plot.gallery\n"
+        "import flightmix.cli, sys; import flightmix.cli._plot\n"
+        "import flightmix.plot._source, flightmix.plot._draw, flightmix.plot._gallery\n"
         "try:\n"
         "    flightmix.cli.main(['plot', '--help'])  # builds the parser, prints the help\n"
         "except SystemExit:\n"

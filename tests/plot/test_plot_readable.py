@@ -15,17 +15,17 @@ import pytest
 
 pytest.importorskip("matplotlib")
 
-from flightmix.analysis.allocation import analyse, collective_for, vehicle_of_source
+from flightmix.analysis._allocation import analyse, collective_for, vehicle_of_source
 from flightmix.design import design_mixer
-from flightmix.formats.flightmix_file import load_airframe
-from flightmix.plot.authority_set import (
+from flightmix.formats._flightmix_file import load_airframe
+from flightmix.plot._authority_set import (
     coinciding_groups,
     render_attainable,
     stretch_of,
 )
-from flightmix.plot.draw import render
-from flightmix.plot.sim_trace import event_tags, trace_figure
-from flightmix.plot.source import load_source, params_source
+from flightmix.plot._draw import render
+from flightmix.plot._sim_trace import event_tags, trace_figure
+from flightmix.plot._source import load_source, params_source
 
 ROOT = Path(__file__).resolve().parents[2]
 AIRFRAMES = ROOT / "examples" / "airframes"
@@ -169,7 +169,7 @@ def test_the_pixel_count_sees_a_hidden_outline(hex_authority: Any) -> None:
     """The measurement can fail: the same outlines drawn solid, one over the other, hide all
     colours but the last."""
     result, _ = hex_authority
-    from flightmix.plot.draw import new_figure
+    from flightmix.plot._draw import new_figure
 
     fig = new_figure(6.0, 5.0)
     ax = fig.add_subplot(1, 1, 1)
@@ -223,8 +223,8 @@ def test_quad_x_all_five_coincide_in_every_section() -> None:
 # -- flightmix sim --plot -----------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def failure_flight() -> Any:
-    from flightmix.sim.loop import simulate
-    from flightmix.sim.scenario import builtin_scenario
+    from flightmix.sim._loop import simulate
+    from flightmix.sim._scenario import builtin_scenario
 
     af = load_airframe(AIRFRAMES / "hex_x.yaml")
     scenario = dataclasses.replace(builtin_scenario("motor-failure"), duration_s=3.2)

@@ -10,12 +10,12 @@ import numpy as np
 import pytest
 
 from flightmix.design import Airframe, AirframeError, design_mixer
-from flightmix.design.maths import GRAVITY
-from flightmix.formats.flightmix_file import load_airframe, loads_airframe
-from flightmix.model.vehicle import Vehicle
+from flightmix.design._maths import GRAVITY
+from flightmix.formats._flightmix_file import load_airframe, loads_airframe
+from flightmix.model._vehicle import Vehicle
+from flightmix.sim import _physics as ph
 from flightmix.sim import builtin_scenario, kernel_params, sim_vehicle, simulate
-from flightmix.sim import physics as ph
-from flightmix.sim.scenario import Event, InitialState, Scenario
+from flightmix.sim._scenario import Event, InitialState, Scenario
 
 ROOT = Path(__file__).resolve().parents[2]
 AIRFRAMES = ROOT / "examples" / "airframes"

@@ -1,11 +1,11 @@
-"""The simulator's attitude conversions (flightmix.sim.attitude) are scipy's Rotation, Z-Y-X."""
+"""The simulator's attitude conversions (flightmix.sim._attitude) are scipy's Rotation, Z-Y-X."""
 
 from __future__ import annotations
 
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from flightmix.sim.attitude import (
+from flightmix.sim._attitude import (
     euler_from_quaternion,
     euler_into,
     quaternion_from_euler,

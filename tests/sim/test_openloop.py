@@ -20,11 +20,11 @@ import pytest
 
 from flightmix.cli import main
 from flightmix.errors import SimError
-from flightmix.formats.flightmix_file import load_airframe
-from flightmix.sim import physics as ph
-from flightmix.sim.openloop import STEP_S, OpenLoop, raw_from_pwm, replay_outputs
-from flightmix.sim.trace import trace_columns
-from flightmix.sim.vehicle import kernel_params, sim_vehicle
+from flightmix.formats._flightmix_file import load_airframe
+from flightmix.sim import _physics as ph
+from flightmix.sim._openloop import STEP_S, OpenLoop, raw_from_pwm, replay_outputs
+from flightmix.sim._trace import trace_columns
+from flightmix.sim._vehicle import kernel_params, sim_vehicle
 
 ROOT = Path(__file__).resolve().parents[2]
 DATA = ROOT / "tests" / "data"
@@ -376,7 +376,7 @@ def test_cli_malformed_row_after_blank_lines_and_many_blocks(
 ) -> None:
     """A log read in many blocks (1 kB each) with blank lines: the bad row is named by its row
     and its line, and every good block before it was replayed in order."""
-    import flightmix.logs.readers as readers
+    import flightmix.logs._readers as readers
 
     monkeypatch.setattr(readers, "CSV_BLOCK_BYTES", 1024)
     rows = [f"{0.0025 * i:.4f},1500,1500,1500,1500" for i in range(400)]

@@ -22,12 +22,12 @@ import yaml
 
 from flightmix.design import Airframe
 from flightmix.errors import AirframeError
-from flightmix.formats import rosflight_sim as rs
-from flightmix.formats.flightmix_file import dumps_airframe, loads_airframe
-from flightmix.model.constants import GRAVITY
-from flightmix.model.vehicle import Vehicle
-from flightmix.sim import physics as ph
-from flightmix.sim.vehicle import kernel_params, sim_vehicle
+from flightmix.formats import _rosflight_sim as rs
+from flightmix.formats._flightmix_file import dumps_airframe, loads_airframe
+from flightmix.model._constants import GRAVITY
+from flightmix.model._vehicle import Vehicle
+from flightmix.sim import _physics as ph
+from flightmix.sim._vehicle import kernel_params, sim_vehicle
 
 DATA = Path(__file__).resolve().parents[1] / "data" / "rosflight_sim_multirotor_dynamics.yaml"
 
@@ -321,9 +321,9 @@ def test_ground_effect_that_grows_away_from_the_ground_is_warned(shipped: Airfra
 _SCRIPT = """
 import json, math, sys
 import numpy as np
-from flightmix.formats import rosflight_sim as rs
-from flightmix.sim import physics as ph
-from flightmix.sim.vehicle import kernel_params, sim_vehicle
+from flightmix.formats import _rosflight_sim as rs
+from flightmix.sim import _physics as ph
+from flightmix.sim._vehicle import kernel_params, sim_vehicle
 af = rs.read(open(sys.argv[1]).read(), "f", "f").airframe.checked()
 veh = sim_vehicle(af)
 x = np.zeros(17); x[2] = -0.4; x[3:6] = (3.0, -1.0, -4.0)

@@ -15,15 +15,15 @@ import pytest
 
 from flightmix.cli import main
 from flightmix.design import Airframe, AirframeError, design_mixer
-from flightmix.design.maths import GRAVITY, omega_for_voltage
+from flightmix.design._maths import GRAVITY, omega_for_voltage
 from flightmix.errors import FlightmixError, ScenarioError, SimError
-from flightmix.formats.flightmix_file import load_airframe
-from flightmix.params.paramset import ParamSet
+from flightmix.formats._flightmix_file import load_airframe
+from flightmix.params._paramset import ParamSet
 from flightmix.sim import Scenario, builtin_scenario, sim_vehicle, simulate
-from flightmix.sim import physics as ph
-from flightmix.sim.scenario import InitialState
-from flightmix.sim.scenario_file import load_scenario, loads_scenario
-from flightmix.sim.trace import trace_columns
+from flightmix.sim import _physics as ph
+from flightmix.sim._scenario import InitialState
+from flightmix.sim._scenario_file import load_scenario, loads_scenario
+from flightmix.sim._trace import trace_columns
 
 ROOT = Path(__file__).resolve().parents[2]
 AIRFRAMES = ROOT / "examples" / "airframes"
@@ -396,14 +396,14 @@ def test_cli_plot(quad_params: Path, tmp_path: Path) -> None:
 
 # -- Monte-Carlo -------------------------------------------------------------------------------
 def test_monte_carlo_is_reproducible(quad: Airframe) -> None:
-    from flightmix.sim.montecarlo import Variation, monte_carlo
+    from flightmix.sim._montecarlo import Variation, monte_carlo
 
     sc = builtin_scenario("hover").with_duration(2.0)
     params = _params(quad).updated(TUNED)
     a = monte_carlo(params, quad, sc, 4, workers=1, seed=3)
     b = monte_carlo(params, quad, sc, 4, workers=2, seed=3)
     assert a == b and a.fraction == 1.0
-    from flightmix.params.schema import SCHEMA
+    from flightmix.params._schema import SCHEMA
 
     firmware_gains = {n: s.default for n, s in SCHEMA.items() if n.startswith("PID_")}
     soft = monte_carlo(_params(quad).updated(firmware_gains), quad, sc, 4, workers=1, seed=3)
@@ -423,8 +423,8 @@ def test_monte_carlo_flies_the_allocator_asked_for(
     quad: Airframe, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     """``allocator=`` is passed to every flight, and an unknown name is refused at once."""
-    import flightmix.sim.montecarlo as mc_module
-    from flightmix.sim.montecarlo import monte_carlo
+    import flightmix.sim._montecarlo as mc_module
+    from flightmix.sim._montecarlo import monte_carlo
 
     sc = builtin_scenario("hover").with_duration(1.0)
     params = _params(quad).updated(TUNED)

@@ -9,16 +9,16 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from flightmix.alloc.strategies import STRATEGY_NAMES
-from flightmix.analysis.allocation import vehicle_of_params
+from flightmix.alloc._strategies import STRATEGY_NAMES
+from flightmix.analysis._allocation import vehicle_of_params
 from flightmix.cli import main
 from flightmix.design import Airframe, design_mixer
 from flightmix.errors import SimError
-from flightmix.formats.flightmix_file import load_airframe
+from flightmix.formats._flightmix_file import load_airframe
 from flightmix.params import save_params
-from flightmix.params.paramset import ParamSet
+from flightmix.params._paramset import ParamSet
 from flightmix.sim import Event, Scenario, builtin_scenario, simulate
-from flightmix.sim.scenario import motor_failure
+from flightmix.sim._scenario import motor_failure
 
 ROOT = Path(__file__).resolve().parents[2]
 AIRFRAMES = ROOT / "examples" / "airframes"

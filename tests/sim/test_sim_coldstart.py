@@ -13,9 +13,9 @@ import numpy as np
 import pytest
 
 from flightmix import jit
-from flightmix.formats.flightmix_file import load_airframe
-from flightmix.sim import physics as ph
-from flightmix.sim.vehicle import sim_vehicle
+from flightmix.formats._flightmix_file import load_airframe
+from flightmix.sim import _physics as ph
+from flightmix.sim._vehicle import sim_vehicle
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -26,11 +26,11 @@ def test_the_thrust_table_does_not_load_numba() -> None:
         "import sys\n"
         "from flightmix import jit\n"
         "from flightmix.design import design_mixer\n"
-        "from flightmix.formats.flightmix_file import load_airframe\n"
-        "from flightmix.firmware.mixer import Mixer\n"
-        "from flightmix.sim import loop\n"
-        "from flightmix.sim.board import board_controller\n"
-        "from flightmix.sim.vehicle import sim_vehicle\n"
+        "from flightmix.formats._flightmix_file import load_airframe\n"
+        "from flightmix.firmware._mixer import Mixer\n"
+        "from flightmix.sim import _loop as loop\n"
+        "from flightmix.sim._board import board_controller\n"
+        "from flightmix.sim._vehicle import sim_vehicle\n"
         f"af = load_airframe({str(ROOT / 'examples/airframes/quad_x.yaml')!r})\n"
         "params = design_mixer(af).params\n"
         "veh = sim_vehicle(af)\n"

@@ -11,10 +11,10 @@ import pytest
 
 from flightmix.cli import main
 from flightmix.design import Airframe, design_mixer
-from flightmix.firmware.mixer import Mixer
-from flightmix.formats.flightmix_file import load_airframe
+from flightmix.firmware._mixer import Mixer
+from flightmix.formats._flightmix_file import load_airframe
 from flightmix.params import save_params
-from flightmix.params.paramset import ParamSet
+from flightmix.params._paramset import ParamSet
 from flightmix.sim import builtin_scenario, simulate
 
 AIRFRAMES = Path(__file__).resolve().parents[2] / "examples" / "airframes"

@@ -18,20 +18,20 @@ import pytest
 from flightmix.cli import main
 from flightmix.design import Airframe, design_mixer
 from flightmix.errors import ScenarioError
-from flightmix.firmware.mixer import Mixer
-from flightmix.formats import rosflight_sim as rs
-from flightmix.formats.flightmix_file import load_airframe
-from flightmix.params.paramset import ParamSet
+from flightmix.firmware._mixer import Mixer
+from flightmix.formats import _rosflight_sim as rs
+from flightmix.formats._flightmix_file import load_airframe
+from flightmix.params._paramset import ParamSet
+from flightmix.sim import _physics as ph
 from flightmix.sim import builtin_scenario, sim_vehicle, simulate
-from flightmix.sim import physics as ph
-from flightmix.sim.scenario import (
+from flightmix.sim._scenario import (
     NEUTRAL_RC_US,
     Event,
     Scenario,
     air_density_at,
     passthrough,
 )
-from flightmix.sim.scenario_file import loads_scenario
+from flightmix.sim._scenario_file import loads_scenario
 
 ROOT = Path(__file__).resolve().parents[2]
 DATA = ROOT / "tests" / "data" / "rosflight_sim_multirotor_dynamics.yaml"

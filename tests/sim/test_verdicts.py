@@ -19,12 +19,12 @@ import pytest
 from flightmix.cli import main
 from flightmix.design import design_mixer
 from flightmix.errors import ScenarioError
-from flightmix.formats.flightmix_file import load_airframe, loads_airframe
+from flightmix.formats._flightmix_file import load_airframe, loads_airframe
 from flightmix.params import save_params
 from flightmix.sim import Event, Scenario, builtin_scenario, simulate
-from flightmix.sim.montecarlo import monte_carlo, variant_seed
-from flightmix.sim.preflight import check_scenario_fits, preflight
-from flightmix.sim.verdict import VERDICTS, held_max
+from flightmix.sim._montecarlo import monte_carlo, variant_seed
+from flightmix.sim._preflight import check_scenario_fits, preflight
+from flightmix.sim._verdict import VERDICTS, held_max
 
 ROOT = Path(__file__).resolve().parents[2]
 AIRFRAMES = ROOT / "examples" / "airframes"

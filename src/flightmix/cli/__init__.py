@@ -1,7 +1,7 @@
 """The ``flightmix`` command line: parse, call the library, render text, JSON or files.
 
-One module per subcommand (:mod:`flightmix.cli.show`, ``params``, ``mix``, ``design``, ``check``,
-``plot``), each with ``add_parser(subparsers)``; what they share is in :mod:`flightmix.cli.common`.
+One module per subcommand (:mod:`flightmix.cli._show`, ``params``, ``mix``, ``design``, ``check``,
+``plot``), each with ``add_parser(subparsers)``; what they share is in :mod:`flightmix.cli._common`.
 Building the parser imports only the standard library and light modules: the library (numpy,
 numba, matplotlib) is imported by each subcommand's ``run``, so ``flightmix --help`` is fast.
 
@@ -19,7 +19,7 @@ from collections.abc import Sequence
 from typing import Any
 
 from flightmix import __version__
-from flightmix.cli.common import (
+from flightmix.cli._common import (
     ArgumentParser,
     dumps_json,
     fail,
@@ -43,19 +43,19 @@ __all__ = [
 #: ``add_parser(subparsers)`` (adding a parser whose defaults set ``run`` to a function
 #: ``(args) -> exit code``). Imported only to build the CLI; keep their top-level imports light.
 PLUGIN_MODULES: tuple[str, ...] = (
-    "flightmix.cli.show",
-    "flightmix.cli.params",
-    "flightmix.cli.mix",
-    "flightmix.cli.design",
-    "flightmix.cli.check",
-    "flightmix.cli.plot",
-    "flightmix.cli.diff",
-    "flightmix.cli.convert",
-    "flightmix.cli.authority",
-    "flightmix.cli.control",
-    "flightmix.cli.sim",
-    "flightmix.cli.board",
-    "flightmix.cli.warmup",
+    "flightmix.cli._show",
+    "flightmix.cli._params",
+    "flightmix.cli._mix",
+    "flightmix.cli._design",
+    "flightmix.cli._check",
+    "flightmix.cli._plot",
+    "flightmix.cli._diff",
+    "flightmix.cli._convert",
+    "flightmix.cli._authority",
+    "flightmix.cli._control",
+    "flightmix.cli._sim",
+    "flightmix.cli._board",
+    "flightmix.cli._warmup",
 )
 
 
@@ -173,7 +173,7 @@ def _main(argv: Sequence[str] | None, flag: InterruptFlag) -> int:
     sys.stderr = held
     previous_hook = sys.unraisablehook
     from flightmix import jit
-    from flightmix.cli.common import CompileNotes
+    from flightmix.cli._common import CompileNotes
 
     notes = CompileNotes(held, real_stderr)
     previous_observer = jit.set_compile_observer(notes)

@@ -1,4 +1,4 @@
-"""The rotor model behind a PX4 parameter file (:mod:`flightmix.formats.px4`): PX4 holds only
+"""The rotor model behind a PX4 parameter file (:mod:`flightmix.formats._px4`): PX4 holds only
 each rotor's thrust at full command (``CA_ROTORn_CT``, N) and torque/thrust (``CA_ROTORn_KM``,
 m). Reading takes the motor, propeller and battery from the comment line flightmix writes when
 they give the file's CT and KM, else invents them so that they do.
@@ -9,9 +9,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 
-from flightmix.model.airframe import Motor, Propeller
-from flightmix.model.constants import DEFAULT_AIR_DENSITY
-from flightmix.model.motor import RotorModel
+from flightmix.model import DEFAULT_AIR_DENSITY, Motor, Propeller, RotorModel
 
 __all__ = [
     "INVENTED_BATTERY_V",
@@ -69,7 +67,7 @@ def _comment_model(text: str) -> dict[str, float] | None:
 
 def full_thrust(prop: Propeller, motor: Motor, rho: float, volts: float) -> float:
     """Thrust (N) of one rotor at full command: ``kT Omega_max^2`` at ``volts``
-    (flightmix's rotor model, :mod:`flightmix.model.motor`): PX4's ``CA_ROTORn_CT``."""
+    (flightmix's rotor model, :mod:`flightmix.model._motor`): PX4's ``CA_ROTORn_CT``."""
     omega = RotorModel.of(prop, motor, rho).omega(volts)
     return prop.thrust_gain(rho) * omega * omega
 

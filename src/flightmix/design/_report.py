@@ -1,0 +1,557 @@
+"""The design report: what :func:`~flightmix.design.design_mixer` found, as text and JSON.
+
+:class:`DesignReport` is a view of a :class:`~flightmix.design.Design` (it holds nothing of its
+own); :class:`HoverReport` and :class:`ThrustReport` are the figures the pipeline computes.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from flightmix.analysis import AxisAuthority
+from flightmix.design._gains import gains_json, gains_section
+from flightmix.design._maths import Controllability
+from flightmix.firmware import MixerTable, format_matrix
+from flightmix.model import AXIS_NAMES, GRAVITY, INPUT_LABELS
+from flightmix.model import WRENCH_AXES as AXES
+from flightmix.params import N_MIXER_OUTPUTS
+
+if TYPE_CHECKING:  # pragma: no cover
+    from flightmix.design._design import Design
+
+__all__ = ["DesignReport", "Failure", "HoverReport", "ThrustReport"]
+
+
+@dataclass(frozen=True)
+class HoverReport:
+    """Hover at the vehicle mass, through flightmix's firmware-equivalent mixer.
+
+    Attributes
+    ----------
+    command
+        The mixer command ``u`` (6,): ``[0, 0, -m g, 0, 0, 0]`` in N (physical), or ``-m g``
+        over the Fz unit (normalised).
+    raw, pwm_us
+        The board's raw output (throttle for motors, servo position in [0, 1]) and pulse width of
+        each actuator, rotors first.
+    omega_rad_s, thrust_n
+        Speed and thrust of each rotor from the motor model at that throttle (the rotor's own
+        motor and propeller), at full battery voltage.
+    wrench
+        The resulting wrench (6,), N and N m.
+    weight_n
+        ``m g``.
+    thrust_error
+        ``|force + weight| / weight`` (relative): 0 when the thrust holds the vehicle exactly.
+    saturated
+        The firmware scaled the motors down (an output above 1).
+    at_idle
+        Rotors the hover needs below the idle throttle (or negative), which the firmware raises
+        to idle: the hover is then not what was asked.
+    idling
+        Rotors the hover does not use (e.g. a quadplane's pusher): they turn at idle
+        (ARM_SPIN_MOTORS) and their share of attitude commands around hover is lost.
+    """
+
+    command: tuple[float, ...]
+    raw: tuple[float, ...]
+    pwm_us: tuple[int, ...]
+    omega_rad_s: tuple[float, ...]
+    thrust_n: tuple[float, ...]
+    wrench: tuple[float, ...]
+    weight_n: float
+    thrust_error: float
+    saturated: bool
+    at_idle: tuple[str, ...]
+    idling: tuple[str, ...] = ()
+
+    @property
+    def feasible(self) -> bool:
+        """Every motor within (idle, 1) and no saturation scaling."""
+        return not self.saturated and not self.at_idle
+
+
+def balance_text(wrench: Sequence[float], weight_n: float) -> str:
+    """The hover's force balance as the error figure is computed: ``|F + W| / |W|`` over all
+    three force axes, so a horizontal force (an idling pusher's) is named beside the vertical
+    balance rather than hidden in it.
+
+    >>> balance_text([0.0, 0.0, -10.0, 0.0, 0.0, 0.0], 10.0)
+    'thrust up 10 N for a weight of 10 N (force error 0 % of the weight)'
+    >>> balance_text([0.5, 0.0, -10.0, 0.0, 0.0, 0.0], 10.0).split("), ")[1]
+    'horizontal force 0.5 N (Fx 0.5 N, Fy 0 N): force error 5 % of the weight'
+    """
+    fx, fy, fz = (float(x) for x in wrench[:3])
+    up = -fz
+    vertical = abs(up - weight_n) / weight_n
+    horizontal = math.hypot(fx, fy)
+    total = math.sqrt(fx * fx + fy * fy + (up - weight_n) ** 2) / weight_n
+    head = f"thrust up {up:.5g} N for a weight of {weight_n:.5g} N"
+    if horizontal <= 1e-6 * weight_n:
+        return f"{head} (force error {100 * total:.3g} % of the weight)"
+    return (
+        f"{head} (vertical error {100 * vertical:.3g} %), horizontal force {horizontal:.4g} N "
+        f"(Fx {fx:.4g} N, Fy {fy:.4g} N): force error {100 * total:.3g} % of the weight"
+    )
+
+
+@dataclass(frozen=True)
+class ThrustReport:
+    """Maximum thrust at full battery voltage: per rotor (N), total, upward total,
+    thrust-to-weight (upward over ``m g``) and the firmware's throttle scale
+    ``NUM_MOTORS * T_max`` (section 5; what full RC throttle means with ``USE_MOTOR_PARAM = 1``
+    before ``RC_MAX_THR``)."""
+
+    per_rotor_n: tuple[float, ...]
+    total_n: float
+    upward_n: float
+    thrust_to_weight: float
+    firmware_throttle_scale_n: float
+
+
+@dataclass(frozen=True)
+class Failure:
+    """What a degraded design (``flightmix design --failed/--give-up/--inverse``, see
+    :func:`flightmix.design.redesigned`) was made for, for its report.
+
+    Attributes
+    ----------
+    failed
+        ``(label, output)`` of each failed rotor (no longer in the design's actuators; its
+        output is AUX, undriven).
+    give_up
+        The axes left uncontrolled (``("Qz",)``).
+    inverse
+        ``pinv`` or ``max-authority``.
+    notes
+        The verdict and figures of the redesign (one line each).
+    """
+
+    failed: tuple[tuple[str, int], ...] = ()
+    give_up: tuple[str, ...] = ()
+    inverse: str = "pinv"
+    notes: tuple[str, ...] = ()
+
+    def describe(self, n_rotors: int) -> str:
+        """One line: what the design is for.
+
+        >>> for part in Failure((("rotor0", 0),), ("Qz",)).describe(5).split("; "):
+        ...     print(part)
+        degraded design: rotor0 (out 0) failed (output AUX, not driven)
+        the mixer of the 5 rotors left
+        Qz given up (not controlled: the vehicle will spin)
+        """
+        parts = []
+        if self.failed:
+            gone = ", ".join(f"{label} (out {out})" for label, out in self.failed)
+            parts.append(f"{gone} failed (output AUX, not driven)")
+            parts.append(f"the mixer of the {n_rotors} rotors left")
+        if self.give_up:
+            parts.append(
+                f"{', '.join(self.give_up)} given up (not controlled: the vehicle will spin)"
+            )
+        if self.inverse != "pinv":
+            parts.append(f"{self.inverse} inverse")
+        head = "degraded design" if self.failed or self.give_up else "redesigned mixer"
+        return f"{head}: {'; '.join(parts)}"
+
+
+class DesignReport:
+    """What :func:`design_mixer` found, rendered: :meth:`text` and :meth:`to_dict`.
+
+    A view of a :class:`~flightmix.design.Design`: every attribute is the design's. With a
+    ``failure`` it is a degraded design's report and says what it was made for.
+    """
+
+    def __init__(self, design: Design, failure: Failure | None = None) -> None:
+        self.design = design
+        self.failure = failure
+
+    @property
+    def name(self) -> str:
+        """The airframe's name."""
+        return self.design.airframe.name
+
+    @property
+    def source(self) -> str | None:
+        """The airframe file."""
+        return self.design.airframe.source
+
+    @property
+    def normalised(self) -> bool:
+        """Normalised form (``USE_MOTOR_PARAM = 0``)."""
+        return self.design.normalised
+
+    @property
+    def secondary(self) -> bool:
+        """The secondary mixer."""
+        return self.design.secondary
+
+    @property
+    def actuators(self) -> tuple[dict[str, Any], ...]:
+        """One description per actuator."""
+        return self.design.actuators
+
+    @property
+    def effectiveness(self) -> NDArray[np.float64]:
+        """Physical effectiveness (6, n)."""
+        return self.design.effectiveness
+
+    @property
+    def normalised_effectiveness(self) -> NDArray[np.float64]:
+        """Normalised effectiveness (6, n)."""
+        return self.design.normalised_effectiveness
+
+    @property
+    def units(self) -> tuple[float, ...]:
+        """Axis units U (6,)."""
+        return tuple(float(u) for u in self.design.units)
+
+    @property
+    def table(self) -> MixerTable:
+        """The mixer table."""
+        return self.design.table
+
+    @property
+    def controllability(self) -> Controllability:
+        """Rank, condition numbers, controlled axes."""
+        return self.design.controllability
+
+    @property
+    def hover(self) -> HoverReport | None:
+        """Hover at the vehicle mass."""
+        return self.design.hover
+
+    @property
+    def hover_note(self) -> str | None:
+        """A remark about hover."""
+        return self.design.hover_note
+
+    @property
+    def thrust(self) -> ThrustReport | None:
+        """Maximum thrust."""
+        return self.design.thrust
+
+    @property
+    def authority(self) -> tuple[AxisAuthority, ...]:
+        """Torque authority per axis."""
+        return self.design.authority
+
+    @property
+    def authority_at(self) -> str:
+        """Where the authority was taken."""
+        return self.design.authority_at
+
+    @property
+    def authority_note(self) -> str | None:
+        """A remark about the authority."""
+        return self.design.authority_note
+
+    @property
+    def parameter_count(self) -> int:
+        """How many parameters the design writes."""
+        return len(self.design.params)
+
+    @property
+    def warnings(self) -> tuple[str, ...]:
+        """Everything worth knowing before flying."""
+        return self.design.warnings
+
+    # -- text -----------------------------------------------------------------------------------
+    def text(self, *, with_warnings: bool = True) -> str:
+        """The report as readable text; its warnings at the end unless ``with_warnings`` is
+        false (the command line prints them on stderr instead, once)."""
+        lines: list[str] = []
+        slot = "secondary" if self.secondary else "primary"
+        form = (
+            "normalised units (USE_MOTOR_PARAM = 0, like the canned mixers)"
+            if self.normalised
+            else "physical units (USE_MOTOR_PARAM = 1: N and N m in, Omega^2 to the motors)"
+        )
+        src = f" ({self.source})" if self.source else ""
+        lines.append(f"airframe {self.name}{src}: custom {slot} mixer, {form}")
+        fail = self.failure
+        if fail is not None:
+            n_rotors = sum(1 for a in self.actuators if a["kind"] == "rotor")
+            lines.append(fail.describe(n_rotors))
+        lines.append("")
+        lines.append("actuators:")
+        width = max([10] + [len(a["label"]) for a in self.actuators])
+        for a in self.actuators:
+            where = (
+                f"  {a['label']:<{width}} out{a['output']} {a['type']:<5} {a['pwm_rate_hz']:g} Hz"
+            )
+            if a["kind"] == "rotor":
+                pos = ", ".join(f"{x:g}" for x in a["position_m"])
+                axis = ", ".join(f"{x:.4g}" for x in a["axis"])
+                where += f"  {a['spin']:<3} at ({pos}) m, thrust axis ({axis})"
+            else:
+                tq = ", ".join(f"{x:g}" for x in a["torque_per_unit"])
+                fc = ", ".join(f"{x:g}" for x in a["force_per_unit"])
+                where += f"  torque ({tq}) N m, force ({fc}) N per unit"
+            lines.append(where)
+        for label, out in () if fail is None else fail.failed:
+            lines.append(f"  {label:<{width}} out{out} FAILED: not driven (output type aux)")
+        cols = [f"out{a['output']}" for a in self.actuators]
+        lines.append("")
+        lines.append(
+            "effectiveness (wrench per unit command: per Omega^2 in rad^2/s^2 for rotors, "
+            "per unit deflection for servos; N and N m):"
+        )
+        lines.append(_indent(format_matrix(self.effectiveness, AXES, cols, digits=5)))
+        units = ", ".join(f"{a} {u:.5g}" for a, u in zip(AXES, self.units, strict=True))
+        lines.append(
+            "normalised effectiveness (unit free; 1 = full range of an actuator; axis units "
+            f"N or N m: {units}):"
+        )
+        lines.append(_indent(format_matrix(self.normalised_effectiveness, AXES, cols, digits=5)))
+        prefix = "SEC" if self.secondary else "PRI"
+        unit = (
+            "throttle fraction per unit command"
+            if self.normalised
+            else "Omega^2 per N or N m for motors, deflection per N m for servos"
+        )
+        lines.append("")
+        lines.append(f"mixer ({prefix}_MIXER_a_b: rows are inputs, columns outputs; {unit}):")
+        all_cols = [f"out{i}" for i in range(N_MIXER_OUTPUTS)]
+        lines.append(
+            _indent(
+                format_matrix(
+                    self.table.matrix[:6],
+                    INPUT_LABELS[:6],
+                    all_cols,
+                    digits=7,
+                    header_rows=[
+                        ("type", [t.label for t in self.table.output_types]),
+                        ("Hz", [f"{r:g}" for r in self.table.pwm_rate_hz]),
+                    ],
+                )
+            )
+        )
+        lines.append("  (inputs u6..u9 and unused outputs are 0)")
+        lines.append("")
+        lines.extend(self._controllability_lines())
+        lines.append("")
+        lines.extend(self._hover_lines())
+        if self.authority:
+            lines.append("")
+            lines.append(
+                f"torque authority at {self.authority_at}, until an actuator leaves its range"
+                + (f" ({self.authority_note})" if self.authority_note else "")
+                + ":"
+            )
+            for auth in self.authority:
+                if auth.negative_nm is None or auth.positive_nm is None:
+                    lines.append(f"  {auth.axis}  not controlled")
+                    continue
+                lo, hi = auth.limits
+                lines.append(
+                    f"  {auth.axis}  {auth.negative_nm:+.4g} .. {auth.positive_nm:+.4g} N m"
+                    f"  (limited by {lo or '-'} / {hi or '-'})"
+                )
+        if fail is not None and fail.notes:
+            lines.append("")
+            lines.append("verdict of the redesign:")
+            lines.extend(f"  {n}" for n in fail.notes)
+        lines.extend(gains_section(self.design))
+        lines.append("")
+        lines.append(f"{self.parameter_count} parameters")
+        if self.warnings and with_warnings:
+            lines.append("")
+            lines.append("warnings:")
+            lines.extend(f"  {w}" for w in self.warnings)
+        return "\n".join(lines)
+
+    def _controllability_lines(self) -> list[str]:
+        c = self.controllability
+        out = [
+            f"controllability: rank {c.rank} of 6; condition number {c.condition_number:.4g} "
+            f"(normalised), {c.physical_condition_number:.4g} (physical units)"
+        ]
+        out.append(f"  controlled: {', '.join(c.controlled) or 'none'}")
+        given = () if self.failure is None else self.failure.give_up
+        if any(a in c.uncontrolled for a in given):
+            names = ", ".join(f"{a} ({AXIS_NAMES[AXES.index(a)]})" for a in given)
+            flags = " ".join(f"--give-up {a}" for a in given)
+            out.append(
+                f"  not controlled: {names}: given up ({flags}): the mixer ignores these "
+                "inputs; the vehicle will spin"
+            )
+        lost = [a for a in c.uncontrolled if a not in given]
+        if lost:
+            names = ", ".join(f"{a} ({AXIS_NAMES[AXES.index(a)]})" for a in lost)
+            out.append(
+                f"  not controlled: {names}: no actuator acts on these axes; the mixer "
+                "ignores these inputs"
+            )
+        if c.coupled:
+            out.append(
+                f"  coupled: {', '.join(c.coupled)}: only reachable together with other axes; "
+                "commands are approximated in the least-squares sense"
+            )
+        out.append(
+            "  effectiveness x mixer = identity on the controlled axes "
+            f"(largest error {c.identity_error:.2g})"
+        )
+        return out
+
+    def _hover_lines(self) -> list[str]:
+        h = self.hover
+        out: list[str] = []
+        if h is None:
+            out.append(f"hover: {self.hover_note or 'not computed'}")
+        else:
+            mass = h.weight_n / GRAVITY
+            out.append(
+                f"hover at {mass:g} kg ({h.weight_n:.4g} N), through the firmware-equivalent "
+                f"mixer, u = [{', '.join(f'{x:.6g}' for x in h.command)}]:"
+            )
+            rows = [("", ["out", "throttle", "pwm_us", "rad/s", "thrust N"])]
+            rotors = [a for a in self.actuators if a["kind"] == "rotor"]
+            for i, a in enumerate(rotors):
+                rows.append(
+                    (
+                        a["label"],
+                        [
+                            str(a["output"]),
+                            f"{h.raw[i]:.4f}",
+                            str(h.pwm_us[i]),
+                            f"{h.omega_rad_s[i]:.1f}",
+                            f"{h.thrust_n[i]:.4g}",
+                        ],
+                    )
+                )
+            table = "\n".join(
+                "  " + label.ljust(10) + "".join(c.rjust(10) for c in cells)
+                for label, cells in rows
+            )
+            out.append(table)
+            out.append(
+                "  "
+                + balance_text(h.wrench, h.weight_n)
+                + ("; motors SATURATE" if h.saturated else "")
+                + (f"; held at idle: {', '.join(h.at_idle)}" if h.at_idle else "")
+                + (f"; idling (not used to hover): {', '.join(h.idling)}" if h.idling else "")
+            )
+            if self.hover_note:
+                out.append(f"  {self.hover_note}")
+        t = self.thrust
+        if t is not None:
+            out.append(
+                f"maximum thrust (full battery): {t.total_n:.4g} N in all, {t.upward_n:.4g} N "
+                f"upward (thrust/weight {t.thrust_to_weight:.3g}); per rotor "
+                + ", ".join(f"{x:.4g}" for x in t.per_rotor_n)
+                + " N"
+            )
+            out.append(
+                "  firmware throttle scale NUM_MOTORS x T_max = "
+                f"{t.firmware_throttle_scale_n:.4g} N (full RC throttle with USE_MOTOR_PARAM = 1,"
+                " times RC_MAX_THR)"
+            )
+        return out
+
+    # -- JSON -----------------------------------------------------------------------------------
+    def to_dict(self) -> dict[str, Any]:
+        """The report as JSON-ready data (stable keys, see ``docs/airframe-format.md``)."""
+        c = self.controllability
+        h = self.hover
+        t = self.thrust
+        return {
+            "airframe": self.name,
+            "source": self.source,
+            "form": "normalised" if self.normalised else "physical",
+            "mixer": "secondary" if self.secondary else "primary",
+            "use_motor_param": 0 if self.normalised else 1,
+            "actuators": [dict(a) for a in self.actuators],
+            "effectiveness": {
+                "rows": list(AXES),
+                "columns": [f"out{a['output']}" for a in self.actuators],
+                "values": _rows(self.effectiveness),
+                "normalised": _rows(self.normalised_effectiveness),
+                "units": list(self.units),
+            },
+            "matrix": {
+                "rows": list(INPUT_LABELS),
+                "columns": [f"out{i}" for i in range(N_MIXER_OUTPUTS)],
+                "output_types": [t.label for t in self.table.output_types],
+                "pwm_rate_hz": [float(r) for r in self.table.pwm_rate_hz],
+                "values": _rows(self.table.matrix),
+            },
+            "controllability": {
+                "rank": c.rank,
+                "condition_number": _finite_or_none(c.condition_number),
+                "physical_condition_number": _finite_or_none(c.physical_condition_number),
+                "singular_values": list(c.singular_values),
+                "controlled": list(c.controlled),
+                "uncontrolled": list(c.uncontrolled),
+                "coupled": list(c.coupled),
+                "identity_error": c.identity_error,
+            },
+            "hover": None
+            if h is None
+            else {
+                "command": list(h.command),
+                "raw": list(h.raw),
+                "pwm_us": list(h.pwm_us),
+                "omega_rad_s": list(h.omega_rad_s),
+                "thrust_n": list(h.thrust_n),
+                "wrench": list(h.wrench),
+                "weight_n": h.weight_n,
+                "thrust_error": h.thrust_error,
+                "saturated": h.saturated,
+                "at_idle": list(h.at_idle),
+                "idling": list(h.idling),
+                "feasible": h.feasible,
+            },
+            "hover_note": self.hover_note,
+            "max_thrust": None
+            if t is None
+            else {
+                "per_rotor_n": list(t.per_rotor_n),
+                "total_n": t.total_n,
+                "upward_n": t.upward_n,
+                "thrust_to_weight": t.thrust_to_weight,
+                "firmware_throttle_scale_n": t.firmware_throttle_scale_n,
+            },
+            "torque_authority": {
+                "at": self.authority_at,
+                "note": self.authority_note,
+                "axes": {
+                    a.axis: {
+                        "negative_nm": a.negative_nm,
+                        "positive_nm": a.positive_nm,
+                        "limited_by": list(a.limits),
+                    }
+                    for a in self.authority
+                },
+            },
+            "gains": gains_json(self.design),
+            "parameter_count": self.parameter_count,
+            "warnings": list(self.warnings),
+            "degraded": None
+            if self.failure is None
+            else {
+                "failed": [{"label": lab, "output": out} for lab, out in self.failure.failed],
+                "give_up": list(self.failure.give_up),
+                "inverse": self.failure.inverse,
+                "notes": list(self.failure.notes),
+            },
+        }
+
+
+def _rows(m: NDArray[np.floating]) -> list[list[float]]:
+    return [[float(x) for x in row] for row in m]
+
+
+def _finite_or_none(x: float) -> float | None:
+    return x if math.isfinite(x) else None
+
+
+def _indent(text: str) -> str:
+    return "\n".join("  " + line for line in text.splitlines())
