@@ -55,6 +55,7 @@ def main() -> None:
             first = batch[:200]
             for b in first:  # warm up: compiled paths, caches, the CPU's clock
                 a.allocate(b)
+            a.allocate_batch(first)  # the batch kernel's compile (or cache load) too
             one = [
                 timeit.timeit(lambda a=a, first=first: [a.allocate(b) for b in first], number=1)
                 / 200

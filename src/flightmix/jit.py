@@ -102,6 +102,7 @@ KERNEL_NOTES: dict[tuple[str, str], tuple[str, float | None]] = {
     ("flightmix.sim._physics", "_integrate"): ("the simulator's physics", None),
     ("flightmix.firmware._controller_kernel", "control_cycle"): ("the firmware controller", 1.5),
     ("flightmix.alloc._kernels", "px4_one"): ("the PX4 allocator", 3.0),
+    ("flightmix.alloc._kernels", "px4_batch"): ("the PX4 allocator", None),
     ("flightmix.alloc._kernels", "ardupilot_one"): ("the ArduPilot allocator", None),
     ("flightmix.alloc._kernels", "betaflight_one"): ("the Betaflight allocator", None),
     ("flightmix.alloc._kernels", "ardupilot_batch"): ("the ArduPilot allocator", None),

@@ -1,7 +1,8 @@
 """The ``px4`` strategy against PX4's own code: 216 cases computed by PX4-Autopilot main
 (2026-03) ``ControlAllocationSequentialDesaturation`` (``tests/data/px4_alloc_examples.jsonl``),
-through the numpy batch, the compiled single-command loop and that loop run as Python; and
-the expectations of PX4's own unit tests of the allocator."""
+through the compiled batch, the compiled single-command kernel and that kernel run as Python;
+the older desaturation rules (arguments of the same kernel) miss them; and the expectations of
+PX4's own unit tests of the allocator."""
 
 from __future__ import annotations
 
@@ -32,13 +33,14 @@ def groups() -> dict[tuple[str, int], list[dict[str, Any]]]:
     return out
 
 
-def batch_errors() -> np.ndarray:
+def batch_errors(rules: px4.DesaturationRules = px4.PX4_RULES) -> np.ndarray:
     """Largest |flightmix - PX4| per case, through ``allocate_batch`` (one batch per frame and
-    airmode)."""
+    airmode) with the desaturation ``rules``."""
     errs = []
     for (_, airmode), cases in groups().items():
         c0 = cases[0]
-        a = strategy("px4", c0["effectiveness"], c0["lower"], c0["upper"], airmode=airmode)
+        a = strategy("px4", c0["effectiveness"], c0["lower"], c0["upper"], airmode=airmode,
+                     rules=rules)  # fmt: skip
         got = a.allocate_batch(np.array([c["wanted"] for c in cases])).commands
         want = np.array([c["px4"] for c in cases])
         errs.extend(np.abs(got - want).max(axis=1).tolist())
@@ -51,7 +53,7 @@ def test_the_file_is_what_its_readme_says() -> None:
     assert len({c["frame"] for c in CASES}) == 6
 
 
-def test_every_case_through_the_numpy_batch() -> None:
+def test_every_case_through_the_batch() -> None:
     errs = batch_errors()
     assert errs.shape == (216,)
     assert errs.max() <= TOL, f"{int((errs > TOL).sum())} cases off, worst {errs.max():.3g}"
@@ -71,17 +73,21 @@ import numpy as np
 from flightmix import jit
 from flightmix.alloc._strategies import strategy
 worst = 0.0
+worst_batch = 0.0
 cases = [json.loads(line) for line in open(sys.argv[1]) if line.strip()]
 for c in cases:
     a = strategy("px4", c["effectiveness"], c["lower"], c["upper"], airmode=c["airmode"])
     worst = max(worst, float(np.abs(a.allocate(c["wanted"]).commands - c["px4"]).max()))
+    batch = a.allocate_batch(np.array([c["wanted"]])).commands[0]
+    worst_batch = max(worst_batch, float(np.abs(batch - c["px4"]).max()))
 print(json.dumps({"have_jit": jit.HAVE_JIT, "loaded": jit.loaded(), "n": len(cases),
-                  "worst": worst}))
+                  "worst": worst, "worst_batch": worst_batch}))
 """
 
 
 def test_every_case_through_the_single_command_loop_as_python() -> None:
-    """FLIGHTMIX_NO_JIT=1 in a fresh interpreter: the kernel's Python twin gives PX4's values."""
+    """FLIGHTMIX_NO_JIT=1 in a fresh interpreter: the kernel and its batch wrapper run as
+    Python give PX4's values."""
     env = dict(os.environ, FLIGHTMIX_NO_JIT="1")
     src = str(pathlib.Path(flightmix.__file__).resolve().parents[1])
     env["PYTHONPATH"] = os.pathsep.join([src, env.get("PYTHONPATH", "")])
@@ -94,32 +100,34 @@ def test_every_case_through_the_single_command_loop_as_python() -> None:
     assert got["have_jit"] is False and got["loaded"] is False
     assert got["n"] == 216
     assert got["worst"] <= TOL
+    assert got["worst_batch"] <= TOL
 
 
-def test_the_cases_catch_the_2019_participation_rule(monkeypatch: pytest.MonkeyPatch) -> None:
+def test_the_cases_catch_the_2019_participation_rule() -> None:
     """With FLT_EPSILON instead of 0.2 as the smallest entry that takes part, some of PX4's
     cases are missed by far more than the tolerance: the file tests rule (b)."""
-    monkeypatch.setattr(px4, "MIN_ENTRY", px4.FLT_EPSILON)
-    errs = batch_errors()
+    errs = batch_errors(px4.DesaturationRules(min_entry=px4.FLT_EPSILON))
     assert errs.max() > 0.1
 
 
-def test_the_cases_catch_a_clamped_half_step(monkeypatch: pytest.MonkeyPatch) -> None:
+def test_the_cases_catch_a_clamped_half_step() -> None:
     """Clamping the half step of an increase-only desaturation too (the old flightmix rule)
     misses PX4 by up to a whole actuator range: the file tests rule (a)."""
-
-    def clamped(u: Any, v: Any, lo: Any, hi: Any, *, increase_only: bool = False) -> Any:
-        for factor in (1.0, 0.5):
-            g = factor * px4.desaturation_gain(v, u, lo, hi)
-            if increase_only:
-                g = np.maximum(g, 0.0)
-            u = u + g[:, None] * v
-        return u
-
-    monkeypatch.setattr(px4, "desaturate", clamped)
-    errs = batch_errors()
+    errs = batch_errors(px4.DesaturationRules(clamp_half_step=True))
     assert errs.max() > 0.5
     assert (errs > TOL).sum() > 10
+
+
+def test_the_rule_variants_are_one_kernel_in_batch_and_single_use() -> None:
+    """Each rule variant gives the same bits one command at a time as in the batch."""
+    c0 = next(c for c in CASES if c["airmode"] == 0)
+    cases = [c for c in CASES if c["frame"] == c0["frame"] and c["airmode"] == 0]
+    wanted = np.array([c["wanted"] for c in cases])
+    for rules in (px4.DesaturationRules(min_entry=px4.FLT_EPSILON),
+                  px4.DesaturationRules(clamp_half_step=True)):  # fmt: skip
+        a = strategy("px4", c0["effectiveness"], c0["lower"], c0["upper"], rules=rules)
+        batch = a.allocate_batch(wanted).commands
+        assert np.array_equal(np.array([a.allocate(w).commands for w in wanted]), batch)
 
 
 def test_issue_example_airmode_0_quad_x() -> None:

@@ -168,8 +168,8 @@ def test_px4_single_command_loop_equals_batch(airmode: int) -> None:
     wanted = wanted_points(w, -0.4, 60, seed=5)
     a = strategy("px4", w, 0.1, 1.0, airmode=airmode)
     batch = a.allocate_batch(wanted).commands
-    for k in range(wanted.shape[0]):
-        assert np.allclose(a.allocate(wanted[k]).commands, batch[k], atol=1e-12, rtol=0)
+    for k in range(wanted.shape[0]):  # one kernel: the same bits
+        assert np.array_equal(a.allocate(wanted[k]).commands, batch[k])
 
 
 @pytest.mark.parametrize("airmode", [False, True])

@@ -1,9 +1,10 @@
-"""Single-command loops of the PX4, Betaflight and ArduPilot strategies, compiled with numba.
+"""The PX4, Betaflight and ArduPilot strategies, each one kernel compiled with numba.
 
-The same arithmetic as the numpy batch code in :mod:`flightmix.alloc._px4` and
-:mod:`flightmix.alloc._betaflight`, written as plain loops over the actuators so that one
-command costs microseconds, not the overhead of dozens of small numpy calls. Without numba
-(or with ``FLIGHTMIX_NO_JIT=1``) the same functions run as Python.
+Each strategy is a single-command loop over the actuators (``px4_one``, ``betaflight_one``,
+``ardupilot_one``) and a batch wrapper that runs the same loop for every row (``*_batch``), so
+one command and a batch give the same bits, and one command costs microseconds, not the
+overhead of dozens of small numpy calls. Without numba (or with ``FLIGHTMIX_NO_JIT=1``) the
+same functions run as Python.
 """
 
 from __future__ import annotations
@@ -33,51 +34,90 @@ def _gain(v: Array, u: Array, lo: Array, hi: Array, min_entry: float) -> float:
     return k_min + k_max
 
 
-def _desat(u: Array, v: Array, lo: Array, hi: Array, increase_only: bool, min_entry: float) -> None:
+def _desat(
+    u: Array, v: Array, lo: Array, hi: Array, increase_only: bool, min_entry: float,
+    clamp_half_step: bool,
+) -> None:  # fmt: skip
     g = _gain(v, u, lo, hi, min_entry)
     if increase_only and g < 0.0:
         return  # PX4 tests only the first gain; the half step below may be negative
     for i in range(u.shape[0]):
         u[i] += g * v[i]
     g = 0.5 * _gain(v, u, lo, hi, min_entry)
+    if increase_only and clamp_half_step and g < 0.0:
+        return  # the old flightmix rule: the half step of an increase-only one clamped too
     for i in range(u.shape[0]):
         u[i] += g * v[i]
 
 
-def px4_one(
-    c: Array, m: Array, lo: Array, hi: Array, airmode: int, margin: float, min_entry: float
-) -> Array:
-    """PX4 sequential desaturation of one normalised ``Fz, Qx, Qy, Qz`` control ``c`` (4,) with
-    PX4's normalised mix ``m`` (n, 4); see :mod:`flightmix.alloc._px4`. Returns the clipped
-    actuator values (n,)."""
-    n = m.shape[0]
-    u = np.zeros(n)
-    thrust = m[:, 0].copy()
-    yaw = m[:, 3].copy()
+def _px4_into(
+    w: Array, scale: Array, mix_t: Array, lo: Array, hi: Array, hi_yaw: Array, airmode: int,
+    min_entry: float, clamp_half_step: bool, u: Array,
+) -> None:  # fmt: skip
+    """PX4's sequential desaturation of one ``Fz, Qx, Qy, Qz`` command ``w`` (4,), written
+    into ``u`` (n,) and clipped to the bounds; ``hi_yaw``: the upper bounds of the yaw
+    desaturation (raised by PX4's yaw margin)."""
+    n = u.shape[0]
+    thrust = mix_t[0]
+    roll = mix_t[1]
+    pitch = mix_t[2]
+    yaw = mix_t[3]
     last = 4 if airmode == 2 else 3
     for i in range(n):
         acc = 0.0
         for a in range(last):
-            acc += m[i, a] * c[a]
+            acc += mix_t[a, i] * (w[a] * scale[a])
         u[i] = acc
     if airmode == 2:
-        _desat(u, thrust, lo, hi, False, min_entry)
-        _desat(u, yaw, lo, hi, False, min_entry)
+        _desat(u, thrust, lo, hi, False, min_entry, clamp_half_step)
+        _desat(u, yaw, lo, hi, False, min_entry, clamp_half_step)
     else:
         if airmode == 0:
-            _desat(u, thrust, lo, hi, True, min_entry)
-            _desat(u, m[:, 1].copy(), lo, hi, False, min_entry)
-            _desat(u, m[:, 2].copy(), lo, hi, False, min_entry)
+            _desat(u, thrust, lo, hi, True, min_entry, clamp_half_step)
+            _desat(u, roll, lo, hi, False, min_entry, clamp_half_step)
+            _desat(u, pitch, lo, hi, False, min_entry, clamp_half_step)
         else:
-            _desat(u, thrust, lo, hi, False, min_entry)
+            _desat(u, thrust, lo, hi, False, min_entry, clamp_half_step)
+        c_yaw = w[3] * scale[3]
         for i in range(n):
-            u[i] += c[3] * yaw[i]
-        hi2 = hi + margin * (hi - lo)
-        _desat(u, yaw, lo, hi2, False, min_entry)
-        _desat(u, thrust, lo, hi, True, min_entry)
+            u[i] += c_yaw * yaw[i]
+        _desat(u, yaw, lo, hi_yaw, False, min_entry, clamp_half_step)
+        _desat(u, thrust, lo, hi, True, min_entry, clamp_half_step)
     for i in range(n):
         u[i] = min(max(u[i], lo[i]), hi[i])
+
+
+def px4_one(
+    w: Array, scale: Array, mix_t: Array, lo: Array, hi: Array, airmode: int, margin: float,
+    min_entry: float, clamp_half_step: bool,
+) -> Array:  # fmt: skip
+    """Actuator values (n,) of PX4's sequential desaturation for one ``Fz, Qx, Qy, Qz``
+    command ``w`` (4,, physical units), clipped to the bounds; see :mod:`flightmix.alloc._px4`.
+
+    ``scale`` (4,) turns ``w`` into PX4's normalised control, ``mix_t`` (4, n) is PX4's
+    normalised mix transposed (rows thrust, roll, pitch, yaw), ``airmode`` is ``MC_AIRMODE``,
+    ``margin`` the fraction of the range yaw may use above the upper bounds. The rule
+    variants: ``min_entry``, the smallest normalised entry that takes part in a
+    desaturation (PX4: 0.2); ``clamp_half_step``, whether the half step of an increase-only
+    desaturation is skipped when negative (PX4: no).
+    """
+    u = np.empty(mix_t.shape[1])
+    hi_yaw = hi + margin * (hi - lo)
+    _px4_into(w, scale, mix_t, lo, hi, hi_yaw, airmode, min_entry, clamp_half_step, u)
     return u
+
+
+def px4_batch(
+    w4: Array, scale: Array, mix_t: Array, lo: Array, hi: Array, airmode: int, margin: float,
+    min_entry: float, clamp_half_step: bool,
+) -> Array:  # fmt: skip
+    """:func:`px4_one` for each ``Fz, Qx, Qy, Qz`` row of ``w4`` (N, 4): (N, n)."""
+    out = np.empty((w4.shape[0], mix_t.shape[1]))
+    hi_yaw = hi + margin * (hi - lo)
+    for r in range(w4.shape[0]):
+        _px4_into(w4[r], scale, mix_t, lo, hi, hi_yaw, airmode, min_entry, clamp_half_step,
+                  out[r])  # fmt: skip
+    return out
 
 
 def _fit_scale(x: Array, s0: Array, v: Array) -> float:
@@ -204,4 +244,6 @@ if _njit is not None:
     ardupilot_batch = _njit(cache=True, nogil=True)(ardupilot_batch)
     _gain = _njit(cache=True, nogil=True)(_gain)
     _desat = _njit(cache=True, nogil=True)(_desat)
+    _px4_into = _njit(cache=True, nogil=True)(_px4_into)
     px4_one = _njit(cache=True, nogil=True)(px4_one)
+    px4_batch = _njit(cache=True, nogil=True)(px4_batch)

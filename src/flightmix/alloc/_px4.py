@@ -36,15 +36,23 @@ thrust column (negative entries: thrust is along -z) a positive gain reduces the
 
 The result is clipped to the bounds. When the mix is inside the bounds, every gain is 0 and the
 wanted wrench is delivered exactly (up to the dropped entries under 1e-3).
+
+One kernel computes all of it for one command (:func:`flightmix.alloc._kernels.px4_one`); a
+batch runs that kernel for each row (:func:`~flightmix.alloc._kernels.px4_batch`), so one
+command and a batch give the same bits. The two rules PX4 changed over the years (which
+entries take part, whether a negative half step is applied) are arguments of the kernel
+(:class:`DesaturationRules`).
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from flightmix.alloc._base import Allocation, AllocationError, Allocator, pinv_mixer
-from flightmix.alloc._kernels import px4_one
+from flightmix.alloc._kernels import px4_batch, px4_one
 
 Array = NDArray[np.float64]
 
@@ -99,31 +107,27 @@ def normalised_mix(p: Array, *, normalize_rpy: bool = True) -> tuple[Array, Arra
     return mix, scale
 
 
-def desaturation_gain(v: Array, u: Array, lo: Array, hi: Array) -> Array:
-    """PX4's gain (N,) that removes as much saturation of ``u`` (N, n) along ``v`` (n,) as one
-    step can: ``k_min + k_max`` over the requests ``(bound - u_i) / v_i`` of the saturated
-    actuators with ``|v_i| >= MIN_ENTRY`` (both start at 0)."""
-    act = np.abs(v) >= MIN_ENTRY
-    vv = np.where(act, v, 1.0)
-    k_lo = np.where(act & (u < lo), (lo - u) / vv, 0.0)
-    k_hi = np.where(act & (u > hi), (hi - u) / vv, 0.0)
-    k = np.concatenate([k_lo, k_hi], axis=1)
-    out: Array = np.minimum(k.min(axis=1), 0.0) + np.maximum(k.max(axis=1), 0.0)
-    return out
+@dataclass(frozen=True)
+class DesaturationRules:
+    """The two rules of a desaturation that PX4 changed over the years (the kernel's rule
+    arguments, :func:`flightmix.alloc._kernels.px4_one`).
 
-
-def desaturate(u: Array, v: Array, lo: Array, hi: Array, *, increase_only: bool = False) -> Array:
-    """One PX4 desaturation of ``u`` (N, n) along ``v`` (n,): a full step, then a half step.
-
-    With ``increase_only`` rows whose first gain is negative are left unchanged; the others
-    get both steps, the half step whatever its sign (PX4's early return tests only the first).
+    Attributes
+    ----------
+    min_entry
+        The smallest normalised entry (magnitude, unitless) with which an actuator takes part
+        in a desaturation: PX4's 0.2 (:data:`MIN_ENTRY`); PX4 before 2021 used FLT_EPSILON.
+    clamp_half_step
+        Whether the half step of an increase-only desaturation is skipped when its gain is
+        negative: PX4 applies it whatever its sign (False); flightmix's old rule clamped it.
     """
-    g = desaturation_gain(v, u, lo, hi)
-    take = g >= 0.0 if increase_only else np.ones(g.shape, dtype=bool)
-    u = u + np.where(take, g, 0.0)[:, None] * v
-    g = 0.5 * desaturation_gain(v, u, lo, hi)
-    out: Array = u + np.where(take, g, 0.0)[:, None] * v
-    return out
+
+    min_entry: float = MIN_ENTRY
+    clamp_half_step: bool = False
+
+
+#: The rules of PX4-Autopilot main (:data:`PX4_VERSION`).
+PX4_RULES = DesaturationRules()
 
 
 class PX4Allocator(Allocator):
@@ -139,6 +143,9 @@ class PX4Allocator(Allocator):
     normalize_rpy
         PX4's roll/pitch/yaw normalisation of the mix (default on, as PX4 sets it for
         multirotors; off as in PX4's own allocator unit tests). Thrust is normalised either way.
+    rules
+        The desaturation rules (default :data:`PX4_RULES`, PX4's own; others reproduce older
+        rules, to show what each rule changes).
     """
 
     name = "px4"
@@ -151,18 +158,21 @@ class PX4Allocator(Allocator):
         *,
         airmode: int = 0,
         normalize_rpy: bool = True,
+        rules: DesaturationRules = PX4_RULES,
     ) -> None:
         super().__init__(effectiveness, lower, upper)
         if airmode not in (0, 1, 2):
             raise AllocationError(f"px4: MC_AIRMODE is 0, 1 or 2, got {airmode!r}")
         self.airmode = airmode
         self.normalize_rpy = bool(normalize_rpy)
+        self.rules = rules
         p = pinv_mixer(self._w, self.lower, self.upper)
         mix, scale = normalised_mix(p, normalize_rpy=self.normalize_rpy)
         mix.setflags(write=False)
         scale.setflags(write=False)
         self._mix = mix
         self._scale = scale
+        self._mix_t = np.ascontiguousarray(mix.T)  # the kernel's layout: one row per column
 
     @property
     def mix(self) -> Array:
@@ -175,32 +185,21 @@ class PX4Allocator(Allocator):
         return self._scale
 
     def _commands(self, wanted4: Array) -> Array:
-        m, lo, hi = self._mix, self.lower, self.upper
-        c = wanted4 * self._scale
-        thrust, roll, pitch, yaw = m[:, 0], m[:, 1], m[:, 2], m[:, 3]
-        if self.airmode == 2:
-            u = c @ m.T
-            u = desaturate(u, thrust, lo, hi)
-            return desaturate(u, yaw, lo, hi)
-        u = c[:, :3] @ m[:, :3].T
-        if self.airmode == 0:
-            u = desaturate(u, thrust, lo, hi, increase_only=True)
-            u = desaturate(u, roll, lo, hi)
-            u = desaturate(u, pitch, lo, hi)
-        else:
-            u = desaturate(u, thrust, lo, hi)
-        u = u + c[:, 3:4] * yaw
-        u = desaturate(u, yaw, lo, hi + YAW_MARGIN * (hi - lo))
-        return desaturate(u, thrust, lo, hi, increase_only=True)
+        """Every row through the compiled loop (:func:`flightmix.alloc._kernels.px4_batch`:
+        the kernel of :func:`~flightmix.alloc._kernels.px4_one` per row)."""
+        r = self.rules
+        return px4_batch(wanted4, self._scale, self._mix_t, self._lo, self._hi, self.airmode,
+                         YAW_MARGIN, r.min_entry, r.clamp_half_step)  # fmt: skip
 
     def allocate(self, wanted: ArrayLike) -> Allocation:
         """One command through the compiled loop (:func:`flightmix.alloc._kernels.px4_one`),
-        the same arithmetic as the batch."""
+        the kernel of the batch."""
         w = np.asarray(wanted, dtype=np.float64).ravel()
         if w.shape[0] not in (4, self._b.shape[0]) or not np.all(np.isfinite(w)):
             raise AllocationError(
                 f"wanted: expected {self._b.shape[0]} or 4 finite values, got {w.tolist()}"
             )
-        c = np.ascontiguousarray(w[-4:] * self._scale)
-        u = px4_one(c, self._mix, self._lo, self._hi, self.airmode, YAW_MARGIN, MIN_ENTRY)
+        r = self.rules
+        u = px4_one(np.ascontiguousarray(w[-4:]), self._scale, self._mix_t, self._lo, self._hi,
+                    self.airmode, YAW_MARGIN, r.min_entry, r.clamp_half_step)  # fmt: skip
         return Allocation(u, self._b @ u)
