@@ -154,6 +154,8 @@ def test_bad_input_is_an_allocation_error() -> None:
         strategy("mystery", w, 0.0, 1.0)
     with pytest.raises(AllocationError, match="MC_AIRMODE"):
         strategy("px4", w, 0.0, 1.0, airmode=5)
+    with pytest.raises(AllocationError, match="DesaturationRules"):
+        strategy("px4", w, 0.0, 1.0, rules=0.2)
     with pytest.raises(AllocationError, match="bounds"):
         strategy("optimal", w, 1.0, 0.0)
     with pytest.raises(AllocationError, match="finite"):

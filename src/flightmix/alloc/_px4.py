@@ -165,6 +165,8 @@ class PX4Allocator(Allocator):
             raise AllocationError(f"px4: MC_AIRMODE is 0, 1 or 2, got {airmode!r}")
         self.airmode = airmode
         self.normalize_rpy = bool(normalize_rpy)
+        if not isinstance(rules, DesaturationRules):
+            raise AllocationError(f"px4: rules are a DesaturationRules, got {rules!r}")
         self.rules = rules
         p = pinv_mixer(self._w, self.lower, self.upper)
         mix, scale = normalised_mix(p, normalize_rpy=self.normalize_rpy)
