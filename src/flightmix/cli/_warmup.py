@@ -110,6 +110,7 @@ def _allocate(name: str) -> None:
     b = np.linalg.pinv(table.matrix[:6, motors].astype(np.float64).T)  # effectiveness (6, n)
     alloc = strategy(name, b, np.zeros(len(motors)), np.ones(len(motors)))
     alloc.allocate(np.array([-0.5, 0.1, 0.0, 0.0]))  # Fz, Qx, Qy, Qz
+    alloc.allocate_batch(np.array([[-0.5, 0.1, 0.0, 0.0]]))  # and its batch kernel
 
 
 def run(args: argparse.Namespace) -> int:
