@@ -423,9 +423,10 @@ def test_mix_chunks_equals_one_batch(tmp_path: Path) -> None:
 def test_warmup_command_prints_each_variant(
     capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    import flightmix.logs._replay as r
-
-    monkeypatch.setattr(r, "warm_up", lambda: [("mix (one command)", 0.5), ("CSV formatter", 1.0)])
+    # flightmix warmup takes warm_up from the package (which may have cached it already)
+    monkeypatch.setattr(
+        "flightmix.logs.warm_up", lambda: [("mix (one command)", 0.5), ("CSV formatter", 1.0)]
+    )
     monkeypatch.setattr("flightmix.cli._warmup.warm_up_rest", lambda: [])
     assert main(["warmup"]) == 0
     out = capsys.readouterr().out

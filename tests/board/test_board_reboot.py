@@ -9,6 +9,7 @@ from __future__ import annotations
 import json
 import struct
 import sys
+import time
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -143,6 +144,10 @@ def test_reboot_by_command_then_push_again_sends_nothing(
     assert push_params(link, file, write=True).ok
     boots = board.boots
     assert link.command(8) is True  # REBOOT: the emulator restarts from its stored values
+    # The board acks first and then restarts (as the firmware does): wait for the restart.
+    deadline = time.monotonic() + 5.0
+    while board.boots == boots and time.monotonic() < deadline:
+        time.sleep(0.005)
     assert board.boots == boots + 1
     report = push_params(connect(board), file)
     assert report.ok and report.sets == 0, report.problems()
