@@ -36,7 +36,6 @@ GENERATED = ("board/_dialect",)
 #: Only ever remove rows (or lower a count after shortening one).
 REMAINING_FUNCTIONS: dict[str, int] = {
     "analysis/_allocation.py::analyse": 102,
-    "analysis/_authority.py::authority": 120,
     "analysis/_redesign.py::redesign": 96,
     "check/_rules_airframe.py::airframe_rules": 144,
     "check/_rules_header.py::timer_groups": 91,
@@ -61,7 +60,6 @@ REMAINING_FUNCTIONS: dict[str, int] = {
 #: The modules still over :data:`MAX_FILE_LINES`: path -> lines. Only ever remove rows (or
 #: lower a count).
 REMAINING_FILES: dict[str, int] = {
-    "analysis/_authority.py": 652,
     "check/_rules_airframe.py": 759,
     "design/_design.py": 910,
     "design/_gains.py": 719,

@@ -48,13 +48,14 @@ kernel modules' names are bound to them, and the exception is raised to the call
 
 from __future__ import annotations
 
+import contextlib
 import importlib.util
 import os
 import sys
 import threading
 import time
 import types
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from typing import Any, Protocol
 
 import numpy as np
@@ -154,7 +155,10 @@ class Kernel:
             return self.compiled(*args)
         if _numba is None and getattr(_local, "interpreted", False):
             return self.py_func(*args)
-        if _failed or (self.interpret_first and _numba is None and _take_interpreted_call()):
+        cold = getattr(_local, "cold", False)
+        if _failed or (
+            _numba is None and (cold or (self.interpret_first and _take_interpreted_call()))
+        ):
             # As compiled code does, overflow to inf and NaNs pass without a numpy warning.
             _local.interpreted = True
             try:
@@ -233,6 +237,25 @@ njit: Callable[..., Any] | None = _njit_factory if HAVE_JIT else None
 def loaded() -> bool:
     """Whether numba is loaded (every kernel is then compiled on its first call)."""
     return _numba is not None
+
+
+@contextlib.contextmanager
+def interpreted_while_cold() -> Iterator[None]:
+    """Within the block, on this thread: while numba is not loaded, every kernel called runs
+    as Python (the same bits, as an ``interpret_first`` kernel's first calls) and numba is not
+    loaded for it; once numba is loaded (a command that needed it already), the kernels run
+    compiled as always.
+
+    For a few thousand rows of mixing, where loading numba (0.5 to 0.9 s) or compiling a kernel
+    it has not cached (seconds) would cost more than the Python (``flightmix design``'s torque
+    authority). Calls in the block do not count against :data:`INTERPRETED_CALLS`.
+    """
+    previous = getattr(_local, "cold", False)
+    _local.cold = True
+    try:
+        yield
+    finally:
+        _local.cold = previous
 
 
 def load() -> None:

@@ -104,9 +104,7 @@ def test_pure_torque_gives_that_torque_and_nothing_else(
     design = flightmix.design_mixer(af)
     params = design.params
     battery = params.float_value("BATT_VOLT_MAX")
-    auth = design.report.authority[axis - 3]
-    assert auth.positive_nm is not None and auth.negative_nm is not None
-    tau = 0.5 * sign * min(auth.positive_nm, -auth.negative_nm)
+    tau = 0.5 * sign * float(design.authority.axis_limits[axis - 3].min())
     assert abs(tau) > 0.01
     hover = [0.0, 0.0, -af.mass_kg * G, 0.0, 0.0, 0.0]
     command = list(hover)

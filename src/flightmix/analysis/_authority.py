@@ -1,10 +1,12 @@
 """Torque authority: the roll, pitch and yaw torques a mixer delivers exactly at hover thrust.
 
-Computed here once (:func:`authority`, result :class:`Authority`); ``flightmix plot
---authority`` draws it and ``flightmix authority`` reports it (with the attainable set beside
-it, :mod:`flightmix.analysis._allocation`); ``flightmix design`` reports the same figures for
-the mixer it designs (:func:`axis_authority`: the same definition in closed form along the
-designed mixer's columns, without running the firmware; a test holds the two equal).
+Computed here once (:func:`authority`, result :class:`Authority`), for every command:
+``flightmix plot --authority`` draws it, ``flightmix authority`` reports it (with the
+attainable set beside it, :mod:`flightmix.analysis._allocation`) and ``flightmix design``
+reports it for the mixer it designs (``flightmix.design._design.design_authority``), so that they
+print the same figures for the same vehicle. A design mixes as Python while numba is not
+loaded (``python_while_cold``: the kernel's own code, the same bits), so that it does not load
+or compile numba for a few thousand rows.
 
 What "authority" means
 ----------------------
@@ -56,6 +58,12 @@ command (and may leak into other axes, not drawn) and the thrust changes.
 Accuracy: a limit is the last delivered point of the bisection, so it is generous by about the
 tolerance (a few 1e-5 relative), far below the three figures the plot prints.
 
+Which actuator holds a limit (:attr:`Authority.axis_limited_by`): the first one, in output
+order, that moved from hover to the limit and stays where it is when twice the limit is
+commanded: clamped at idle or full throttle, a servo at its end, or the highest motor when
+saturation scaling sets in. When several reach their ends together (a symmetric vehicle), the
+first is named.
+
 Worked example, quad X (canned mixer 2) at ``Fz = -0.5``: the stored table has Qx row
 ``-0.7071 -0.7071 +0.7071 +0.7071``, so the applied matrix (its pseudo-inverse, transposed)
 gives motor ``i`` the output ``0.5 + Qx * (-/+)0.35356`` (``1 / (4 * 0.7071)``). Armed with
@@ -76,26 +84,24 @@ fixed wing the throttle (``Fx``) at which the motor sits at 0.5 ("cruise").
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from contextlib import nullcontext
 from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
 
+from flightmix import jit
 from flightmix.errors import AuthorityError
 from flightmix.firmware import CUSTOM_MIXER_ID, Mixer, OutputType
 from flightmix.model import (
     DEFAULT_AIR_DENSITY,
     TORQUE_AXIS_NAMES,
-    WRENCH_AXES,
-    Airframe,
     MotorModel,
     RotorModel,
     Vehicle,
-    effectiveness,
     vehicle_of_table,
 )
-from flightmix.params import SCHEMA
 
 #: Mean motor output (raw throttle) that defines hover for a mixer without an airframe.
 HOVER_THROTTLE = 0.5
@@ -115,14 +121,10 @@ __all__ = [
     "Authority",
     "AuthorityError",
     "AuthorityPlane",
-    "AxisAuthority",
     "MotorModel",
     "authority",
-    "authority_range",
-    "axis_authority",
     "axis_limit_text",
     "hover_command",
-    "idle_command",
     "limit_text",
     "throttle_axis",
     "vehicle_of_mixer",
@@ -234,6 +236,11 @@ class Authority:
         counted from it (an idling pusher, for one, makes thrust and a drag torque).
     tolerance
         The absolute torque tolerance used (float32 rounding).
+    axis_limited_by
+        (3, 2) like ``axis_limits``: the output channel that holds each limit, the first
+        actuator the firmware clamps there (at its idle or full throttle, a servo at its end;
+        the highest motor when saturation scaling sets in); ``None`` where none does (a yaw
+        cut, a zero limit).
     """
 
     throttle_axis: int
@@ -245,6 +252,7 @@ class Authority:
     feasible: bool
     hover_wrench: tuple[float, ...] = (0.0,) * 6
     tolerance: float = 0.0
+    axis_limited_by: tuple[tuple[int | None, int | None], ...] = ((None, None),) * 3
 
     @property
     def hover_torque_offset(self) -> tuple[float, float, float] | None:
@@ -319,6 +327,7 @@ def authority(
     hover: float | None = None,
     hover_note: str | None = None,
     directions: int = 180,
+    python_while_cold: bool = False,
 ) -> Authority:
     """The torques ``mixer`` delivers exactly at hover thrust, in each plane of :data:`PLANES`.
 
@@ -336,6 +345,12 @@ def authority(
         How ``hover`` was chosen, for titles; default describes :func:`hover_command`.
     directions
         Directions swept per plane.
+    python_while_cold
+        While numba is not loaded, mix as Python through the kernel's own code (the same bits:
+        :func:`flightmix.jit.interpreted_while_cold`) instead of loading numba: about 0.2 s
+        for ``directions=4``, against 0.5 to 0.9 s to load numba and seconds to compile the
+        batch mixer when its cache lacks it (``flightmix design``). A command that has loaded
+        numba mixes compiled either way.
 
     Returns
     -------
@@ -349,6 +364,14 @@ def authority(
     >>> a.hover, [round(float(x), 3) for x in a.axis_limits[0]]
     (-0.5, [1.131, 1.131])
     """
+    with jit.interpreted_while_cold() if python_while_cold else nullcontext():
+        return _authority(mixer, vehicle, hover, hover_note, directions)
+
+
+def _authority(
+    mixer: Mixer, vehicle: Vehicle, hover: float | None, hover_note: str | None, directions: int
+) -> Authority:
+    """:func:`authority` (its arguments)."""
     axis = throttle_axis(mixer)
     rho, battery_v = vehicle.rho, vehicle.battery_v
     if hover is None:
@@ -363,27 +386,21 @@ def authority(
             )
     note = hover_note or f"{('Fx', 'Fy', 'Fz')[axis]} = {hover:.4g}"
     k = max(int(directions), 4)
-    angles = np.linspace(0.0, 2 * math.pi, k, endpoint=False)
-    dirs = np.zeros((len(PLANES) * k, 3))
-    for p, (i, j) in enumerate(PLANES):
-        dirs[p * k : (p + 1) * k, i] = np.cos(angles)
-        dirs[p * k : (p + 1) * k, j] = np.sin(angles)
-    # Axis directions for the limits table: -roll, +roll, -pitch, ...
-    axis_dirs = np.zeros((6, 3))
-    for a in range(3):
-        axis_dirs[2 * a, a] = -1.0
-        axis_dirs[2 * a + 1, a] = 1.0
-    all_dirs = np.vstack([dirs, axis_dirs])
+    angles, all_dirs = _directions(k)
+    axis_dirs = all_dirs[len(PLANES) * k :]
 
     floor = _torque_floor(mixer, vehicle, axis, hover)
 
+    def raw_of(cmd: NDArray[np.float64]) -> NDArray[np.float32]:
+        return mixer.mix_batch(cmd, override=_PRIMARY, rho=rho, battery_voltage=battery_v).raw
+
     def wrench_of(cmd: NDArray[np.float64]) -> NDArray[np.float64]:
-        raw = mixer.mix_batch(cmd, override=_PRIMARY, rho=rho, battery_voltage=battery_v).raw
-        return vehicle.wrench(raw)
+        return vehicle.wrench(raw_of(cmd))
 
     # What hover itself makes: the thrust, and any offset the outputs cannot avoid (an idling
     # pusher's thrust and drag torque, say). Torques are counted from there.
-    base = wrench_of(_commands(np.zeros((1, 3)), np.zeros(1), axis, hover))[0]
+    raw_hover = raw_of(_commands(np.zeros((1, 3)), np.zeros(1), axis, hover))
+    base = vehicle.wrench(raw_hover)[0]
     force_tol = RTOL * abs(hover) + floor
 
     def delivered(s: NDArray[np.float64]) -> NDArray[np.bool_]:
@@ -394,27 +411,14 @@ def authority(
         ok: NDArray[np.bool_] = (torque_err <= RTOL * s + floor) & (force_err <= force_tol)
         return ok
 
-    n = all_dirs.shape[0]
     feasible = bool(abs(base[axis] - hover) <= force_tol)
-    limit = np.zeros(n)
-    if feasible:
-        lo = np.zeros(n)
-        hi = np.full(n, max(floor, 1e-9) * 16)
-        grow = delivered(hi)
-        for _ in range(80):
-            if not grow.any():
-                break
-            lo = np.where(grow, hi, lo)
-            hi = np.where(grow, hi * 4.0, hi)
-            grow = grow & delivered(hi)
-        for _ in range(40):
-            mid = 0.5 * (lo + hi)
-            ok = delivered(mid)
-            lo = np.where(ok, mid, lo)
-            hi = np.where(ok, hi, mid)
-        limit = np.where(lo > 4 * floor, lo, 0.0)  # below that: rounding, not authority
+    limit = _limits(delivered, all_dirs.shape[0], floor) if feasible else np.zeros(len(all_dirs))
     # What the firmware delivers for twice the limit.
-    w = wrench_of(_commands(all_dirs, SATURATION_FACTOR * limit, axis, hover)) - base
+    raw_saturated = raw_of(_commands(all_dirs, SATURATION_FACTOR * limit, axis, hover))
+    w = vehicle.wrench(raw_saturated) - base
+    on_axes = slice(len(PLANES) * k, None)
+    raw_limit = raw_of(_commands(axis_dirs, limit[on_axes], axis, hover))
+    held = _limiting_outputs(vehicle, raw_hover[0], raw_limit, raw_saturated[on_axes])
     planes = []
     for p, (i, j) in enumerate(PLANES):
         sl = slice(p * k, (p + 1) * k)
@@ -439,7 +443,70 @@ def authority(
         feasible,
         tuple(float(x) for x in base),
         floor,
+        ((held[0], held[1]), (held[2], held[3]), (held[4], held[5])),
     )
+
+
+def _directions(k: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The ``k`` angles swept per plane (rad) and the unit torque directions (3 k + 6, 3):
+    each plane of :data:`PLANES` in turn, then the axes for the limits table (-roll, +roll,
+    -pitch, +pitch, -yaw, +yaw)."""
+    angles = np.linspace(0.0, 2 * math.pi, k, endpoint=False)
+    dirs = np.zeros((len(PLANES) * k + 6, 3))
+    for p, (i, j) in enumerate(PLANES):
+        dirs[p * k : (p + 1) * k, i] = np.cos(angles)
+        dirs[p * k : (p + 1) * k, j] = np.sin(angles)
+    for a in range(3):
+        dirs[len(PLANES) * k + 2 * a, a] = -1.0
+        dirs[len(PLANES) * k + 2 * a + 1, a] = 1.0
+    return angles, dirs
+
+
+def _limits(
+    delivered: Callable[[NDArray[np.float64]], NDArray[np.bool_]], n: int, floor: float
+) -> NDArray[np.float64]:
+    """The largest magnitude ``delivered`` accepts in each of ``n`` directions: grown by 4
+    from ``16 floor`` until refused, then bisected; 0 below ``4 floor`` (rounding, not
+    authority)."""
+    lo = np.zeros(n)
+    hi = np.full(n, max(floor, 1e-9) * 16)
+    grow = delivered(hi)
+    for _ in range(80):
+        if not grow.any():
+            break
+        lo = np.where(grow, hi, lo)
+        hi = np.where(grow, hi * 4.0, hi)
+        grow = grow & delivered(hi)
+    for _ in range(40):
+        mid = 0.5 * (lo + hi)
+        ok = delivered(mid)
+        lo = np.where(ok, mid, lo)
+        hi = np.where(ok, hi, mid)
+    limit: NDArray[np.float64] = np.where(lo > 4 * floor, lo, 0.0)
+    return limit
+
+
+def _limiting_outputs(
+    vehicle: Vehicle,
+    raw_hover: NDArray[np.float32],
+    raw_limit: NDArray[np.float32],
+    raw_beyond: NDArray[np.float32],
+) -> list[int | None]:
+    """For each limit, the output channel the firmware holds there: the first actuator that
+    moved from hover (``raw_hover``, (14,)) to the limit (``raw_limit``, (K, 14)) and stays
+    put beyond it (``raw_beyond``: the outputs for :data:`SATURATION_FACTOR` times the limit),
+    clamped or scaled back to its end; ``None`` if none is."""
+    cols = [c for c, dead in zip(vehicle.columns, vehicle.failed, strict=True) if not dead]
+    out: list[int | None] = []
+    for at, beyond in zip(raw_limit, raw_beyond, strict=True):
+        found = None
+        for c in cols:
+            moved = abs(float(at[c]) - float(raw_hover[c]))
+            if moved > 1e-6 and abs(float(beyond[c]) - float(at[c])) <= 1e-3 * moved:
+                found = c
+                break
+        out.append(found)
+    return out
 
 
 def _commands(
@@ -491,162 +558,3 @@ def axis_limit_text(a: Authority, names: Sequence[str] = AXIS_NAMES) -> list[str
         f"{names[i]}: {limit_text(a.axis_limits[i, 0], a.axis_limits[i, 1], ' .. ')}"
         for i in range(3)
     ]
-
-
-# -- the design's authority: along the mixer's columns, until an actuator leaves its range ---------
-@dataclass(frozen=True)
-class AxisAuthority:
-    """The torque the airframe can add about one axis (N m) before an actuator leaves its range
-    (a motor below idle or above full throttle, a servo beyond +-1); ``None`` for an axis it does
-    not control. ``limits`` names the actuator that runs out first on each side.
-
-    The design's view of :class:`Authority` (the same definition, module docstring): along
-    the designed mixer's column for that axis, so the figures equal ``Authority.axis_limits``
-    of the same mixer at the same hover thrust."""
-
-    axis: str
-    negative_nm: float | None
-    positive_nm: float | None
-    limits: tuple[str | None, str | None]
-
-
-def authority_range(
-    hover: NDArray[np.float64],
-    direction: NDArray[np.float64],
-    lower: NDArray[np.float64],
-    upper: NDArray[np.float64],
-) -> tuple[float, float, int | None, int | None]:
-    """How far ``hover + t * direction`` stays within ``[lower, upper]`` (all shape (n,)).
-
-    Returns ``(t_min <= 0, t_max >= 0, index limiting t_min, index limiting t_max)``; the
-    indices are ``None`` when nothing limits that side. Both are 0 if ``hover`` is outside.
-    """
-    if np.any(hover < lower - 1e-9 * np.abs(lower)) or np.any(hover > upper + 1e-9 * upper):
-        return 0.0, 0.0, None, None
-    t_max, t_min = math.inf, -math.inf
-    i_max: int | None = None
-    i_min: int | None = None
-    for j, d in enumerate(direction):
-        if d == 0.0:
-            continue
-        hi = (upper[j] - hover[j]) / d
-        lo = (lower[j] - hover[j]) / d
-        if d < 0.0:
-            hi, lo = lo, hi
-        if hi < t_max:
-            t_max, i_max = float(hi), j
-        if lo > t_min:
-            t_min, i_min = float(lo), j
-    return max(t_min, -math.inf), t_max, i_min, i_max
-
-
-def idle_command(af: Airframe, normalised: bool, idle: float) -> float:
-    """The mixer output (Omega^2 or throttle) at which the idle throttle starts to hold."""
-    if normalised:
-        return idle
-    omega = RotorModel.of(af.propeller, af.motor, af.air_density).omega(idle * af.battery_max_v)
-    return omega * omega
-
-
-def axis_authority(
-    af: Airframe,
-    controlled: Sequence[str],
-    mixer: NDArray[np.float64],
-    x0: NDArray[np.float64] | None,
-    normalised: bool,
-) -> tuple[tuple[AxisAuthority, ...], str, str | None]:
-    """How far each torque axis can go from ``x0`` along a designed mixer's columns before an
-    actuator leaves its range, and which actuator limits each side.
-
-    Parameters
-    ----------
-    af
-        The (checked) airframe.
-    controlled
-        The wrench axes the mixer controls (others get ``None`` limits).
-    mixer
-        The designed mixer (n, 6): actuator command per unit of each wrench input.
-    x0
-        The actuator commands (n,) at hover, or ``None`` (then the zero command).
-    normalised
-        Commands in throttle units (else Omega^2 for rotors).
-
-    Returns
-    -------
-    (tuple of AxisAuthority, str, str or None)
-        Qx, Qy, Qz; where it was taken (``hover``); a note about idling rotors.
-    """
-    n_r = len(af.rotors)
-    n = af.n_actuators
-    idle = float(SCHEMA["MOTOR_IDLE_THR"].default)
-    lower = np.full(n, -1.0)
-    upper = np.ones(n)
-    if normalised:
-        top = 1.0
-    else:
-        omega = RotorModel.of(af.propeller, af.motor, af.air_density).omega(af.battery_max_v)
-        top = omega * omega
-    upper[:n_r] = top
-    active = np.ones(n, dtype=bool)
-    note = None
-    if x0 is None:
-        at = "zero command (no hover)"
-        x0 = np.zeros(n)
-        lower[:n_r] = 0.0
-    else:
-        at = "hover"
-        lower[:n_r] = idle_command(af, normalised, idle)
-        top = float(np.abs(x0[:n_r]).max()) if n_r else 0.0
-        idling = [j for j in range(n_r) if abs(float(x0[j])) <= 1e-9 * top]
-        if idling:
-            active[idling] = False
-            lower[idling] = np.minimum(lower[idling], x0[idling])
-            names = ", ".join(af.actuator_labels()[j] for j in idling)
-            note = f"{names} idling at hover, not counted"
-    labels = af.actuator_labels()
-    b = effectiveness(af)
-    out = []
-    for k in (3, 4, 5):
-        axis = WRENCH_AXES[k]
-        if axis not in controlled:
-            out.append(AxisAuthority(axis, None, None, (None, None)))
-            continue
-        direction = np.where(active, mixer[:, k], 0.0)
-        lo, hi, i_lo, i_hi = authority_range(x0, direction, lower, upper)
-        # The torque the motors really give at the limits (the normalised form assumes thrust
-        # proportional to throttle; the physical form is exact).
-        base = _command_wrench(af, b, x0, normalised)[k]
-        torque = [
-            float(_command_wrench(af, b, x0 + t * direction, normalised)[k] - base)
-            if math.isfinite(t)
-            else None
-            for t in (lo, hi)
-        ]
-        out.append(
-            AxisAuthority(
-                axis,
-                torque[0],
-                torque[1],
-                (None if i_lo is None else labels[i_lo], None if i_hi is None else labels[i_hi]),
-            )
-        )
-    return tuple(out), at, note
-
-
-def _command_wrench(
-    af: Airframe, b: NDArray[np.float64], command: NDArray[np.float64], normalised: bool
-) -> NDArray[np.float64]:
-    """Wrench (6,) of mixer outputs ``command`` (n,): throttle (normalised) or Omega^2
-    (physical, through the firmware's shared motor model to a voltage) for rotors, each rotor
-    then turning at its own motor's speed for that voltage; deflection for servos."""
-    rho, volts = af.air_density, af.battery_max_v
-    x = np.array(command, dtype=np.float64)
-    for i in range(len(af.rotors)):
-        if normalised:
-            v = float(x[i]) * volts
-        else:
-            v = RotorModel.of(af.propeller, af.motor, rho).voltage(math.sqrt(max(x[i], 0.0)))
-        omega = RotorModel.of(af.rotor_propeller(i), af.rotor_motor(i), rho).omega(v)
-        x[i] = omega * omega
-    result: NDArray[np.float64] = b @ x
-    return result

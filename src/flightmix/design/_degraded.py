@@ -213,8 +213,8 @@ def _with_mixer(base: Design, params: ParamSet) -> Design:
     """``base`` (a design) with the Fz..Qz columns of its rotors taken from ``params`` (a
     redesign of its parameters), round-off removed, and every figure that depends on the
     matrix recomputed: controllability, the table and parameters, hover, torque authority."""
-    from flightmix.analysis import axis_authority
     from flightmix.design import _maths as maths
+    from flightmix.design._authority import design_authority
     from flightmix.design._design import _hover  # the pipeline's own hover, for this matrix
     from flightmix.params import mixer_param
 
@@ -246,9 +246,9 @@ def _with_mixer(base: Design, params: ParamSet) -> Design:
             values[mixer_param("PRI", a, out)] = float(matrix32[a, out])
     table = replace(base.table, matrix=matrix32)
     new_params = base.params.updated(values)
-    hover, hover_note, x0 = _hover(af, ctrl, mixer, units, new_params, base.normalised)
-    authority, authority_at, authority_note = axis_authority(
-        af, ctrl.controlled, mixer, x0, base.normalised
+    hover, hover_note = _hover(af, ctrl, mixer, units, new_params, base.normalised)
+    authority, authority_nm, authority_note = design_authority(
+        af, new_params, hover, base.normalised
     )
     warnings = [w for w in base.warnings if ": cannot hover at " not in w]
     cannot = cannot_hover_warning(af, hover)
@@ -263,7 +263,7 @@ def _with_mixer(base: Design, params: ParamSet) -> Design:
         hover=hover,
         hover_note=hover_note,
         authority=authority,
-        authority_at=authority_at,
+        authority_nm=authority_nm,
         authority_note=authority_note,
         warnings=tuple(dict.fromkeys(warnings)),
     )

@@ -28,8 +28,9 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from flightmix.analysis import AxisAuthority, axis_authority, idle_command
+from flightmix.analysis import Authority
 from flightmix.design import _maths as maths
+from flightmix.design._authority import design_authority
 from flightmix.design._gains import Gains, design_gains
 from flightmix.design._maths import Controllability
 from flightmix.design._report import DesignReport as DesignReport
@@ -136,9 +137,11 @@ class Design:
         and a remark about it.
     thrust
         Maximum thrust (``None`` without rotors).
-    authority, authority_at, authority_note
-        Torque authority per axis (:func:`flightmix.analysis.axis_authority`), where it
-        was taken and a remark.
+    authority, authority_nm, authority_note
+        The torque authority of the designed mixer (:func:`flightmix.analysis.authority`, the
+        figures every command reports, in the mixer's units), the torque (N m, signed) the
+        airframe gets at its negative and positive limits, (3, 2), and a remark
+        (:func:`flightmix.design._authority.design_authority`).
     warnings
         Everything worth knowing before flying (also in the report).
     gains, gains_note
@@ -162,8 +165,8 @@ class Design:
     hover: HoverReport | None
     hover_note: str | None
     thrust: ThrustReport | None
-    authority: tuple[AxisAuthority, ...]
-    authority_at: str
+    authority: Authority
+    authority_nm: NDArray[np.float64]
     authority_note: str | None
     warnings: tuple[str, ...]
     gains: Gains | None = None
@@ -291,7 +294,7 @@ def design_mixer(
     primary_form = (
         params if not secondary else _params(af, table, normalised, False, fixed_wing, rc_f_axis)
     )
-    hover, hover_note, auth_x0 = _hover(af, ctrl, mixer, units, primary_form, normalised)
+    hover, hover_note = _hover(af, ctrl, mixer, units, primary_form, normalised)
     thrust = _thrust(af, props, motors) if n_rotors else None
     failsafe = _failsafe_throttle(hover, thrust, normalised, params)
     if failsafe is not None:
@@ -318,10 +321,9 @@ def design_mixer(
                 f"rotors give at most {thrust.upward_n:.4g} N upward: the RC throttle gain "
                 "differs from a plain multirotor's"
             )
-    authority, authority_at, authority_note = axis_authority(
-        af, ctrl.controlled, mixer, auth_x0, normalised
-    )
-    gains, gains_note = _gains(af, ctrl, authority, hover, primary_form, bandwidth_hz)
+    mixing = primary_form.updated({"ARM_SPIN_MOTORS": 0}) if pushers else primary_form
+    auth, auth_nm, auth_note = design_authority(airframe.checked(), mixing, hover, normalised)
+    gains, gains_note = _gains(af, ctrl, auth_nm, hover, primary_form, bandwidth_hz)
     if gains is not None:
         params = params.updated(gains.params())
     return Design(
@@ -340,9 +342,9 @@ def design_mixer(
         hover=hover,
         hover_note=hover_note,
         thrust=thrust,
-        authority=authority,
-        authority_at=authority_at,
-        authority_note=authority_note,
+        authority=auth,
+        authority_nm=auth_nm,
+        authority_note=auth_note,
         warnings=tuple(dict.fromkeys(warnings)),
         gains=gains,
         gains_note=gains_note,
@@ -722,8 +724,8 @@ def _hover(
     units: NDArray[np.float64],
     params: ParamSet,
     normalised: bool,
-) -> tuple[HoverReport | None, str | None, NDArray[np.float64] | None]:
-    """Hover through the firmware-equivalent mixer (and the hover command vector, (n,)).
+) -> tuple[HoverReport | None, str | None]:
+    """Hover through the firmware-equivalent mixer, and a remark about it.
 
     Physical form: ``u = [0, 0, -m g, 0, 0, 0]`` in newtons, which the motor model turns into
     exactly that thrust. Normalised form: the canned convention takes thrust proportional to
@@ -731,7 +733,7 @@ def _hover(
     the motor model is searched for (bisection on [-1, 0]).
     """
     if "Fz" not in ctrl.controlled:
-        return None, "not possible: the airframe has no vertical thrust (Fz not controlled)", None
+        return None, "not possible: the airframe has no vertical thrust (Fz not controlled)"
     weight = af.mass_kg * GRAVITY
     board = Mixer(params)
     outputs = af.outputs()
@@ -775,7 +777,7 @@ def _hover(
     u = [0.0, 0.0, fz, 0.0, 0.0, 0.0]
     x0 = mixer @ np.array(u)
     n_r = len(af.rotors)
-    idle_cmd = idle_command(af, normalised, idle)
+    idle_cmd = maths.idle_output(af, normalised, idle)
     top = float(np.abs(x0[:n_r]).max()) if n_r else 0.0
     unused = [abs(float(x)) <= 1e-9 * top for x in x0[:n_r]]
     at_idle = tuple(labels[i] for i in range(n_r) if not unused[i] and float(x0[i]) < idle_cmd)
@@ -793,13 +795,13 @@ def _hover(
         at_idle=at_idle,
         idling=idling,
     )
-    return hover, note, x0
+    return hover, note
 
 
 def _gains(
     af: Airframe,
     ctrl: Controllability,
-    authority: Sequence[AxisAuthority],
+    authority_nm: NDArray[np.float64],
     hover: HoverReport | None,
     params: ParamSet,
     bandwidth_hz: tuple[float | None, float | None],
@@ -812,11 +814,8 @@ def _gains(
     missing = [a for a in AXES[3:] if a not in ctrl.controlled]
     if missing:
         return None, f"firmware defaults: {', '.join(missing)} not controlled"
-    auth: list[float] = []
-    for a in authority:
-        sides = [abs(x) for x in (a.negative_nm, a.positive_nm) if x is not None]
-        auth.append(min(sides) if sides else 0.0)
-    if len(auth) != 3 or not all(x > 0.0 for x in auth):
+    auth = [float(np.abs(authority_nm[k]).min()) for k in range(3)]
+    if not all(x > 0.0 for x in auth):
         return None, "firmware defaults: no torque authority at hover on some axis"
     unit = _torque_per_unit(af, params, hover.command[2])
     if not all(u > 0.0 for u in unit):

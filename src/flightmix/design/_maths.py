@@ -32,7 +32,7 @@ from numpy.typing import NDArray
 from flightmix.firmware import PINV_RELATIVE_THRESHOLD
 from flightmix.model import AXIS_NAMES as AXIS_NAMES
 from flightmix.model import GRAVITY as GRAVITY
-from flightmix.model import WRENCH_AXES, Motor, Propeller, RotorModel
+from flightmix.model import WRENCH_AXES, Airframe, Motor, Propeller, RotorModel
 
 #: Labels of the six wrench axes (:data:`flightmix.model.WRENCH_AXES`).
 AXES = WRENCH_AXES
@@ -62,6 +62,14 @@ def voltage_for_omega(prop: Propeller, motor: Motor, rho: float, omega: float) -
 def omega_for_voltage(prop: Propeller, motor: Motor, rho: float, volts: float) -> float:
     """Steady rotor speed (rad/s) at input voltage ``volts``; 0 at or below ``R i0``."""
     return RotorModel.of(prop, motor, rho).omega(volts)
+
+
+def idle_output(af: Airframe, normalised: bool, idle: float) -> float:
+    """The mixer output (Omega^2 or throttle) at which the idle throttle starts to hold."""
+    if normalised:
+        return idle
+    omega = RotorModel.of(af.propeller, af.motor, af.air_density).omega(idle * af.battery_max_v)
+    return omega * omega
 
 
 def full_scale(

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from flightmix.analysis import AxisAuthority
+from flightmix.analysis import Authority
 from flightmix.design._gains import gains_json, gains_section
 from flightmix.design._maths import Controllability
 from flightmix.firmware import MixerTable, format_matrix
@@ -26,6 +26,10 @@ if TYPE_CHECKING:  # pragma: no cover
     from flightmix.design._design import Design
 
 __all__ = ["DesignReport", "Failure", "HoverReport", "ThrustReport"]
+
+#: One torque axis of the design's authority: ``(axis, negative, positive, limited by -,
+#: limited by +)`` (N m, signed; actuator labels).
+AxisFigures = tuple[str, float | None, float | None, str | None, str | None]
 
 
 @dataclass(frozen=True)
@@ -239,14 +243,35 @@ class DesignReport:
         return self.design.thrust
 
     @property
-    def authority(self) -> tuple[AxisAuthority, ...]:
-        """Torque authority per axis."""
+    def authority(self) -> Authority:
+        """The torque authority (:func:`flightmix.analysis.authority`)."""
         return self.design.authority
 
-    @property
-    def authority_at(self) -> str:
-        """Where the authority was taken."""
-        return self.design.authority_at
+    def authority_axes(self) -> list[AxisFigures]:
+        """``(axis, negative, positive, limited by -, limited by +)`` for Qx, Qy, Qz from
+        :attr:`authority` (the torque in N m the airframe gets at the limits,
+        ``Design.authority_nm``; the labels of the actuators that hold them); ``None`` figures
+        for an axis the mixer does not control."""
+        a = self.authority
+        labels = dict(
+            zip(self.design.airframe.outputs(), self.design.airframe.actuator_labels(), strict=True)
+        )
+        out: list[AxisFigures] = []
+        for k, axis in enumerate(AXES[3:]):
+            if axis not in self.controllability.controlled:
+                out.append((axis, None, None, None, None))
+                continue
+            lo, hi = a.axis_limited_by[k]
+            out.append(
+                (
+                    axis,
+                    float(self.design.authority_nm[k, 0]),
+                    float(self.design.authority_nm[k, 1]),
+                    None if lo is None else labels.get(lo),
+                    None if hi is None else labels.get(hi),
+                )
+            )
+        return out
 
     @property
     def authority_note(self) -> str | None:
@@ -339,22 +364,20 @@ class DesignReport:
         lines.extend(self._controllability_lines())
         lines.append("")
         lines.extend(self._hover_lines())
-        if self.authority:
-            lines.append("")
+        lines.append("")
+        lines.append(
+            f"torque authority at {self.authority.hover_note}, until an actuator leaves its range"
+            + (f" ({self.authority_note})" if self.authority_note else "")
+            + ":"
+        )
+        for axis, negative, positive, lo, hi in self.authority_axes():
+            if negative is None or positive is None:
+                lines.append(f"  {axis}  not controlled")
+                continue
             lines.append(
-                f"torque authority at {self.authority_at}, until an actuator leaves its range"
-                + (f" ({self.authority_note})" if self.authority_note else "")
-                + ":"
+                f"  {axis}  {negative:+.4g} .. {positive:+.4g} N m"
+                f"  (limited by {lo or '-'} / {hi or '-'})"
             )
-            for auth in self.authority:
-                if auth.negative_nm is None or auth.positive_nm is None:
-                    lines.append(f"  {auth.axis}  not controlled")
-                    continue
-                lo, hi = auth.limits
-                lines.append(
-                    f"  {auth.axis}  {auth.negative_nm:+.4g} .. {auth.positive_nm:+.4g} N m"
-                    f"  (limited by {lo or '-'} / {hi or '-'})"
-                )
         if fail is not None and fail.notes:
             lines.append("")
             lines.append("verdict of the redesign:")
@@ -520,15 +543,15 @@ class DesignReport:
                 "firmware_throttle_scale_n": t.firmware_throttle_scale_n,
             },
             "torque_authority": {
-                "at": self.authority_at,
+                "at": self.authority.hover_note,
                 "note": self.authority_note,
                 "axes": {
-                    a.axis: {
-                        "negative_nm": a.negative_nm,
-                        "positive_nm": a.positive_nm,
-                        "limited_by": list(a.limits),
+                    axis: {
+                        "negative_nm": negative,
+                        "positive_nm": positive,
+                        "limited_by": [lo, hi],
                     }
-                    for a in self.authority
+                    for axis, negative, positive, lo, hi in self.authority_axes()
                 },
             },
             "gains": gains_json(self.design),
