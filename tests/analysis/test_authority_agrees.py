@@ -87,6 +87,9 @@ def test_the_limiting_actuators_are_those_the_firmware_clamps() -> None:
     assert src.mixer is not None and src.vehicle is not None
     a = authority(src.mixer, src.vehicle, hover=src.hover, directions=4)
     assert a.axis_limited_by[0] == (4, 1)
+    # the axes alone (the design's): the same bits, each direction is bisected on its own
+    axes = authority(src.mixer, src.vehicle, hover=src.hover, directions=0)
+    assert axes.planes == () and axes.axis_limits.tobytes() == a.axis_limits.tobytes()
     text = design_mixer(load_airframe(AIRFRAMES / "hex_x.yaml")).report.text()
     assert "Qx  -3.242 .. +3.242 N m  (limited by rotor4 / rotor1)" in text
 

@@ -226,7 +226,8 @@ class Authority:
     torque_units
         ``normalised`` or ``N m``.
     planes
-        One :class:`AuthorityPlane` per entry of :data:`PLANES`.
+        One :class:`AuthorityPlane` per entry of :data:`PLANES` (none when computed with
+        ``directions=0``, the axes only).
     axis_limits
         (3, 2): largest delivered torque along ``-axis`` and ``+axis`` for roll, pitch, yaw.
     feasible
@@ -344,7 +345,7 @@ def authority(
     hover_note
         How ``hover`` was chosen, for titles; default describes :func:`hover_command`.
     directions
-        Directions swept per plane.
+        Directions swept per plane (at least 4); 0: no planes, the limits along the axes only.
     python_while_cold
         While numba is not loaded, mix as Python through the kernel's own code (the same bits:
         :func:`flightmix.jit.interpreted_while_cold`) instead of loading numba: about 0.2 s
@@ -385,7 +386,7 @@ def _authority(
                 else "no throttle motor: zero thrust"
             )
     note = hover_note or f"{('Fx', 'Fy', 'Fz')[axis]} = {hover:.4g}"
-    k = max(int(directions), 4)
+    k = max(int(directions), 4) if directions else 0
     angles, all_dirs = _directions(k)
     axis_dirs = all_dirs[len(PLANES) * k :]
 
@@ -420,7 +421,7 @@ def _authority(
     raw_limit = raw_of(_commands(axis_dirs, limit[on_axes], axis, hover))
     held = _limiting_outputs(vehicle, raw_hover[0], raw_limit, raw_saturated[on_axes])
     planes = []
-    for p, (i, j) in enumerate(PLANES):
+    for p, (i, j) in enumerate(PLANES if k else ()):
         sl = slice(p * k, (p + 1) * k)
         lim = limit[sl]
         planes.append(

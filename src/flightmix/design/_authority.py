@@ -52,7 +52,7 @@ def design_authority(
         vehicle,
         hover=fz,
         hover_note=None if hover is None else "hover",
-        directions=4,
+        directions=0,
         python_while_cold=True,
     )
     idling = () if hover is None else hover.idling
