@@ -53,11 +53,32 @@ gives at hover (N m per unit), so they are in command units per rad.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
+from flightmix.design._pole_placement import (
+    DAMPING,
+    DEFAULT_MOTOR_TIME_CONSTANT_S,
+    FAST_POLE_RATIO,
+    INERTIA_FACTOR,
+    INTEGRAL_RATIO,
+    LOOP_DELAY_S,
+    MAX_LOOP_GAIN_BOOST,
+    MIN_GAIN_MARGIN_DB,
+    MIN_PHASE_MARGIN_DEG,
+    REFERENCE_ANGLE_RAD,
+    REFERENCE_YAW_RATE_RAD_S,
+    angle_gains,
+    capped_omega,
+    loop_gain_boost,
+    loop_margins,
+    p_gain_of,
+    parse_bandwidth,
+    rate_gains,
+    target_omega,
+)
 from flightmix.errors import DesignError
 
 __all__ = [
@@ -81,33 +102,6 @@ __all__ = [
     "parse_bandwidth",
     "report_lines",
 ]
-
-#: Damping ratio of the dominant closed-loop pole pair of every loop.
-DAMPING = 0.7
-#: The default rule's angle-loop gain boost (:func:`loop_gain_boost`): at most this factor ...
-MAX_LOOP_GAIN_BOOST = 3.0
-#: ... keeping at least this phase margin (deg) ...
-MIN_PHASE_MARGIN_DEG = 35.0
-#: ... and this gain margin (dB).
-MIN_GAIN_MARGIN_DB = 12.0
-#: The angle loops' integral pole, as a fraction of the target bandwidth.
-INTEGRAL_RATIO = 0.25
-#: The fast real pole is kept at least this many times the target bandwidth (default target).
-FAST_POLE_RATIO = 2.0
-#: A user target may bring the fast pole down to this many times the bandwidth, not lower.
-MIN_FAST_POLE_RATIO = 1.0
-#: Added to the motor time constant as a lag (s): 1.5 control cycles at 500 Hz.
-LOOP_DELAY_S = 0.003
-#: Motor time constant assumed when the airframe gives none (s).
-DEFAULT_MOTOR_TIME_CONSTANT_S = 0.05
-#: Without ``inertia_kg_m2``: ``J = INERTIA_FACTOR * mass * mean squared rotor distance``
-#: from each axis (the example multirotors have 0.35 .. 0.45; the low end gives softer gains).
-INERTIA_FACTOR = 0.35
-#: Reference steps: the torque the P term asks for such a step is kept within the authority.
-REFERENCE_ANGLE_RAD = 0.4
-REFERENCE_YAW_RATE_RAD_S = 0.75
-#: Lowest target a user may ask for (Hz).
-MIN_BANDWIDTH_HZ = 0.05
 
 _AXES = ("roll", "pitch", "yaw")
 _TWO_PI = 2.0 * math.pi
@@ -208,98 +202,6 @@ class Gains:
         raise KeyError(param)
 
 
-# -- the mathematics ----------------------------------------------------------------------------
-def _angle_gains(
-    j: float, lag_s: float, omega: float, zeta: float
-) -> tuple[float, float, float, float]:
-    """(P, I, D, fast pole rad/s) of the angle loop of inertia ``j`` for the target ``omega``."""
-    wi = INTEGRAL_RATIO * omega
-    a = 1.0 / lag_s - 2.0 * zeta * omega - wi
-    poly = np.polymul(np.poly([-a, -wi]), [1.0, 2.0 * zeta * omega, omega * omega])
-    scale = lag_s * j
-    return scale * float(poly[3]), scale * float(poly[4]), scale * float(poly[2]), a
-
-
-def _rate_gains(j: float, lag_s: float, omega: float, zeta: float) -> tuple[float, float, float]:
-    """(P, I, fast pole rad/s) of the rate loop of inertia ``j`` for the target ``omega``."""
-    a = 1.0 / lag_s - 2.0 * zeta * omega
-    scale = lag_s * j
-    return scale * (omega * omega + 2.0 * zeta * omega * a), scale * a * omega * omega, a
-
-
-def _default_omega(lag_s: float, zeta: float, angle: bool) -> float:
-    """The highest omega whose fast pole is FAST_POLE_RATIO x omega (rad/s)."""
-    return 1.0 / (lag_s * (FAST_POLE_RATIO + 2.0 * zeta + (INTEGRAL_RATIO if angle else 0.0)))
-
-
-def _max_omega(lag_s: float, zeta: float, angle: bool) -> float:
-    """The highest omega a user target may ask for (fast pole MIN_FAST_POLE_RATIO x omega)."""
-    return 1.0 / (lag_s * (MIN_FAST_POLE_RATIO + 2.0 * zeta + (INTEGRAL_RATIO if angle else 0.0)))
-
-
-def loop_margins(
-    j: float, motor_lag_s: float, delay_s: float, p: float, i: float, d: float, angle: bool
-) -> tuple[float, float, float]:
-    """Gain crossover (Hz), phase margin (deg) and upper gain margin (dB) of one loop.
-
-    The loop is broken at the torque command: ``L(s) = C(s) G(s)`` with
-    ``C = D s^2 + P s + I`` over ``s`` and ``G = exp(-s delay) / (J s^2 (T s + 1))`` for an
-    angle loop, ``C = P s + I`` over ``s`` and ``G = exp(-s delay) / (J s (T s + 1))`` for a rate
-    loop. Evaluated on a log grid of 0.01 .. 1000 Hz.
-
-    >>> fc, pm, gm = loop_margins(0.015, 0.03, 0.003, 1.0, 1.6, 0.175, True)
-    >>> round(fc, 2), round(pm), round(gm)
-    (1.85, 41, 28)
-    """
-    w = _TWO_PI * np.logspace(-2, 3, 6000)
-    s = 1j * w
-    c = (d * s * s + p * s + i) / s if angle else (p * s + i) / s
-    plant = (
-        1.0 / (j * s * s * (motor_lag_s * s + 1.0))
-        if angle
-        else 1.0 / (j * s * (motor_lag_s * s + 1.0))
-    )
-    mag = np.abs(c * plant)
-    # a continuous phase: the integrator and the rigid body, the zeros, the lag, the delay
-    zeros = np.unwrap(np.angle(d * s * s + p * s + i if angle else p * s + i))
-    phase = -math.pi * (1.5 if angle else 1.0) + zeros - np.arctan(motor_lag_s * w) - w * delay_s
-    above = mag >= 1.0
-    k = int(np.nonzero(above)[0][-1]) if above.any() else 0
-    crossover = float(w[k]) / _TWO_PI
-    pm = math.degrees(float(phase[k]) + math.pi)
-    # the upper gain margin: where the phase falls through -180 deg above the crossover
-    down = np.nonzero((phase[k:-1] > -math.pi) & (phase[k + 1 :] <= -math.pi))[0]
-    gm = math.inf if not down.size else -20.0 * math.log10(float(mag[k + int(down[0])]))
-    return crossover, pm, gm
-
-
-def loop_gain_boost(
-    j: float, motor_lag_s: float, p: float, i: float, d: float, p_limit: float
-) -> float:
-    """The largest factor ``k`` in 1 .. :data:`MAX_LOOP_GAIN_BOOST` (steps of 0.05) by which an
-    angle loop's P, I and D may all be multiplied while the phase margin stays at least
-    :data:`MIN_PHASE_MARGIN_DEG`, the gain margin at least :data:`MIN_GAIN_MARGIN_DB` and
-    ``k P`` at most ``p_limit`` (N m per rad: the authority over the reference step).
-
-    The pole placement keeps the fast pole at twice the bandwidth, which leaves the loop far
-    from its margins (the example quad: 43 deg, 28 dB) and too soft against a CG offset at
-    lift-off: a 3 cm offset tilted it 62 deg. Multiplying the loop gain moves the crossover up
-    at little cost in phase.
-
-    >>> round(loop_gain_boost(0.015, 0.03, 0.836, 1.176, 0.1587, 100.0), 2)
-    3.0
-    >>> loop_gain_boost(0.015, 0.03, 0.836, 1.176, 0.1587, 0.8)
-    1.0
-    """
-    best = 1.0
-    for k in np.arange(1.0, MAX_LOOP_GAIN_BOOST + 1e-9, 0.05):
-        _, pm, gm = loop_margins(j, motor_lag_s, LOOP_DELAY_S, k * p, k * i, k * d, True)
-        if pm < MIN_PHASE_MARGIN_DEG or gm < MIN_GAIN_MARGIN_DB or k * p > p_limit:
-            break
-        best = float(k)
-    return best
-
-
 def estimated_inertia(
     mass_kg: float, rotor_positions_m: Sequence[Sequence[float]]
 ) -> tuple[float, float, float]:
@@ -314,44 +216,6 @@ def estimated_inertia(
     x2, y2, z2 = (float(np.mean(pos[:, k] ** 2)) for k in range(3))
     f = INERTIA_FACTOR * float(mass_kg)
     return f * (y2 + z2), f * (x2 + z2), f * (x2 + y2)
-
-
-def parse_bandwidth(text: str) -> tuple[float | None, float | None]:
-    """``"ROLLPITCH[,YAW]"`` (Hz) as a pair; an empty field keeps the default rule.
-
-    >>> parse_bandwidth("2"), parse_bandwidth("2,1.5"), parse_bandwidth(",1")
-    ((2.0, None), (2.0, 1.5), (None, 1.0))
-
-    Raises
-    ------
-    DesignError
-        Not one or two numbers (Hz) of at least :data:`MIN_BANDWIDTH_HZ`.
-    """
-    parts = [x.strip() for x in str(text).split(",")]
-    if not 1 <= len(parts) <= 2:
-        raise DesignError(
-            f"--bandwidth-hz: expected ROLLPITCH[,YAW] in Hz, e.g. 1.5 or 1.5,1, got {text!r}"
-        )
-    out: list[float | None] = []
-    for part in parts:
-        if not part:
-            out.append(None)
-            continue
-        try:
-            value = float(part)
-        except ValueError:
-            raise DesignError(
-                f"--bandwidth-hz: expected ROLLPITCH[,YAW] in Hz, e.g. 1.5 or 1.5,1, got {text!r}"
-            ) from None
-        if not math.isfinite(value) or value < MIN_BANDWIDTH_HZ:
-            raise DesignError(
-                f"--bandwidth-hz: a bandwidth must be at least {MIN_BANDWIDTH_HZ:g} Hz, got "
-                f"{part!r}"
-            )
-        out.append(value)
-    while len(out) < 2:
-        out.append(None)
-    return out[0], out[1]
 
 
 def design_gains(
@@ -396,12 +260,77 @@ def design_gains(
     >>> round(roll.bandwidth_hz, 2), round(roll.p, 2), round(roll.d, 3)
     (1.32, 2.51, 0.476)
     """
+    checked = (inertia_kg_m2, authority_nm, motor_time_constant_s, torque_per_unit_nm)
+    plant = _plant_of(*checked, mass_kg, rotor_positions_m)
+    omega_rp, omega_yaw, capped = _targets(plant, bandwidth_hz)
+    default_rp = bandwidth_hz[0] is None
+    roll, roll_boost = _axis_loops(plant, 0, omega_rp, default_rp)
+    pitch, pitch_boost = _axis_loops(plant, 1, omega_rp, default_rp)
+    boosts = [roll_boost, pitch_boost] if default_rp else []
+    yaw = _loop("PID_YAW_RATE", "rate", plant, 2, *_rate_pi(plant, 2, omega_yaw), omega_yaw)
+    used_hz = (omega_rp / _TWO_PI, omega_yaw / _TWO_PI)
+    how = _how(bandwidth_hz, used_hz, plant, capped, boosts)
+    inertia, auth, unit = plant.inertia_kg_m2, plant.authority_nm, plant.torque_per_unit_nm
+    return Gains(
+        loops=(*roll, *pitch, yaw),
+        bandwidth_hz=used_hz,
+        asked_hz=bandwidth_hz,
+        inertia_kg_m2=(inertia[0], inertia[1], inertia[2]),
+        inertia_estimated=plant.inertia_estimated,
+        motor_time_constant_s=plant.motor_lag_s,
+        motor_time_constant_assumed=plant.lag_assumed,
+        authority_nm=(auth[0], auth[1], auth[2]),
+        torque_per_unit_nm=(unit[0], unit[1], unit[2]),
+        how=how,
+    )
+
+
+@dataclass(frozen=True)
+class _Plant:
+    """The vehicle as the gains see it, checked.
+
+    Attributes
+    ----------
+    motor_lag_s
+        The motor time constant used (s); ``lag_assumed`` when the airframe gave none.
+    lag_s
+        ``motor_lag_s`` plus :data:`LOOP_DELAY_S` (s): the lag the poles are placed with.
+    inertia_kg_m2
+        Jxx, Jyy, Jzz (kg m^2); ``inertia_estimated`` when estimated from the rotors.
+    authority_nm
+        Torque authority at hover per axis (N m).
+    torque_per_unit_nm
+        N m per unit of torque command per axis.
+    """
+
+    motor_lag_s: float
+    lag_assumed: bool
+    lag_s: float
+    inertia_kg_m2: tuple[float, ...]
+    inertia_estimated: bool
+    authority_nm: tuple[float, ...]
+    torque_per_unit_nm: tuple[float, ...]
+
+
+def _plant_of(
+    inertia_kg_m2: Sequence[float] | None,
+    authority_nm: Sequence[float],
+    motor_time_constant_s: float | None,
+    torque_per_unit_nm: Sequence[float],
+    mass_kg: float,
+    rotor_positions_m: Sequence[Sequence[float]],
+) -> _Plant:
+    """The inputs of :func:`design_gains` checked, with the motor lag and the inertia filled in.
+
+    Raises
+    ------
+    DesignError
+        A motor lag, inertia, authority or torque unit that is not a positive number.
+    """
     assumed_lag = not motor_time_constant_s
     motor_lag = DEFAULT_MOTOR_TIME_CONSTANT_S if assumed_lag else float(motor_time_constant_s)  # type: ignore[arg-type]
     if not (math.isfinite(motor_lag) and motor_lag > 0.0):
         raise DesignError(f"motor_time_constant_s: expected a time >= 0 s, got {motor_lag!r}")
-    lag = motor_lag + LOOP_DELAY_S
-    estimated = inertia_kg_m2 is None
     inertia = (
         estimated_inertia(mass_kg, rotor_positions_m)
         if inertia_kg_m2 is None
@@ -417,178 +346,94 @@ def design_gains(
                 f"gains: {name}: expected three positive numbers (roll, pitch, yaw), got "
                 f"{', '.join(f'{v:g}' for v in values)}"
             )
-    auth = tuple(float(a) for a in authority_nm)
-    unit = tuple(float(u) for u in torque_per_unit_nm)
-    zeta = DAMPING
+    return _Plant(
+        motor_lag_s=motor_lag,
+        lag_assumed=assumed_lag,
+        lag_s=motor_lag + LOOP_DELAY_S,
+        inertia_kg_m2=tuple(inertia),
+        inertia_estimated=inertia_kg_m2 is None,
+        authority_nm=tuple(float(a) for a in authority_nm),
+        torque_per_unit_nm=tuple(float(u) for u in torque_per_unit_nm),
+    )
 
-    omega_rp = _target(bandwidth_hz[0], lag, zeta, True, "roll/pitch")
-    omega_yaw = _target(bandwidth_hz[1], lag, zeta, False, "yaw")
+
+def _targets(
+    plant: _Plant, bandwidth_hz: tuple[float | None, float | None]
+) -> tuple[float, float, list[str]]:
+    """The roll/pitch and yaw targets (rad/s), and the axes whose authority lowered them.
+
+    A target asked for is kept (or refused, :func:`target_omega`); the default rule's is lowered
+    until the P torque for the reference step fits the authority of each axis.
+    """
+    lag, auth, inertia = plant.lag_s, plant.authority_nm, plant.inertia_kg_m2
+    omega_rp = target_omega(bandwidth_hz[0], lag, DAMPING, True, "roll/pitch")
+    omega_yaw = target_omega(bandwidth_hz[1], lag, DAMPING, False, "yaw")
     capped: list[str] = []
     if bandwidth_hz[0] is None:
         for k in (0, 1):
             limit = auth[k] / REFERENCE_ANGLE_RAD
-            omega_k = _cap(_p_of(inertia[k], lag, zeta, True), limit, omega_rp)
+            omega_k = capped_omega(p_gain_of(inertia[k], lag, DAMPING, True), limit, omega_rp)
             if omega_k < omega_rp:
                 capped.append(f"{_AXES[k]} by its authority ({auth[k]:.3g} N m)")
                 omega_rp = omega_k
     if bandwidth_hz[1] is None:
         limit = auth[2] / REFERENCE_YAW_RATE_RAD_S
-        omega_k = _cap(_p_of(inertia[2], lag, zeta, False), limit, omega_yaw)
+        omega_k = capped_omega(p_gain_of(inertia[2], lag, DAMPING, False), limit, omega_yaw)
         if omega_k < omega_yaw:
             capped.append(f"yaw by its authority ({auth[2]:.3g} N m)")
             omega_yaw = omega_k
-
-    loops: list[LoopGains] = []
-    boosts: list[float] = []
-    for k, axis in enumerate(_AXES[:2]):
-        prefix = axis.upper()
-        p, i, d, a = _angle_gains(inertia[k], lag, omega_rp, zeta)
-        boost = 1.0
-        if bandwidth_hz[0] is None:
-            boost = loop_gain_boost(inertia[k], motor_lag, p, i, d, auth[k] / REFERENCE_ANGLE_RAD)
-            p, i, d = boost * p, boost * i, boost * d
-            boosts.append(boost)
-        loops.append(
-            _loop(
-                f"PID_{prefix}_ANG",
-                "angle",
-                axis,
-                p,
-                i,
-                d,
-                omega_rp,
-                zeta,
-                a,
-                inertia[k],
-                motor_lag,
-                unit[k],
-                boost,
-            )
-        )
-        p, i, a = _rate_gains(inertia[k], lag, omega_rp, zeta)
-        loops.append(
-            _loop(
-                f"PID_{prefix}_RATE",
-                "rate",
-                axis,
-                p,
-                i,
-                0.0,
-                omega_rp,
-                zeta,
-                a,
-                inertia[k],
-                motor_lag,
-                unit[k],
-            )
-        )
-    p, i, a = _rate_gains(inertia[2], lag, omega_yaw, zeta)
-    loops.append(
-        _loop(
-            "PID_YAW_RATE",
-            "rate",
-            "yaw",
-            p,
-            i,
-            0.0,
-            omega_yaw,
-            zeta,
-            a,
-            inertia[2],
-            motor_lag,
-            unit[2],
-        )
-    )
-    how = _how(
-        bandwidth_hz,
-        (omega_rp / _TWO_PI, omega_yaw / _TWO_PI),
-        motor_lag,
-        assumed_lag,
-        inertia,
-        estimated,
-        capped,
-        unit,
-        boosts,
-    )
-    return Gains(
-        loops=tuple(loops),
-        bandwidth_hz=(omega_rp / _TWO_PI, omega_yaw / _TWO_PI),
-        asked_hz=bandwidth_hz,
-        inertia_kg_m2=(inertia[0], inertia[1], inertia[2]),
-        inertia_estimated=estimated,
-        motor_time_constant_s=motor_lag,
-        motor_time_constant_assumed=assumed_lag,
-        authority_nm=(auth[0], auth[1], auth[2]),
-        torque_per_unit_nm=(unit[0], unit[1], unit[2]),
-        how=how,
-    )
+    return omega_rp, omega_yaw, capped
 
 
-def _target(asked_hz: float | None, lag: float, zeta: float, angle: bool, label: str) -> float:
-    if asked_hz is None:
-        return _default_omega(lag, zeta, angle)
-    omega = _TWO_PI * float(asked_hz)
-    top = _max_omega(lag, zeta, angle)
-    if omega > top * (1.0 + 1e-9):
-        raise DesignError(
-            f"--bandwidth-hz: {label} {asked_hz:g} Hz is more than the motor lag allows "
-            f"({lag - LOOP_DELAY_S:g} s + {LOOP_DELAY_S:g} s of loop delay): at most "
-            f"{top / _TWO_PI:.3g} Hz"
-        )
-    return omega
+def _rate_pi(plant: _Plant, k: int, omega: float) -> tuple[float, float, float, float]:
+    """(P, I, D = 0, fast pole rad/s) of the rate loop of axis ``k`` for the target ``omega``."""
+    p, i, fast = rate_gains(plant.inertia_kg_m2[k], plant.lag_s, omega, DAMPING)
+    return p, i, 0.0, fast
 
 
-def _p_of(j: float, lag: float, zeta: float, angle: bool) -> Callable[[float], float]:
-    """omega -> the P gain of the angle (or rate) loop of inertia ``j``."""
-
-    def p(omega: float) -> float:
-        if angle:
-            return _angle_gains(j, lag, omega, zeta)[0]
-        return _rate_gains(j, lag, omega, zeta)[0]
-
-    return p
-
-
-def _cap(f: Callable[[float], float], limit: float, omega: float) -> float:
-    """The largest omega <= ``omega`` whose P gain ``f(omega)`` is at most ``limit``
-    (P grows with omega over the range used; bisection)."""
-    if f(omega) <= limit:
-        return omega
-    lo, hi = 0.0, omega
-    for _ in range(60):
-        mid = 0.5 * (lo + hi)
-        if f(mid) <= limit:
-            lo = mid
-        else:
-            hi = mid
-    return max(lo, _TWO_PI * MIN_BANDWIDTH_HZ)
+def _axis_loops(
+    plant: _Plant, k: int, omega: float, boosted: bool
+) -> tuple[tuple[LoopGains, LoopGains], float]:
+    """The angle and rate loops of roll (``k`` 0) or pitch (1) for the target ``omega``
+    (rad/s), and the angle loop's boost (raised by :func:`loop_gain_boost` if ``boosted``)."""
+    axis = _AXES[k]
+    prefix = axis.upper()
+    p, i, d, fast = angle_gains(plant.inertia_kg_m2[k], plant.lag_s, omega, DAMPING)
+    boost = 1.0
+    if boosted:
+        limit = plant.authority_nm[k] / REFERENCE_ANGLE_RAD
+        boost = loop_gain_boost(plant.inertia_kg_m2[k], plant.motor_lag_s, p, i, d, limit)
+        p, i, d = boost * p, boost * i, boost * d
+    angle = _loop(f"PID_{prefix}_ANG", "angle", plant, k, p, i, d, fast, omega, boost)
+    rate = _loop(f"PID_{prefix}_RATE", "rate", plant, k, *_rate_pi(plant, k, omega), omega)
+    return (angle, rate), boost
 
 
 def _loop(
     param: str,
     kind: str,
-    axis: str,
+    plant: _Plant,
+    k: int,
     p: float,
     i: float,
     d: float,
-    omega: float,
-    zeta: float,
     fast: float,
-    j: float,
-    motor_lag: float,
-    unit: float,
+    omega: float,
     boost: float = 1.0,
 ) -> LoopGains:
-    fc, pm, gm = loop_margins(j, motor_lag, LOOP_DELAY_S, p, i, d, kind == "angle")
+    """The loop ``param`` of axis ``k`` with its gains (N m units), fast pole and target
+    (rad/s), its margins, and the gains in the mixer's torque unit."""
+    j, unit = plant.inertia_kg_m2[k], plant.torque_per_unit_nm[k]
+    fc, pm, gm = loop_margins(j, plant.motor_lag_s, LOOP_DELAY_S, p, i, d, kind == "angle")
     return LoopGains(
         param=param,
         kind=kind,
-        axis=axis,
+        axis=_AXES[k],
         p=p / unit,
         i=i / unit,
         d=d / unit,
         bandwidth_hz=omega / _TWO_PI,
-        damping=zeta,
+        damping=DAMPING,
         fast_pole_hz=fast / _TWO_PI,
         crossover_hz=fc,
         phase_margin_deg=pm,
@@ -600,14 +445,17 @@ def _loop(
 def _how(
     asked: tuple[float | None, float | None],
     used_hz: tuple[float, float],
-    motor_lag: float,
-    assumed_lag: bool,
-    inertia: Sequence[float],
-    estimated: bool,
+    plant: _Plant,
     capped: Sequence[str],
-    unit: Sequence[float],
     boosts: Sequence[float] = (),
 ) -> tuple[str, ...]:
+    """The lines of :attr:`Gains.how`: the rule, the targets used (Hz) and why."""
+    motor_lag, assumed_lag = plant.motor_lag_s, plant.lag_assumed
+    inertia, estimated, unit = (
+        plant.inertia_kg_m2,
+        plant.inertia_estimated,
+        plant.torque_per_unit_nm,
+    )
     lag = f"motor time constant {motor_lag:g} s" + (
         " (assumed: the airframe gives no motor_time_constant_s)" if assumed_lag else ""
     )
