@@ -43,7 +43,6 @@ REMAINING_FUNCTIONS: dict[str, int] = {
     "check/_rules_layout.py::layout_pattern": 86,
     "design/_degraded.py::redesigned": 82,
     "design/_design.py::design_mixer": 151,
-    "design/_merge.py::merged_into": 178,
     "design/_report.py::DesignReport.text": 102,
     "design/_report.py::DesignReport.to_dict": 85,
     "formats/_betaflight.py::read": 115,

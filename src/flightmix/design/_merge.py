@@ -60,11 +60,7 @@ def merged_into(design: Design, saved: ParamSet) -> tuple[ParamSet, tuple[str, .
     DesignError
         The design cannot work with the saved parameters.
     """
-    ours = design.params
     warnings: list[str] = []
-    where = saved.source or "saved parameters"
-    form = "normalised" if design.normalised else "physical"
-    use_mp = 0 if design.normalised else 1
     if len(saved) == 0:
         empty_file = f"{saved.source}: holds" if saved.source else "the saved set holds"
         warnings.append(
@@ -73,116 +69,180 @@ def merged_into(design: Design, saved: ParamSet) -> tuple[ParamSet, tuple[str, .
             "with param_save_to_file to merge into them)"
         )
     if not design.secondary:
-        if "SECONDARY_MIXER" in saved:
-            ours = _without(ours, {"SECONDARY_MIXER"})
-            sec = saved.int_value("SECONDARY_MIXER")
-            if 0 <= sec < CUSTOM_MIXER_ID and not design.normalised:
-                # A canned mixer is in throttle units; USE_MOTOR_PARAM = 1 (this design)
-                # reads its outputs as Omega^2, so offboard control would drop the vehicle.
-                ours = ours.updated({"SECONDARY_MIXER": NO_SECONDARY_ID})
-                warnings.append(
-                    f"{saved.where('SECONDARY_MIXER')} = {sec} ({CANNED_NAMES[sec]}) is "
-                    f"replaced by SECONDARY_MIXER = {NO_SECONDARY_ID}: a canned mixer is in "
-                    "throttle units, and with this design's USE_MOTOR_PARAM = 1 the "
-                    "firmware would read its outputs as Omega^2 whenever offboard control "
-                    "is active (the motors barely turn); offboard commands now use this "
-                    "mixer; design a secondary with `flightmix design --secondary` if you "
-                    "need another"
-                )
-            elif 0 <= sec < CUSTOM_MIXER_ID:
-                warnings.append(
-                    f"{saved.where('SECONDARY_MIXER')} = {sec} is kept ({CANNED_NAMES[sec]}): "
-                    "the firmware uses the secondary's rows whenever no RC override is "
-                    "active; set SECONDARY_MIXER = 255 to use this mixer throughout"
-                )
-            elif sec == CUSTOM_MIXER_ID:
-                outputs = [r.output for r in design.airframe.rotors]
-                found = _form_of(design, saved, "SEC", outputs)
-                if found is not None and found != form:
-                    ours = ours.updated({"SECONDARY_MIXER": NO_SECONDARY_ID})
-                    warnings.append(
-                        f"{saved.where('SECONDARY_MIXER')} = 11 is replaced by "
-                        f"SECONDARY_MIXER = {NO_SECONDARY_ID}: the saved custom secondary "
-                        f"(SEC_MIXER_a_b) has {_FORM_SIZE[found]} gains, but this design "
-                        f"sets USE_MOTOR_PARAM = {use_mp}, which applies to both mixers; "
-                        "offboard commands now use this mixer; design a secondary with "
-                        "`flightmix design --secondary"
-                        + (" --normalised" if design.normalised else "")
-                        + "` if you need another"
-                    )
-                else:
-                    warnings.append(
-                        f"{saved.where('SECONDARY_MIXER')} = 11 is kept: the custom "
-                        "secondary (SEC_MIXER_a_b) must use the same units as this design "
-                        f"(USE_MOTOR_PARAM = {use_mp}) and drive the same outputs"
-                    )
+        ours, other = _over_saved_secondary(design, saved)
     else:
-        pri = saved.int_value("PRIMARY_MIXER")
-        if 0 <= pri < CUSTOM_MIXER_ID:
-            if not design.normalised:
-                raise DesignError(
-                    f"{saved.where('PRIMARY_MIXER')} is {pri} ({CANNED_NAMES[pri]}), a canned "
-                    "mixer: with USE_MOTOR_PARAM = 1 the firmware never loads the motor "
-                    "constants for it; design the secondary with --normalised, or "
-                    "design the primary as well"
-                )
-            header = canned_mixer(pri).output_types
-            labels = dict(
-                zip(design.airframe.outputs(), design.airframe.actuator_labels(), strict=True)
+        ours, other = _under_saved_primary(design, saved)
+    ours, failsafe = _failsafe_kept(design, ours, saved)
+    merged = ours.merged_over(saved)
+    warnings += [*other, *failsafe, *_failsafe_unset(design, merged, saved)]
+    errors = Mixer(merged).init_errors
+    if errors:
+        where = saved.source or "saved parameters"
+        raise DesignError(f"{where}: after merging: {'; '.join(errors)}")
+    return merged, tuple(warnings)
+
+
+def _form_and_use_motor_param(design: Design) -> tuple[str, int]:
+    """The design's gain form (``"normalised"`` or ``"physical"``) and its USE_MOTOR_PARAM."""
+    return ("normalised", 0) if design.normalised else ("physical", 1)
+
+
+def _over_saved_secondary(design: Design, saved: ParamSet) -> tuple[ParamSet, list[str]]:
+    """A primary design's parameters with the saved SECONDARY_MIXER kept or replaced (by
+    :data:`~flightmix.firmware.NO_SECONDARY_ID` where its units cannot work with the
+    design's), and the warnings about it."""
+    ours = design.params
+    warnings: list[str] = []
+    if "SECONDARY_MIXER" not in saved:
+        return ours, warnings
+    form, use_mp = _form_and_use_motor_param(design)
+    ours = _without(ours, {"SECONDARY_MIXER"})
+    sec = saved.int_value("SECONDARY_MIXER")
+    if 0 <= sec < CUSTOM_MIXER_ID and not design.normalised:
+        # A canned mixer is in throttle units; USE_MOTOR_PARAM = 1 (this design)
+        # reads its outputs as Omega^2, so offboard control would drop the vehicle.
+        ours = ours.updated({"SECONDARY_MIXER": NO_SECONDARY_ID})
+        warnings.append(
+            f"{saved.where('SECONDARY_MIXER')} = {sec} ({CANNED_NAMES[sec]}) is "
+            f"replaced by SECONDARY_MIXER = {NO_SECONDARY_ID}: a canned mixer is in "
+            "throttle units, and with this design's USE_MOTOR_PARAM = 1 the "
+            "firmware would read its outputs as Omega^2 whenever offboard control "
+            "is active (the motors barely turn); offboard commands now use this "
+            "mixer; design a secondary with `flightmix design --secondary` if you "
+            "need another"
+        )
+    elif 0 <= sec < CUSTOM_MIXER_ID:
+        warnings.append(
+            f"{saved.where('SECONDARY_MIXER')} = {sec} is kept ({CANNED_NAMES[sec]}): "
+            "the firmware uses the secondary's rows whenever no RC override is "
+            "active; set SECONDARY_MIXER = 255 to use this mixer throughout"
+        )
+    elif sec == CUSTOM_MIXER_ID:
+        outputs = [r.output for r in design.airframe.rotors]
+        found = _form_of(design, saved, "SEC", outputs)
+        if found is not None and found != form:
+            ours = ours.updated({"SECONDARY_MIXER": NO_SECONDARY_ID})
+            warnings.append(
+                f"{saved.where('SECONDARY_MIXER')} = 11 is replaced by "
+                f"SECONDARY_MIXER = {NO_SECONDARY_ID}: the saved custom secondary "
+                f"(SEC_MIXER_a_b) has {_FORM_SIZE[found]} gains, but this design "
+                f"sets USE_MOTOR_PARAM = {use_mp}, which applies to both mixers; "
+                "offboard commands now use this mixer; design a secondary with "
+                "`flightmix design --secondary"
+                + (" --normalised" if design.normalised else "")
+                + "` if you need another"
             )
-            for out, t in enumerate(design.table.output_types):
-                if t != OutputType.AUX and header[out] != t:
-                    raise DesignError(
-                        f"{saved.where('PRIMARY_MIXER')} is {pri} ({CANNED_NAMES[pri]}) makes "
-                        f"out{out} {header[out].label}, but the secondary drives it as "
-                        f"{t.label} ({labels[out]}); the firmware always uses the primary's "
-                        "header"
-                    )
-            # The firmware writes the canned header back itself.
-            ours = _without(
-                ours,
-                {output_type_param(i) for i in range(N_MIXER_OUTPUTS)}
-                | {pwm_rate_param(i) for i in range(N_MIXER_OUTPUTS)},
-            )
-        elif pri == CUSTOM_MIXER_ID:
-            primary_form = _check_custom_primary(design, saved, form, use_mp)
-            changed = [
-                name
-                for i in range(N_MIXER_OUTPUTS)
-                for name in (output_type_param(i), pwm_rate_param(i))
-                if name in saved and saved[name] != ours[name]
-            ]
-            if changed:
-                warnings.append(
-                    f"{where}: the header of the custom primary changes "
-                    f"({', '.join(changed)}): the firmware uses one header for both mixers; "
-                    "make sure the primary drives the same outputs"
-                )
-            if saved.int_value("USE_MOTOR_PARAM") != ours.int_value("USE_MOTOR_PARAM"):
-                why = (
-                    "its matrix is empty"
-                    if primary_form is None
-                    else f"its gains are {_FORM_SIZE[primary_form]}, as this design's"
-                )
-                warnings.append(
-                    f"{saved.where('USE_MOTOR_PARAM')}: changes from "
-                    f"{saved.int_value('USE_MOTOR_PARAM')} to "
-                    f"{ours.int_value('USE_MOTOR_PARAM')}: it applies to the custom primary "
-                    f"too ({why})"
-                )
         else:
             warnings.append(
-                f"{saved.where('PRIMARY_MIXER')} = {pri}: not a valid mixer: the board "
-                "will not arm (the secondary is only used beside a valid primary)"
+                f"{saved.where('SECONDARY_MIXER')} = 11 is kept: the custom "
+                "secondary (SEC_MIXER_a_b) must use the same units as this design "
+                f"(USE_MOTOR_PARAM = {use_mp}) and drive the same outputs"
             )
+    return ours, warnings
+
+
+def _under_saved_primary(design: Design, saved: ParamSet) -> tuple[ParamSet, list[str]]:
+    """A secondary design's parameters checked against the saved primary, and the warnings.
+
+    Raises
+    ------
+    DesignError
+        The saved primary cannot be combined with the design.
+    """
+    pri = saved.int_value("PRIMARY_MIXER")
+    if 0 <= pri < CUSTOM_MIXER_ID:
+        return _under_canned_primary(design, saved, pri), []
+    if pri == CUSTOM_MIXER_ID:
+        return _under_custom_primary(design, saved)
+    invalid = (
+        f"{saved.where('PRIMARY_MIXER')} = {pri}: not a valid mixer: the board "
+        "will not arm (the secondary is only used beside a valid primary)"
+    )
+    return design.params, [invalid]
+
+
+def _under_canned_primary(design: Design, saved: ParamSet, pri: int) -> ParamSet:
+    """A secondary design's parameters under the saved canned primary ``pri``.
+
+    Raises
+    ------
+    DesignError
+        A physical design, or an output the canned header drives as another type.
+    """
+    if not design.normalised:
+        raise DesignError(
+            f"{saved.where('PRIMARY_MIXER')} is {pri} ({CANNED_NAMES[pri]}), a canned "
+            "mixer: with USE_MOTOR_PARAM = 1 the firmware never loads the motor "
+            "constants for it; design the secondary with --normalised, or "
+            "design the primary as well"
+        )
+    header = canned_mixer(pri).output_types
+    labels = dict(zip(design.airframe.outputs(), design.airframe.actuator_labels(), strict=True))
+    for out, t in enumerate(design.table.output_types):
+        if t != OutputType.AUX and header[out] != t:
+            raise DesignError(
+                f"{saved.where('PRIMARY_MIXER')} is {pri} ({CANNED_NAMES[pri]}) makes "
+                f"out{out} {header[out].label}, but the secondary drives it as "
+                f"{t.label} ({labels[out]}); the firmware always uses the primary's "
+                "header"
+            )
+    # The firmware writes the canned header back itself.
+    return _without(
+        design.params,
+        {output_type_param(i) for i in range(N_MIXER_OUTPUTS)}
+        | {pwm_rate_param(i) for i in range(N_MIXER_OUTPUTS)},
+    )
+
+
+def _under_custom_primary(design: Design, saved: ParamSet) -> tuple[ParamSet, list[str]]:
+    """A secondary design's parameters over the saved custom primary (whose gains must have
+    the design's form), and the warnings about the header and USE_MOTOR_PARAM changing."""
+    ours = design.params
+    warnings: list[str] = []
+    where = saved.source or "saved parameters"
+    form, use_mp = _form_and_use_motor_param(design)
+    primary_form = _check_custom_primary(design, saved, form, use_mp)
+    changed = [
+        name
+        for i in range(N_MIXER_OUTPUTS)
+        for name in (output_type_param(i), pwm_rate_param(i))
+        if name in saved and saved[name] != ours[name]
+    ]
+    if changed:
+        warnings.append(
+            f"{where}: the header of the custom primary changes "
+            f"({', '.join(changed)}): the firmware uses one header for both mixers; "
+            "make sure the primary drives the same outputs"
+        )
+    if saved.int_value("USE_MOTOR_PARAM") != ours.int_value("USE_MOTOR_PARAM"):
+        why = (
+            "its matrix is empty"
+            if primary_form is None
+            else f"its gains are {_FORM_SIZE[primary_form]}, as this design's"
+        )
+        warnings.append(
+            f"{saved.where('USE_MOTOR_PARAM')}: changes from "
+            f"{saved.int_value('USE_MOTOR_PARAM')} to "
+            f"{ours.int_value('USE_MOTOR_PARAM')}: it applies to the custom primary "
+            f"too ({why})"
+        )
+    return ours, warnings
+
+
+def _failsafe_kept(design: Design, ours: ParamSet, saved: ParamSet) -> tuple[ParamSet, list[str]]:
+    """``ours`` without FAILSAFE_THR where the saved valid one stays, and the warning where it
+    does not (under half the hover throttle of this vehicle)."""
+    warnings: list[str] = []
     if "FAILSAFE_THR" in saved and 0.0 <= saved.float_value("FAILSAFE_THR") <= 1.0:
         kept, designed = saved.float_value("FAILSAFE_THR"), ours.float_value("FAILSAFE_THR")
         # The user's own valid failsafe throttle stays, unless on this vehicle it commands under
         # half the hover thrust on RC loss (flightmix check's failsafe-throttle-low): it was
         # chosen for another vehicle, and it would drop this one.
         hovers = design.hover is not None and design.hover.feasible
-        if hovers and ours.int_value("FIXED_WING") == 0 and (
-            kept < FAILSAFE_UNDER_HOVER * designed / FAILSAFE_OF_HOVER
+        if (
+            hovers
+            and ours.int_value("FIXED_WING") == 0
+            and (kept < FAILSAFE_UNDER_HOVER * designed / FAILSAFE_OF_HOVER)
         ):
             warnings.append(
                 f"{saved.where('FAILSAFE_THR')} = {kept:g} is under half this vehicle's hover "
@@ -192,7 +252,12 @@ def merged_into(design: Design, saved: ParamSet) -> tuple[ParamSet, tuple[str, .
             )
         else:
             ours = _without(ours, {"FAILSAFE_THR"})
-    merged = ours.merged_over(saved)
+    return ours, warnings
+
+
+def _failsafe_unset(design: Design, merged: ParamSet, saved: ParamSet) -> list[str]:
+    """The warning when the merged FAILSAFE_THR is outside 0..1 on the multirotor path."""
+    warnings: list[str] = []
     failsafe = merged.float_value("FAILSAFE_THR")
     if merged.int_value("FIXED_WING") == 0 and not 0.0 <= failsafe <= 1.0:
         hover = design.hover
@@ -211,10 +276,7 @@ def merged_into(design: Design, saved: ParamSet) -> tuple[ParamSet, tuple[str, .
             f"{saved.where('FAILSAFE_THR')} is {failsafe:g}: on the multirotor path "
             f"(FIXED_WING = 0) the board will not arm until it is set in 0..1{hint}{held}"
         )
-    errors = Mixer(merged).init_errors
-    if errors:
-        raise DesignError(f"{where}: after merging: {'; '.join(errors)}")
-    return merged, tuple(warnings)
+    return warnings
 
 
 def _form_of(
