@@ -37,7 +37,6 @@ GENERATED = ("board/_dialect",)
 REMAINING_FUNCTIONS: dict[str, int] = {
     "analysis/_allocation.py::analyse": 102,
     "analysis/_authority.py::authority": 120,
-    "analysis/_redesign.py::redesign": 96,
     "check/_rules_airframe.py::airframe_rules": 144,
     "check/_rules_header.py::timer_groups": 91,
     "check/_rules_layout.py::layout_pattern": 86,
