@@ -2,7 +2,9 @@
 
 Pure geometry (numpy only, no matplotlib): :func:`canned_layout`, :func:`params_layout`,
 :func:`table_layout` and :func:`airframe_layout` turn a canned mixer, a parameter set, a mixer
-table or an airframe into a :class:`Layout` that :mod:`flightmix.plot._draw` renders.
+table or an airframe into a :class:`Layout` that :mod:`flightmix.plot._draw` renders. The
+layout's pieces are in :mod:`flightmix.plot._glyphs` (re-exported here), the servos on a
+schematic aircraft in :mod:`flightmix.plot._surfaces`.
 
 Conventions
 -----------
@@ -23,8 +25,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, field
-from typing import Literal
+from typing import Protocol
 
 import numpy as np
 
@@ -34,203 +35,20 @@ from flightmix.firmware import FIXED_WING_IDS, LAYOUTS, MixerTable, OutputType, 
 from flightmix.model import INPUT_LABELS, actuator_columns
 from flightmix.model import table_effectiveness as mixer_effectiveness
 from flightmix.plot import PlotError
-
-#: Characters of a surface's name shown beside it (names may be up to 100 long): longer ones
-#: are cut in the middle, and control characters escaped, by :func:`flightmix.errors.one_line`.
-LABEL_CHARS = 24
-
-#: Arm length (m) of the nominal geometry drawn for canned mixers and inferred layouts.
-NOMINAL_ARM_M = 0.25
-#: Largest propeller diameter (m) of the nominal geometry (10 inch); smaller when crowded.
-NOMINAL_PROP_M = 0.254
-#: Wing span (m) of the nominal fixed-wing schematic.
-NOMINAL_SPAN_M = 1.2
-
-Point = tuple[float, float]
-Polygon = tuple[Point, ...]
-LayoutKind = Literal["multirotor", "fixedwing", "esc_calibration"]
-Coaxial = Literal["upper", "lower", "pair"]
-
-
-def to_page(x: float, y: float) -> Point:
-    """Page coordinates ``(X, Y)`` (right, up) of body position ``(x, y)`` (forward, right).
-
-    >>> to_page(1.0, 0.0), to_page(0.0, 1.0)
-    ((0.0, 1.0), (1.0, 0.0))
-    """
-    return (float(y), float(x))
-
-
-@dataclass(frozen=True)
-class RotorGlyph:
-    """One rotor as drawn.
-
-    Attributes
-    ----------
-    number
-        Motor number, 1-based: ``output + 1`` (the user guide's numbering).
-    output
-        Mixer output channel 0..9.
-    position_m
-        Where the rotor really is, body NED (m; for nominal and inferred layouts, nominal m).
-    centre
-        Where its disc is drawn, page coordinates: ``to_page(x, y)``, moved aside for a
-        coaxial pair.
-    axis
-        Unit thrust axis, body NED (``(0, 0, -1)`` is up).
-    spin
-        ``"CCW"`` or ``"CW"`` as stated (seen from above, i.e. from the side the thrust points
-        to); ``None`` when the mixer does not say (ESC calibration, a fixed-wing throttle).
-    diameter_m
-        Propeller diameter, drawn to scale.
-    coaxial
-        ``"upper"``/``"lower"`` for a coaxial pair whose order is known, ``"pair"`` when it is
-        not (an inferred layout), else ``None``.
-    label
-        ``"rotor0 (out 0)"`` or ``"front_right (out 2)"`` (with ``upper``/``lower`` or a role
-        such as ``throttle``).
-    """
-
-    number: int
-    output: int
-    position_m: Vector
-    centre: Point
-    axis: Vector
-    spin: Spin | None
-    diameter_m: float
-    coaxial: Coaxial | None = None
-    label: str = ""
-
-    @property
-    def true_centre(self) -> Point:
-        """Page position of the rotor hub (for a coaxial pair, not where the disc is drawn)."""
-        return to_page(self.position_m[0], self.position_m[1])
-
-    @property
-    def apparent_spin(self) -> Spin | None:
-        """The spin as it looks in the top view.
-
-        The stated spin is seen from the side the thrust points to; for a rotor whose thrust
-        points down (axis z > 0) the top view sees it reversed. Edge-on rotors keep the stated
-        spin.
-        """
-        if self.spin is None:
-            return None
-        if self.axis[2] > 1e-9:
-            return "CW" if self.spin == "CCW" else "CCW"
-        return self.spin
-
-    @property
-    def tilt_deg(self) -> float:
-        """Angle (deg) between the thrust axis and straight up."""
-        ax, ay, az = self.axis
-        return math.degrees(math.atan2(math.hypot(ax, ay), -az))
-
-    @property
-    def axis_page(self) -> Point:
-        """Horizontal part of the thrust axis in page coordinates (length = sin of the tilt)."""
-        return to_page(self.axis[0], self.axis[1])
-
-    @property
-    def tilt_tip(self) -> Point | None:
-        """Where the tilt arrow (the thrust axis seen from above) ends; ``None`` if upright.
-
-        The arrow starts at the disc centre and is ``D (0.35 + 0.5 sin(tilt))`` long.
-        """
-        ax, ay = self.axis_page
-        horizontal = math.hypot(ax, ay)
-        if self.tilt_deg <= 1.0 or horizontal <= 1e-6:
-            return None
-        length = self.diameter_m * (0.35 + 0.5 * horizontal)
-        return (
-            self.centre[0] + ax / horizontal * length,
-            self.centre[1] + ay / horizontal * length,
-        )
-
-
-@dataclass(frozen=True)
-class SurfaceGlyph:
-    """A servo output (a control surface) as drawn, placed schematically by what it does.
-
-    Attributes
-    ----------
-    name
-        What it is called (``aileron``, or the airframe's name for it).
-    output
-        Mixer output channel 0..9.
-    role
-        ``aileron``, ``elevator``, ``rudder``, ``ruddervator``, ``elevon``, or ``servo`` for one
-        that makes no single clear torque (drawn beside the vehicle).
-    side
-        ``left``, ``right``, ``both`` or ``centre``.
-    effect
-        Torque (Qx, Qy, Qz) per unit servo command: normalised for mixers, N m for airframes.
-    outlines
-        The polygons drawn for it (page coordinates); two for an aileron on both wings.
-    label
-        ``"aileron (out 0)"``.
-    detail
-        How the mixer drives it (``out1 = -0.5 Qy + 0.5 Qz``) or its torque per unit.
-    """
-
-    name: str
-    output: int
-    role: str
-    side: str
-    effect: Vector
-    outlines: tuple[Polygon, ...]
-    label: str
-    detail: str = ""
-
-
-@dataclass(frozen=True)
-class Layout:
-    """Everything the top view shows, in page coordinates (m).
-
-    Attributes
-    ----------
-    title, subtitle
-        What is drawn and how far to trust the geometry (nominal, inferred, to scale).
-    kind
-        ``multirotor``, ``fixedwing`` or ``esc_calibration``.
-    rotors, surfaces
-        The actuators.
-    body
-        Schematic outline of a fixed-wing airframe (fuselage, wing, tail), if any.
-    to_scale
-        Positions and diameters are the vehicle's own (an airframe file).
-    inferred
-        Positions were inferred from a mixer matrix (directions, not distances).
-    notes
-        Things worth saying under the picture (unused outputs, rotors without thrust, ...).
-    """
-
-    title: str
-    subtitle: str
-    kind: LayoutKind
-    rotors: tuple[RotorGlyph, ...]
-    surfaces: tuple[SurfaceGlyph, ...] = ()
-    body: tuple[Polygon, ...] = ()
-    to_scale: bool = False
-    inferred: bool = False
-    notes: tuple[str, ...] = field(default_factory=tuple)
-
-    def extent(self) -> tuple[float, float, float, float]:
-        """``(xmin, xmax, ymin, ymax)`` of everything drawn, page coordinates."""
-        xs: list[float] = [0.0]
-        ys: list[float] = [0.0]
-        for r in self.rotors:
-            rad = r.diameter_m / 2
-            xs += [r.centre[0] - rad, r.centre[0] + rad]
-            ys += [r.centre[1] - rad, r.centre[1] + rad]
-            tip = r.tilt_tip
-            if tip is not None:
-                xs.append(tip[0])
-                ys.append(tip[1])
-        for poly in [*self.body, *(p for s in self.surfaces for p in s.outlines)]:
-            xs += [p[0] for p in poly]
-            ys += [p[1] for p in poly]
-        return min(xs), max(xs), min(ys), max(ys)
+from flightmix.plot._glyphs import LABEL_CHARS as LABEL_CHARS
+from flightmix.plot._glyphs import NOMINAL_ARM_M as NOMINAL_ARM_M
+from flightmix.plot._glyphs import NOMINAL_PROP_M as NOMINAL_PROP_M
+from flightmix.plot._glyphs import NOMINAL_SPAN_M as NOMINAL_SPAN_M
+from flightmix.plot._glyphs import Coaxial as Coaxial
+from flightmix.plot._glyphs import Layout as Layout
+from flightmix.plot._glyphs import LayoutKind as LayoutKind
+from flightmix.plot._glyphs import Point as Point
+from flightmix.plot._glyphs import Polygon as Polygon
+from flightmix.plot._glyphs import RotorGlyph as RotorGlyph
+from flightmix.plot._glyphs import SurfaceGlyph as SurfaceGlyph
+from flightmix.plot._glyphs import to_page as to_page
+from flightmix.plot._surfaces import SurfaceSpec, place_surfaces
+from flightmix.plot._surfaces import classify_surface as classify_surface
 
 
 # -- effectiveness of a mixing matrix ----------------------------------------------------------
@@ -412,7 +230,7 @@ def _fixed_wing_layout(table: MixerTable, head: str) -> Layout:
         name = _CANNED_SURFACE_NAMES.get(out, "servo")
         if table.id == 10 and out in (1, 2):
             name = "ruddervator"
-        specs.append(_SurfaceSpec(name, out, q, mixing_text(table, out)))
+        specs.append(SurfaceSpec(name, out, q, mixing_text(table, out)))
     surfaces, body, notes = place_surfaces(specs, span=span, inverted_v=table.id == 10)
     rotors: list[RotorGlyph] = []
     for out in cols:
@@ -444,182 +262,6 @@ def _fixed_wing_layout(table: MixerTable, head: str) -> Layout:
         body,
         notes=notes,
     )
-
-
-@dataclass(frozen=True)
-class _SurfaceSpec:
-    name: str
-    output: int
-    effect: Vector
-    detail: str
-
-
-def classify_surface(effect: Sequence[float]) -> str:
-    """The role of a servo from the torque (Qx, Qy, Qz) it makes per unit command.
-
-    Axes with at least a quarter of the largest component count: roll alone is an ``aileron``,
-    pitch an ``elevator``, yaw a ``rudder``, pitch and yaw a ``ruddervator``, roll and pitch an
-    ``elevon``; anything else (no torque, or roll with yaw) is a plain ``servo``.
-
-    >>> classify_surface((0, -0.5, 0.5)), classify_surface((1, 0, 0)), classify_surface((0, 0, 0))
-    ('ruddervator', 'aileron', 'servo')
-    """
-    q = np.abs(np.asarray(effect, dtype=np.float64))
-    top = float(q.max(initial=0.0))
-    if top <= 0.0:
-        return "servo"
-    axes = frozenset(int(i) for i in np.flatnonzero(q >= 0.25 * top))
-    return {
-        frozenset({0}): "aileron",
-        frozenset({1}): "elevator",
-        frozenset({2}): "rudder",
-        frozenset({1, 2}): "ruddervator",
-        frozenset({0, 1}): "elevon",
-    }.get(axes, "servo")
-
-
-def _side_from_name(name: str) -> str | None:
-    """``left``/``right`` when the name says so (``aileron_left``, ``elevon-r``, ``port``)."""
-    low = name.lower()
-    if any(w in low for w in ("left", "port")) or low.endswith(("_l", "-l")):
-        return "left"
-    if any(w in low for w in ("right", "starboard")) or low.endswith(("_r", "-r")):
-        return "right"
-    return None
-
-
-def _side_of(name: str, role: str, effect: Vector, inverted_v: bool) -> str | None:
-    """Left or right from the name, else from the signs of the torques (None if unknown).
-
-    A surface behind the CG on the right wing makes roll and pitch of the same sign (an elevon,
-    or an aileron with a pitch part); on an inverted V-tail the right panel makes pitch and yaw
-    of the same sign, on an upright one of opposite signs.
-    """
-    named = _side_from_name(name)
-    if named is not None:
-        return named
-    qx, qy, qz = effect
-    if role in ("elevon", "aileron") and abs(qx * qy) > 1e-12:
-        return "right" if qx * qy > 0 else "left"
-    if role == "ruddervator" and abs(qy * qz) > 1e-12:
-        same = qy * qz > 0
-        return "right" if same == inverted_v else "left"
-    return None
-
-
-def place_surfaces(
-    specs: Sequence[_SurfaceSpec], *, span: float, inverted_v: bool = True
-) -> tuple[tuple[SurfaceGlyph, ...], tuple[Polygon, ...], tuple[str, ...]]:
-    """Put servos on a schematic aircraft by what they do; return surfaces, outline, notes.
-
-    The aircraft (top view, nose up, wing through the CG) is sized by ``span``. Ailerons and
-    elevons go on the wing's trailing edge, elevators on the tailplane, rudders on the fin,
-    ruddervators on the two tail panels; a side comes from the name or the torque signs
-    (see :func:`_side_of`), else the wing is filled right, left, right, ... . Other servos are
-    drawn as small boxes beside the aircraft.
-    """
-    s = span
-    glyphs: list[SurfaceGlyph] = []
-    notes: list[str] = []
-    roles = [classify_surface(sp.effect) for sp in specs]
-    used_sides: dict[str, list[str]] = {}
-    free_slot = 0
-    parts = {"fuselage"}
-    for sp, role in zip(specs, roles, strict=True):
-        shown = one_line(sp.name, LABEL_CHARS)
-        side = _side_of(sp.name, role, sp.effect, inverted_v)
-        same_role = sum(1 for r in roles if r == role)
-        if role in ("aileron", "elevon") and side is None:
-            side = (
-                "both" if same_role == 1 else ("right", "left")[len(used_sides.get(role, [])) % 2]
-            )
-            if same_role > 1:
-                notes.append(f"out{sp.output} {shown}: side not known, drawn {side}")
-        elif role == "ruddervator" and side is None:
-            side = ("left", "right")[len(used_sides.get(role, [])) % 2]
-            notes.append(f"out{sp.output} {shown}: side not known, drawn {side}")
-        elif role in ("elevator", "rudder"):
-            side = "centre"
-        used_sides.setdefault(role, []).append(side or "")
-        outlines: tuple[Polygon, ...]
-        if role in ("aileron", "elevon"):
-            parts.add("wing")
-            outlines = _mirrored(_rect(0.22 * s, 0.48 * s, -0.085 * s, -0.035 * s), side or "both")
-        elif role == "elevator":
-            parts.add("tailplane")
-            outlines = (_rect(-0.17 * s, 0.17 * s, -0.50 * s, -0.47 * s),)
-        elif role == "rudder":
-            parts.add("fin")
-            outlines = (_rect(-0.012 * s, 0.012 * s, -0.53 * s, -0.485 * s),)
-        elif role == "ruddervator":
-            parts.add("vtail")
-            panel = (
-                (0.03 * s, -0.475 * s),
-                (0.19 * s, -0.505 * s),
-                (0.19 * s, -0.53 * s),
-                (0.03 * s, -0.51 * s),
-            )
-            outlines = _mirrored(panel, side or "right")
-        else:
-            side = "centre"
-            x0 = 0.62 * s
-            y0 = 0.25 * s - 0.12 * s * free_slot
-            free_slot += 1
-            outlines = (_rect(x0, x0 + 0.06 * s, y0, y0 + 0.06 * s),)
-            notes.append(f"out{sp.output} {shown}: no single clear torque, drawn beside")
-        named = _side_from_name(sp.name) is not None
-        place = "" if side in (None, "both", "centre") or named else f" {side}"
-        label = f"{shown}{place} (out {sp.output})"
-        glyphs.append(
-            SurfaceGlyph(
-                sp.name, sp.output, role, side or "centre", sp.effect, outlines, label, sp.detail
-            )
-        )
-    body = _aircraft_outline(s, parts) if specs else ()
-    return tuple(glyphs), body, tuple(notes)
-
-
-def _rect(x0: float, x1: float, y0: float, y1: float) -> Polygon:
-    return ((x0, y0), (x1, y0), (x1, y1), (x0, y1))
-
-
-def _mirrored(poly: Polygon, side: str) -> tuple[Polygon, ...]:
-    """``poly`` (drawn on the right) on the right, the left (mirrored) or both sides."""
-    left = tuple((-x, y) for x, y in poly)
-    if side == "right":
-        return (poly,)
-    if side == "left":
-        return (left,)
-    return (poly, left)
-
-
-def _aircraft_outline(s: float, parts: set[str]) -> tuple[Polygon, ...]:
-    """Fuselage, wing and tail of the schematic aircraft (span ``s``), as needed."""
-    out: list[Polygon] = [_rect(-0.035 * s, 0.035 * s, -0.53 * s, 0.40 * s)]
-    if "wing" in parts or len(parts) > 1:
-        out.append(
-            (
-                (-0.5 * s, -0.085 * s),
-                (0.5 * s, -0.085 * s),
-                (0.5 * s, 0.03 * s),
-                (0.035 * s, 0.07 * s),
-                (-0.035 * s, 0.07 * s),
-                (-0.5 * s, 0.03 * s),
-            )
-        )
-    if "tailplane" in parts:
-        out.append(_rect(-0.18 * s, 0.18 * s, -0.50 * s, -0.43 * s))
-    if "fin" in parts:
-        out.append(_rect(-0.012 * s, 0.012 * s, -0.53 * s, -0.40 * s))
-    if "vtail" in parts:
-        panel: Polygon = (
-            (0.03 * s, -0.43 * s),
-            (0.19 * s, -0.47 * s),
-            (0.19 * s, -0.53 * s),
-            (0.03 * s, -0.51 * s),
-        )
-        out.extend(_mirrored(panel, "both"))
-    return tuple(out)
 
 
 # -- a custom mixer: layout inferred from the matrix ----------------------------------------------
@@ -658,56 +300,9 @@ def table_layout(
     inferred = infer_rotors(table)
     reach = max((math.hypot(r.position[0], r.position[1]) for r in inferred), default=0.0)
     to_scale = physical and PHYSICAL_REACH_M[0] <= reach <= PHYSICAL_REACH_M[1]
-    # metres as inferred, or the farthest hub moved to the nominal arm length
-    factor = 1.0 if to_scale else (NOMINAL_ARM_M / reach if reach > 0 else 0.0)
-    positions: list[Vector] = [
-        (r.position[0] * factor, r.position[1] * factor, r.position[2] * factor) for r in inferred
-    ]
-    drawn_reach = reach * factor
-    tol = 4e-3 * drawn_reach if drawn_reach > 0 else 1e-3  # 1 mm on the nominal 0.25 m arms
-    distinct: list[tuple[float, float]] = []
-    for p in positions:
-        if all(math.dist(p[:2], d) > tol for d in distinct):
-            distinct.append(p[:2])
-    gaps = [math.dist(a, b) for i, a in enumerate(distinct) for b in distinct[i + 1 :]]
-    coaxial = len(distinct) < len(positions)
-    if to_scale and prop_diameter_m is not None and prop_diameter_m > 0:
-        diameter = float(prop_diameter_m)
-    else:
-        scale = reach if to_scale else NOMINAL_ARM_M
-        gap = min(gaps, default=4.0 * scale)
-        diameter = min(NOMINAL_PROP_M * scale / NOMINAL_ARM_M, (0.42 if coaxial else 0.8) * gap)
-        diameter = max(diameter, 0.2 * scale)
-        diameter = diameter if to_scale else round(diameter, 3)
-    rotors = _side_by_side(
-        tuple(
-            _rotor(r.output, p, r.spin, diameter, axis=r.axis, index=k)
-            for k, (r, p) in enumerate(zip(inferred, positions, strict=True))
-        ),
-        tol_m=tol,
-    )
-    notes = [
-        f"rotor{k} (out {r.output}): no thrust in the matrix, position unknown"
-        for k, r in enumerate(inferred)
-        if r.thrust == 0.0
-    ]
-    notes += [
-        f"rotor{k} (out {r.output}): no drag torque in the matrix, spin unknown"
-        for k, r in enumerate(inferred)
-        if r.thrust > 0.0 and r.spin is None
-    ]
-    cols = actuator_columns(table)
-    e = mixer_effectiveness(table, cols)
-    specs = [
-        _SurfaceSpec(
-            "servo",
-            col,
-            (float(e[3, k]), float(e[4, k]), float(e[5, k])),
-            mixing_text(table, col),
-        )
-        for k, col in enumerate(cols)
-        if table.output_types[col] == OutputType.SERVO
-    ]
+    rotors, diameter, drawn_reach = _inferred_rotors(inferred, reach, to_scale, prop_diameter_m)
+    notes = _inference_notes(inferred)
+    specs = _servo_specs(table)
     if to_scale:
         span = max(NOMINAL_SPAN_M, 2.2 * (drawn_reach + diameter / 2))
     else:
@@ -736,6 +331,91 @@ def table_layout(
         inferred=True,
         notes=(*notes, *surface_notes),
     )
+
+
+class InferredRotor(Protocol):
+    """What a layout reads of a rotor :func:`~flightmix.analysis.infer_rotors` inferred."""
+
+    @property
+    def output(self) -> int: ...
+    @property
+    def position(self) -> Vector: ...
+    @property
+    def axis(self) -> Vector: ...
+    @property
+    def spin(self) -> Spin | None: ...
+    @property
+    def thrust(self) -> float: ...
+
+
+def _inferred_rotors(
+    inferred: Sequence[InferredRotor],
+    reach: float,
+    to_scale: bool,
+    prop_diameter_m: float | None,
+) -> tuple[tuple[RotorGlyph, ...], float, float]:
+    """The glyphs of the inferred rotors (farthest hub ``reach``), their diameter and the
+    farthest hub as drawn (m): to scale, or moved to the nominal arm length."""
+    # metres as inferred, or the farthest hub moved to the nominal arm length
+    factor = 1.0 if to_scale else (NOMINAL_ARM_M / reach if reach > 0 else 0.0)
+    positions: list[Vector] = [
+        (r.position[0] * factor, r.position[1] * factor, r.position[2] * factor) for r in inferred
+    ]
+    drawn_reach = reach * factor
+    tol = 4e-3 * drawn_reach if drawn_reach > 0 else 1e-3  # 1 mm on the nominal 0.25 m arms
+    distinct: list[tuple[float, float]] = []
+    for p in positions:
+        if all(math.dist(p[:2], d) > tol for d in distinct):
+            distinct.append(p[:2])
+    gaps = [math.dist(a, b) for i, a in enumerate(distinct) for b in distinct[i + 1 :]]
+    coaxial = len(distinct) < len(positions)
+    if to_scale and prop_diameter_m is not None and prop_diameter_m > 0:
+        diameter = float(prop_diameter_m)
+    else:
+        scale = reach if to_scale else NOMINAL_ARM_M
+        gap = min(gaps, default=4.0 * scale)
+        diameter = min(NOMINAL_PROP_M * scale / NOMINAL_ARM_M, (0.42 if coaxial else 0.8) * gap)
+        diameter = max(diameter, 0.2 * scale)
+        diameter = diameter if to_scale else round(diameter, 3)
+    rotors = _side_by_side(
+        tuple(
+            _rotor(r.output, p, r.spin, diameter, axis=r.axis, index=k)
+            for k, (r, p) in enumerate(zip(inferred, positions, strict=True))
+        ),
+        tol_m=tol,
+    )
+    return rotors, diameter, drawn_reach
+
+
+def _inference_notes(inferred: Sequence[InferredRotor]) -> list[str]:
+    """What the matrix does not say about the inferred rotors (position, spin)."""
+    notes = [
+        f"rotor{k} (out {r.output}): no thrust in the matrix, position unknown"
+        for k, r in enumerate(inferred)
+        if r.thrust == 0.0
+    ]
+    notes += [
+        f"rotor{k} (out {r.output}): no drag torque in the matrix, spin unknown"
+        for k, r in enumerate(inferred)
+        if r.thrust > 0.0 and r.spin is None
+    ]
+    return notes
+
+
+def _servo_specs(table: MixerTable) -> list[SurfaceSpec]:
+    """The servo outputs of ``table`` with the torque each makes per unit command."""
+    cols = actuator_columns(table)
+    e = mixer_effectiveness(table, cols)
+    return [
+        SurfaceSpec(
+            "servo",
+            col,
+            (float(e[3, k]), float(e[4, k]), float(e[5, k])),
+            mixing_text(table, col),
+        )
+        for k, col in enumerate(cols)
+        if table.output_types[col] == OutputType.SERVO
+    ]
 
 
 def _require_drawable(table: MixerTable, name: str | None) -> None:
@@ -826,7 +506,7 @@ def airframe_layout(airframe: object, *, title: str | None = None) -> Layout:
     reach = max((math.hypot(*r.true_centre) + r.diameter_m / 2 for r in glyphs), default=0.0)
     span = max(NOMINAL_SPAN_M, 2.2 * reach) if glyphs else NOMINAL_SPAN_M
     specs = [
-        _SurfaceSpec(
+        SurfaceSpec(
             s.name,
             s.output,
             (float(s.torque_per_unit[0]), float(s.torque_per_unit[1]), float(s.torque_per_unit[2])),
