@@ -54,6 +54,7 @@ EXTERNAL_ONLY_IN: dict[str, set[str]] = {
         "flightmix.plot._draw",
         "flightmix.plot._sim_trace",
         "flightmix.plot._authority_set",
+        "flightmix.plot._authority_panels",
     },
     # Loaded once, for every compiled kernel.
     "numba": {"flightmix.jit"},

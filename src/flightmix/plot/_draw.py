@@ -23,9 +23,10 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from flightmix.analysis import AXIS_NAMES, SATURATION_FACTOR, Authority, Spin, limit_text
+from flightmix.analysis import Authority, Spin
 from flightmix.errors import one_line
 from flightmix.plot import PlotError, PlotUnavailableError
+from flightmix.plot._authority_panels import draw_authority
 from flightmix.plot._geometry import Layout, RotorGlyph, SurfaceGlyph
 
 if TYPE_CHECKING:
@@ -630,120 +631,3 @@ def _draw_legend(ax: Axes, layout: Layout, legend_ax: Axes | None) -> Any:
     return legend_ax.legend(
         handles=handles, loc="center", fontsize=8, ncol=min(len(handles), 2), frameon=False
     )
-
-
-# -- authority ------------------------------------------------------------------------------------
-def draw_authority(axes: Sequence[Axes], auth: Authority, *, legend_ax: Axes | None = None) -> None:
-    """One panel per plane of ``auth``: the exact reachable set (filled) and what the firmware
-    delivers for twice the limit (dashed). Each axis is scaled to its own range (yaw authority is
-    often far smaller than roll and pitch), so shapes are not to a common scale.
-
-    The legend goes into ``legend_ax`` (an axes of its own, below the panels, turned off), else
-    into the first panel.
-    """
-    from matplotlib.lines import Line2D
-    from matplotlib.patches import Patch
-
-    units = auth.torque_units
-    if legend_ax is not None:
-        legend_ax.set_axis_off()
-    for ax, plane in zip(axes, auth.planes, strict=True):
-        i, j = plane.axes
-        ax.set_xlabel(f"{AXIS_NAMES[i]} ({units})", fontsize=9)
-        ax.set_ylabel(f"{AXIS_NAMES[j]} ({units})", fontsize=9)
-        ax.set_box_aspect(1.0)
-        if not auth.feasible:
-            ax.set_xticks([])
-            ax.set_yticks([])
-            ax.text(
-                0.5,
-                0.5,
-                "hover thrust is not delivered:\nno authority",
-                ha="center",
-                va="center",
-                transform=ax.transAxes,
-                fontsize=9,
-                color="#d62728",
-                gid=f"authority-none:{i}{j}",
-            )
-            continue
-        b = np.vstack([plane.boundary, plane.boundary[:1]])
-        s = np.vstack([plane.saturated, plane.saturated[:1]])
-        ax.fill(
-            b[:, 0],
-            b[:, 1],
-            color="#1f77b4",
-            alpha=0.3,
-            lw=0,
-            gid=f"authority:{i}{j}",
-            label="delivered exactly",
-        )
-        ax.plot(b[:, 0], b[:, 1], color="#1f77b4", lw=1.5)
-        ax.plot(
-            s[:, 0],
-            s[:, 1],
-            "--",
-            color="#d62728",
-            lw=1.2,
-            gid=f"saturated:{i}{j}",
-            label=f"delivered when asking {SATURATION_FACTOR:g}x the limit",
-        )
-        ax.axhline(0.0, color="#999999", lw=0.6)
-        ax.axvline(0.0, color="#999999", lw=0.6)
-        ax.tick_params(labelsize=8)
-        shown = [limit_text(auth.axis_limits[a, 0], auth.axis_limits[a, 1]) for a in (i, j)]
-        unit = "" if units == "normalised" else f" {units}"
-        lines = [
-            f"{AXIS_NAMES[a].split()[0]}: {text}{unit if text != 'none' else ''}"
-            for a, text in zip((i, j), shown, strict=True)
-        ]
-        if not np.any(plane.limit > 0):
-            ax.text(
-                0.5,
-                0.5,
-                "no torque in this plane\nis delivered exactly",
-                ha="center",
-                va="center",
-                transform=ax.transAxes,
-                fontsize=9,
-                color="#d62728",
-                gid=f"authority-none:{i}{j}",
-            )
-        ax.text(
-            0.02,
-            0.98,
-            "\n".join(lines),
-            transform=ax.transAxes,
-            va="top",
-            ha="left",
-            fontsize=7.5,
-            bbox={"facecolor": "white", "alpha": 0.8, "lw": 0},
-        )
-        both = np.abs(np.vstack([b, s]))
-        for set_lim, extent in ((ax.set_xlim, both[:, 0].max()), (ax.set_ylim, both[:, 1].max())):
-            half = 1.15 * float(extent) if extent > 0 else 1.0
-            set_lim(-half, half)
-    if auth.feasible:
-        handles = [
-            Patch(facecolor="#1f77b4", alpha=0.3, edgecolor="#1f77b4", label="delivered exactly"),
-            Line2D(
-                [],
-                [],
-                color="#d62728",
-                lw=1.2,
-                linestyle="--",
-                label=f"delivered when asking {SATURATION_FACTOR:g}x the limit",
-            ),
-        ]
-        if legend_ax is not None:
-            legend_ax.legend(handles=handles, loc="center", fontsize=8, ncol=2, frameon=False)
-        else:
-            axes[0].legend(handles=handles, loc="lower left", fontsize=7)
-    when = "hover" if auth.throttle_axis == 2 else "cruise throttle"
-    title = f"torque authority at {when} ({auth.hover_note}), firmware saturation included"
-    offset = auth.hover_torque_offset
-    if offset is not None:
-        unit = "" if units == "normalised" else f" {units}"
-        q = ", ".join(f"{x:+.3g}" for x in offset)
-        title += f"\ncounted from the torque hover already makes, Q = ({q}){unit}"
-    axes[1].set_title(title, fontsize=10)
