@@ -48,7 +48,6 @@ REMAINING_FUNCTIONS: dict[str, int] = {
     "formats/_rosflight_sim.py::read": 154,
     "formats/_rosflight_sim.py::write": 122,
     "plot/_authority_set.py::render_attainable": 95,
-    "plot/_draw.py::_draw_rotors": 110,
     "sim/_loop.py::simulate": 350,
     "sim/_verdict.py::judge": 162,
 }
@@ -60,7 +59,6 @@ REMAINING_FILES: dict[str, int] = {
     "check/_rules_airframe.py": 759,
     "design/_design.py": 910,
     "model/_airframe.py": 1126,
-    "plot/_draw.py": 633,
     "sim/_loop.py": 680,
     "sim/_physics.py": 713,
 }

@@ -28,6 +28,7 @@ from flightmix.errors import one_line
 from flightmix.plot import PlotError, PlotUnavailableError
 from flightmix.plot._authority_panels import draw_authority
 from flightmix.plot._geometry import Layout, RotorGlyph, SurfaceGlyph
+from flightmix.plot._rotor_marks import label_groups, seen_from, spin_arc
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -52,10 +53,6 @@ SURFACE_COLOURS: dict[str, str] = {
 FORMATS: dict[str, str] = {".png": "png", ".svg": "svg", ".pdf": "pdf"}
 #: Resolution of PNG output (dots per inch).
 DEFAULT_DPI = 100.0
-
-_ARC_SWEEP_DEG = 270.0
-_ARC_START_DEG = 120.0
-_ARC_POINTS = 40
 
 
 def require_matplotlib() -> None:
@@ -327,189 +324,148 @@ def _draw_frame(ax: Axes, layout: Layout) -> None:
 def _draw_rotors(
     ax: Axes, rotors: Sequence[RotorGlyph], *, nose_prop: bool = False
 ) -> tuple[DrawnRotor, ...]:
-    from matplotlib.patches import Ellipse
-
+    """Draw each rotor: its disc, spin arrow, tilt arrow and label (in that order)."""
     drawn = []
-    groups = _label_groups(rotors, nose_prop=nose_prop)
+    groups = label_groups(rotors, nose_prop=nose_prop)
     for idx, r in enumerate(rotors):
         colour = SPIN_COLOURS[r.apparent_spin]
-        axp = np.asarray(r.axis_page, dtype=np.float64)
-        horizontal = float(np.hypot(*axp))
-        angle = math.degrees(math.atan2(axp[1], axp[0])) if horizontal > 1e-6 else 0.0
         squash = max(abs(r.axis[2]), 0.06)
-        disc = Ellipse(
-            r.centre,
-            r.diameter_m * squash,
-            r.diameter_m,
-            angle=angle,
-            facecolor=colour,
-            edgecolor=colour,
-            alpha=0.25,
-            lw=1.5,
-            zorder=4,
-            gid=f"rotor:M{r.number}",
-        )
-        ax.add_patch(disc)
-        ax.add_patch(
-            Ellipse(
-                r.centre,
-                r.diameter_m * squash,
-                r.diameter_m,
-                angle=angle,
-                fill=False,
-                edgecolor=colour,
-                lw=1.5,
-                zorder=5,
-                linestyle="--" if r.coaxial == "lower" else "-",
-            )
-        )
-        arc = head = None
-        spin = r.apparent_spin
-        if spin is not None and squash >= 0.3:
-            pts = spin_arc(r, spin)
-            (arc,) = ax.plot(
-                pts[:, 0], pts[:, 1], color=colour, lw=2.0, zorder=6, gid=f"spin:M{r.number}:{spin}"
-            )
-            head = ax.annotate(
-                "",
-                xy=tuple(pts[-1]),
-                xytext=tuple(pts[-3]),
-                arrowprops={
-                    "arrowstyle": "-|>",
-                    "color": colour,
-                    "lw": 2.0,
-                    "mutation_scale": 14,
-                    "shrinkA": 0,
-                    "shrinkB": 0,
-                },
-                zorder=6,
-                gid=f"spin-head:M{r.number}",
-            )
-        tilt = None
-        tip = r.tilt_tip
-        if tip is not None:
-            unit_x = tip[0] - r.centre[0]
-            tilt = ax.annotate(
-                "",
-                xy=tip,
-                xytext=r.centre,
-                arrowprops={
-                    "arrowstyle": "-|>",
-                    "color": TILT_COLOUR,
-                    "lw": 2.2,
-                    "mutation_scale": 14,
-                    "shrinkA": 0,
-                    "shrinkB": 0,
-                },
-                zorder=7,
-                gid=f"tilt:M{r.number}",
-            )
-            if r.tilt_deg > 89.5:  # a pusher or puller: the arrow is its thrust
-                ax.text(
-                    tip[0],
-                    tip[1],
-                    " thrust ",
-                    color=TILT_COLOUR,
-                    fontsize=8,
-                    ha="left" if unit_x >= 0 else "right",
-                    va="center",
-                    zorder=7,
-                    gid=f"tilt-label:M{r.number}",
-                )
-        anchor, ha, va, dy = groups[idx]
-        text = r.label
-        if tip is not None and r.tilt_deg <= 89.5:
-            # in the rotor's label, which sits clear of the others: labels at the arrow tips
-            # of neighbouring rotors tilted towards each other overlapped
-            text += f", tilted {r.tilt_deg:.0f}°"
-        if r.spin is not None and squash < 0.3:
-            text += f" ({r.spin} {_seen_from(r.axis)})"
-        label = ax.annotate(
-            text,
-            xy=anchor,
-            xytext=(0.0, dy),
-            textcoords="offset points",
-            ha=ha,
-            va=va,
-            fontsize=9,
-            zorder=8,
-            gid=f"label:M{r.number}",
-        )
+        disc = _draw_disc(ax, r, colour, squash)
+        arc, head = _draw_spin(ax, r, colour, squash)
+        tilt = _draw_tilt(ax, r)
+        label = _draw_label(ax, r, groups[idx], squash)
         drawn.append(DrawnRotor(r, disc, label, arc, head, tilt))
     return tuple(drawn)
 
 
-def _seen_from(axis: Sequence[float]) -> str:
-    """Where a spin stated "seen from the thrust side" is seen from, for an edge-on rotor."""
-    x, y = axis[0], axis[1]
-    if abs(x) >= abs(y):
-        return "seen from ahead" if x > 0 else "seen from behind"
-    return "seen from the right" if y > 0 else "seen from the left"
+def _draw_disc(ax: Axes, r: RotorGlyph, colour: str, squash: float) -> Any:
+    """The rotor's disc (filled, returned) and its outline (dashed for a lower coaxial one),
+    squashed to ``squash`` of its diameter along a tilt."""
+    from matplotlib.patches import Ellipse
 
-
-def spin_arc(r: RotorGlyph, spin: Spin) -> NDArray[np.float64]:
-    """Points of a spin arrow on ``r``'s disc (page coordinates), in the direction of travel:
-    a 270 degree arc, counter-clockwise for ``CCW``."""
-    sign = 1.0 if spin == "CCW" else -1.0
-    start = math.radians(_ARC_START_DEG)
-    t = start + sign * np.linspace(0.0, math.radians(_ARC_SWEEP_DEG), _ARC_POINTS)
     axp = np.asarray(r.axis_page, dtype=np.float64)
     horizontal = float(np.hypot(*axp))
-    rot = math.atan2(axp[1], axp[0]) if horizontal > 1e-6 else 0.0
-    a = 0.3 * r.diameter_m * max(abs(r.axis[2]), 0.06)  # semi-axis along the tilt
-    b = 0.3 * r.diameter_m
-    x = a * np.cos(t)
-    y = b * np.sin(t)
-    c, s = math.cos(rot), math.sin(rot)
-    pts = np.column_stack([r.centre[0] + c * x - s * y, r.centre[1] + s * x + c * y])
-    return pts
+    angle = math.degrees(math.atan2(axp[1], axp[0])) if horizontal > 1e-6 else 0.0
+    disc = Ellipse(
+        r.centre,
+        r.diameter_m * squash,
+        r.diameter_m,
+        angle=angle,
+        facecolor=colour,
+        edgecolor=colour,
+        alpha=0.25,
+        lw=1.5,
+        zorder=4,
+        gid=f"rotor:M{r.number}",
+    )
+    ax.add_patch(disc)
+    ax.add_patch(
+        Ellipse(
+            r.centre,
+            r.diameter_m * squash,
+            r.diameter_m,
+            angle=angle,
+            fill=False,
+            edgecolor=colour,
+            lw=1.5,
+            zorder=5,
+            linestyle="--" if r.coaxial == "lower" else "-",
+        )
+    )
+    return disc
 
 
-def _label_groups(
-    rotors: Sequence[RotorGlyph], *, nose_prop: bool = False
-) -> list[tuple[tuple[float, float], str, str, float]]:
-    """Where each rotor's label goes: (anchor, ha, va, vertical offset in points).
+def _draw_spin(ax: Axes, r: RotorGlyph, colour: str, squash: float) -> tuple[Any, Any]:
+    """The spin arrow (arc, head), or ``(None, None)``: no spin, or the rotor seen edge-on."""
+    spin = r.apparent_spin
+    if spin is None or squash < 0.3:
+        return None, None
+    pts = spin_arc(r, spin)
+    (arc,) = ax.plot(
+        pts[:, 0], pts[:, 1], color=colour, lw=2.0, zorder=6, gid=f"spin:M{r.number}:{spin}"
+    )
+    head = ax.annotate(
+        "",
+        xy=tuple(pts[-1]),
+        xytext=tuple(pts[-3]),
+        arrowprops={
+            "arrowstyle": "-|>",
+            "color": colour,
+            "lw": 2.0,
+            "mutation_scale": 14,
+            "shrinkA": 0,
+            "shrinkB": 0,
+        },
+        zorder=6,
+        gid=f"spin-head:M{r.number}",
+    )
+    return arc, head
 
-    A label sits just outside its disc, away from the centre of the vehicle; the labels of a
-    coaxial pair share one anchor beyond the pair and are stacked, upper first. With
-    ``nose_prop`` (a fixed wing) a rotor on the centreline ahead of the centre is labelled on
-    its right, clear of the nose marker.
-    """
-    out: list[tuple[tuple[float, float], str, str, float]] = []
-    for r in rotors:
-        hub = r.true_centre
-        mates = [o for o in rotors if math.dist(o.true_centre, hub) < 1e-6]
-        dist = math.hypot(*hub)
-        ux, uy = (hub[0] / dist, hub[1] / dist) if dist > 1e-9 else (0.0, -1.0)
-        d = r.diameter_m
-        n = len(mates)
-        k = mates.index(r)
-        edge_on = abs(r.axis[2]) < 0.3
-        if n == 1 and abs(hub[0]) < 1e-9 and (edge_on or (nose_prop and hub[1] > 0)):
-            # a propeller on the centreline seen edge-on (tractor, pusher), or ahead of the
-            # centre on a fixed wing: labelled on its right, clear of the fuselage and the nose
-            out.append(((r.centre[0] + 0.62 * d, r.centre[1]), "left", "center", 0.0))
-            continue
-        if n == 1:
-            anchor = (r.centre[0] + ux * 0.62 * d, r.centre[1] + uy * 0.62 * d)
-        elif abs(ux) > 0.35:  # a pair left or right of the centre: just beyond its outer disc
-            edge = max(math.copysign(1.0, ux) * o.centre[0] + o.diameter_m / 2 for o in mates)
-            anchor = (math.copysign(edge + 0.12 * d, ux), hub[1])
-        else:  # a pair above or below the centre
-            edge = max(math.copysign(1.0, uy) * o.centre[1] + o.diameter_m / 2 for o in mates)
-            anchor = (hub[0], math.copysign(edge + 0.12 * d, uy))
-        ha = "left" if ux > 0.35 else "right" if ux < -0.35 else "center"
-        line = 11.0
-        if n > 1 and abs(ux) > 0.35:  # a pair's labels beside it, centred on the hub
-            va, dy = "center", ((n - 1) / 2 - k) * line
-        elif uy < -0.35:
-            va, dy = "top", -k * line
-        elif uy > 0.35:
-            va, dy = "bottom", (n - 1 - k) * line
-        else:
-            va, dy = "center", ((n - 1) / 2 - k) * line
-        out.append((anchor, ha, va, dy))
-    return out
+
+def _draw_tilt(ax: Axes, r: RotorGlyph) -> Any | None:
+    """The tilted thrust's arrow (``None`` for an upright rotor), with ``thrust`` written at
+    its tip for a pusher or puller."""
+    tip = r.tilt_tip
+    if tip is None:
+        return None
+    unit_x = tip[0] - r.centre[0]
+    tilt = ax.annotate(
+        "",
+        xy=tip,
+        xytext=r.centre,
+        arrowprops={
+            "arrowstyle": "-|>",
+            "color": TILT_COLOUR,
+            "lw": 2.2,
+            "mutation_scale": 14,
+            "shrinkA": 0,
+            "shrinkB": 0,
+        },
+        zorder=7,
+        gid=f"tilt:M{r.number}",
+    )
+    if r.tilt_deg > 89.5:  # a pusher or puller: the arrow is its thrust
+        ax.text(
+            tip[0],
+            tip[1],
+            " thrust ",
+            color=TILT_COLOUR,
+            fontsize=8,
+            ha="left" if unit_x >= 0 else "right",
+            va="center",
+            zorder=7,
+            gid=f"tilt-label:M{r.number}",
+        )
+    return tilt
+
+
+def _draw_label(
+    ax: Axes,
+    r: RotorGlyph,
+    group: tuple[tuple[float, float], str, str, float],
+    squash: float,
+) -> Any:
+    """The rotor's label where :func:`label_groups` put it, with its tilt, and the spin in
+    words for a rotor seen edge-on."""
+    anchor, ha, va, dy = group
+    text = r.label
+    if r.tilt_tip is not None and r.tilt_deg <= 89.5:
+        # in the rotor's label, which sits clear of the others: labels at the arrow tips
+        # of neighbouring rotors tilted towards each other overlapped
+        text += f", tilted {r.tilt_deg:.0f}°"
+    if r.spin is not None and squash < 0.3:
+        text += f" ({r.spin} {seen_from(r.axis)})"
+    return ax.annotate(
+        text,
+        xy=anchor,
+        xytext=(0.0, dy),
+        textcoords="offset points",
+        ha=ha,
+        va=va,
+        fontsize=9,
+        zorder=8,
+        gid=f"label:M{r.number}",
+    )
 
 
 def _draw_surface(ax: Axes, s: SurfaceGlyph, pad: float) -> DrawnSurface:
