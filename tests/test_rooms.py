@@ -47,7 +47,6 @@ REMAINING_FUNCTIONS: dict[str, int] = {
     "formats/_betaflight.py::read": 115,
     "formats/_rosflight_sim.py::read": 154,
     "formats/_rosflight_sim.py::write": 122,
-    "plot/_authority_set.py::render_attainable": 95,
     "sim/_loop.py::simulate": 350,
     "sim/_verdict.py::judge": 162,
 }

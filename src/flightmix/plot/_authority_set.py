@@ -110,18 +110,25 @@ def render_attainable(result: Any) -> Any:
     in turn, so each stays visible, and share one legend entry (``firmware = px4``). A section
     much wider than high (yaw against roll) is stretched to a readable shape and says so.
     """
-    import textwrap
-
-    from matplotlib.legend_handler import HandlerTuple
-    from matplotlib.lines import Line2D
-    from scipy.spatial import ConvexHull
-
     from flightmix.plot._draw import new_figure
 
     physical = result.vehicle.force_units == "N"
     unit = "N m" if physical else "normalised"
     axes = tuple(f"{a}, {unit}" if physical else a for a in _AXES)
     fig = new_figure(12.0, 9.5)
+    _draw_attainable_set(fig, result, axes, unit, physical)
+    for p, plane in enumerate(((0, 1), (0, 2), (1, 2))):
+        _draw_section(fig, result, axes, p, plane)
+    fig.suptitle(_suptitle(result, physical), fontsize=10)
+    return fig
+
+
+def _draw_attainable_set(
+    fig: Any, result: Any, axes: tuple[str, ...], unit: str, physical: bool
+) -> None:
+    """The 3-D panel: the attainable set's hull and the points each strategy delivers exactly."""
+    from scipy.spatial import ConvexHull
+
     verts = result.slice_vertices
     ax3 = fig.add_subplot(2, 2, 1, projection="3d")
     if verts.shape[0] >= 4:
@@ -142,52 +149,68 @@ def render_attainable(result: Any) -> Any:
     )
     ax3.legend(loc="upper left", fontsize=7, markerscale=6, title="delivered exactly",
                title_fontsize=7)  # fmt: skip
-    for p, (i, j) in enumerate(((0, 1), (0, 2), (1, 2))):
-        ax = fig.add_subplot(2, 2, p + 2)
-        k = 3 - i - j
-        sections = result.sections
-        handles: list[Any] = []
-        labels: list[str] = []
-        region = sections.get("attainable", [None] * 3)[p]
-        if region is not None and len(region):
-            area = np.asarray(region, dtype=np.float64)
-            extent = (float(np.ptp(area[:, 0])), float(np.ptp(area[:, 1])))
-            poly = np.vstack([area, area[:1]])
-            handles.append(ax.fill(poly[:, 0], poly[:, 1], color="0.85")[0])
-            labels.append("attainable")
-        else:
-            extent = (0.0, 0.0)
-        outlines = {n: sections[n][p] for n in result.fractions if n in sections}
-        if extent == (0.0, 0.0) and outlines:
-            allpts = np.vstack([np.asarray(v, dtype=np.float64) for v in outlines.values()])
-            extent = (float(np.ptp(allpts[:, 0])), float(np.ptp(allpts[:, 1])))
-        for group in coinciding_groups(outlines, extent):
-            lines = []  # for the legend: each colour solid, side by side
-            for m, name in enumerate(group):
-                pts = np.asarray(outlines[name], dtype=np.float64)
-                poly = np.vstack([pts, pts[:1]])
-                style: Any = "-"
-                if len(group) > 1:  # the colours in turn along one line
-                    style = (m * _DASH_PT, (_DASH_PT, (len(group) - 1) * _DASH_PT))
-                colour = _COLOURS.get(name, "k")
-                ax.plot(poly[:, 0], poly[:, 1], color=colour, lw=2.0, linestyle=style,
-                        gid=f"section:{p}:{name}")  # fmt: skip
-                lines.append(Line2D([], [], color=colour, lw=2.0))
-            handles.append(tuple(lines))
-            labels.append(" = ".join(group) + (" (same outline)" if len(group) > 1 else ""))
-        ax.set_xlabel(axes[i], fontsize=9)
-        stretch = stretch_of(extent)
-        if stretch == 1.0:
-            ax.set_aspect("equal", adjustable="datalim")
-            ax.set_ylabel(axes[j], fontsize=9)
-        else:
-            ax.set_box_aspect(0.75)
-            ax.set_ylabel(f"{axes[j]} (stretched x{stretch:.2g})", fontsize=9)
-        ax.set_title(f"section {_AXES[k].split()[0]} = 0", fontsize=10)
-        # below the panel, clear of the outlines
-        ax.legend(handles, labels, fontsize=7, handler_map={tuple: HandlerTuple(ndivide=None)},
-                  handlelength=3.0, loc="upper center", bbox_to_anchor=(0.5, -0.16),
-                  ncol=2, frameon=False)  # fmt: skip
+
+
+def _draw_section(
+    fig: Any, result: Any, axes: tuple[str, ...], p: int, plane: tuple[int, int]
+) -> None:
+    """Panel ``p``: the section through the origin of the torques of axes ``plane``, with the
+    attainable region filled and each strategy's outline (coinciding ones as one dashed line)."""
+    from matplotlib.legend_handler import HandlerTuple
+    from matplotlib.lines import Line2D
+
+    i, j = plane
+    ax = fig.add_subplot(2, 2, p + 2)
+    k = 3 - i - j
+    sections = result.sections
+    handles: list[Any] = []
+    labels: list[str] = []
+    region = sections.get("attainable", [None] * 3)[p]
+    if region is not None and len(region):
+        area = np.asarray(region, dtype=np.float64)
+        extent = (float(np.ptp(area[:, 0])), float(np.ptp(area[:, 1])))
+        poly = np.vstack([area, area[:1]])
+        handles.append(ax.fill(poly[:, 0], poly[:, 1], color="0.85")[0])
+        labels.append("attainable")
+    else:
+        extent = (0.0, 0.0)
+    outlines = {n: sections[n][p] for n in result.fractions if n in sections}
+    if extent == (0.0, 0.0) and outlines:
+        allpts = np.vstack([np.asarray(v, dtype=np.float64) for v in outlines.values()])
+        extent = (float(np.ptp(allpts[:, 0])), float(np.ptp(allpts[:, 1])))
+    for group in coinciding_groups(outlines, extent):
+        lines = []  # for the legend: each colour solid, side by side
+        for m, name in enumerate(group):
+            pts = np.asarray(outlines[name], dtype=np.float64)
+            poly = np.vstack([pts, pts[:1]])
+            style: Any = "-"
+            if len(group) > 1:  # the colours in turn along one line
+                style = (m * _DASH_PT, (_DASH_PT, (len(group) - 1) * _DASH_PT))
+            colour = _COLOURS.get(name, "k")
+            ax.plot(poly[:, 0], poly[:, 1], color=colour, lw=2.0, linestyle=style,
+                    gid=f"section:{p}:{name}")  # fmt: skip
+            lines.append(Line2D([], [], color=colour, lw=2.0))
+        handles.append(tuple(lines))
+        labels.append(" = ".join(group) + (" (same outline)" if len(group) > 1 else ""))
+    ax.set_xlabel(axes[i], fontsize=9)
+    stretch = stretch_of(extent)
+    if stretch == 1.0:
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.set_ylabel(axes[j], fontsize=9)
+    else:
+        ax.set_box_aspect(0.75)
+        ax.set_ylabel(f"{axes[j]} (stretched x{stretch:.2g})", fontsize=9)
+    ax.set_title(f"section {_AXES[k].split()[0]} = 0", fontsize=10)
+    # below the panel, clear of the outlines
+    ax.legend(handles, labels, fontsize=7, handler_map={tuple: HandlerTuple(ndivide=None)},
+              handlelength=3.0, loc="upper center", bbox_to_anchor=(0.5, -0.16),
+              ncol=2, frameon=False)  # fmt: skip
+
+
+def _suptitle(result: Any, physical: bool) -> str:
+    """The figure's title: the vehicle, the collective, failed outputs and the hover verdict."""
+    import textwrap
+
     failed = f", failed outputs {', '.join(map(str, result.failed))}" if result.failed else ""
     name = one_line(result.vehicle.name, 120)
     fz = result.fz + 0.0
@@ -196,8 +219,7 @@ def render_attainable(result: Any) -> Any:
     else:
         thrust = f"Fz = {fz:.4g} (normalised: {result.thrust_fraction():.3g} of full thrust)"
     hover = textwrap.fill(f"hover: {one_line(result.hover.verdict(), 400)}", 150)
-    fig.suptitle(f"{name}: torque authority at {thrust}{failed}\n{hover}", fontsize=10)
-    return fig
+    return f"{name}: torque authority at {thrust}{failed}\n{hover}"
 
 
 def save_attainable_plot(result: Any, path: str, *, force: bool, dpi: float = 100.0) -> None:
