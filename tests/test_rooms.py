@@ -36,23 +36,16 @@ GENERATED = ("board/_dialect",)
 #: Only ever remove rows (or lower a count after shortening one).
 REMAINING_FUNCTIONS: dict[str, int] = {
     "analysis/_allocation.py::analyse": 102,
-    "analysis/_redesign.py::redesign": 96,
     "check/_rules_airframe.py::airframe_rules": 144,
     "check/_rules_header.py::timer_groups": 91,
     "check/_rules_layout.py::layout_pattern": 86,
     "design/_degraded.py::redesigned": 82,
-    "design/_design.py::design_mixer": 151,
-    "design/_gains.py::design_gains": 158,
-    "design/_merge.py::merged_into": 178,
-    "design/_report.py::DesignReport.text": 102,
+    "design/_design.py::design_mixer": 150,
+    "design/_report.py::DesignReport.text": 100,
     "design/_report.py::DesignReport.to_dict": 85,
     "formats/_betaflight.py::read": 115,
     "formats/_rosflight_sim.py::read": 154,
     "formats/_rosflight_sim.py::write": 122,
-    "plot/_authority_set.py::render_attainable": 95,
-    "plot/_draw.py::_draw_rotors": 110,
-    "plot/_draw.py::draw_authority": 113,
-    "plot/_geometry.py::table_layout": 100,
     "sim/_loop.py::simulate": 350,
     "sim/_verdict.py::judge": 162,
 }
@@ -61,11 +54,8 @@ REMAINING_FUNCTIONS: dict[str, int] = {
 #: lower a count).
 REMAINING_FILES: dict[str, int] = {
     "check/_rules_airframe.py": 759,
-    "design/_design.py": 910,
-    "design/_gains.py": 719,
+    "design/_design.py": 909,
     "model/_airframe.py": 1126,
-    "plot/_draw.py": 749,
-    "plot/_geometry.py": 874,
     "sim/_loop.py": 680,
     "sim/_physics.py": 713,
 }
