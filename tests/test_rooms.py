@@ -54,7 +54,6 @@ REMAINING_FUNCTIONS: dict[str, int] = {
     "plot/_draw.py::_draw_rotors": 110,
     "plot/_draw.py::draw_authority": 113,
     "plot/_geometry.py::table_layout": 100,
-    "sim/_loop.py::simulate": 350,
     "sim/_verdict.py::judge": 162,
 }
 
@@ -68,7 +67,6 @@ REMAINING_FILES: dict[str, int] = {
     "model/_airframe.py": 1126,
     "plot/_draw.py": 749,
     "plot/_geometry.py": 874,
-    "sim/_loop.py": 680,
     "sim/_physics.py": 713,
 }
 

@@ -28,7 +28,7 @@ def test_the_thrust_table_does_not_load_numba() -> None:
         "from flightmix.design import design_mixer\n"
         "from flightmix.formats._flightmix_file import load_airframe\n"
         "from flightmix.firmware._mixer import Mixer\n"
-        "from flightmix.sim import _loop as loop\n"
+        "from flightmix.sim import _altitude_hold as hold, _loop as loop\n"
         "from flightmix.sim._board import board_controller\n"
         "from flightmix.sim._vehicle import sim_vehicle\n"
         f"af = load_airframe({str(ROOT / 'examples/airframes/quad_x.yaml')!r})\n"
@@ -37,7 +37,7 @@ def test_the_thrust_table_does_not_load_numba() -> None:
         "values = loop._as_float_map_full(params)\n"
         "mixer = Mixer(params)\n"
         "board = board_controller(values, veh.rho)\n"
-        "thrust, throttle = loop._thrust_table(mixer, board, values, veh)\n"
+        "thrust, throttle = hold.thrust_table(mixer, board, values, veh)\n"
         "print(jit.loaded(), 'numba' in sys.modules, len(thrust), round(float(thrust[-1]), 3))\n"
     )
     proc = subprocess.run(

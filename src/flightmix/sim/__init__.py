@@ -12,10 +12,11 @@ import typing as _typing
 
 if _typing.TYPE_CHECKING:  # pragma: no cover - at run time see __getattr__
     from flightmix.sim._allocation import check_allocator_name
-    from flightmix.sim._loop import SensorModel, SimResult, simulate
+    from flightmix.sim._loop import simulate
     from flightmix.sim._montecarlo import Variation, draw_variant, monte_carlo
     from flightmix.sim._openloop import OpenLoop
     from flightmix.sim._preflight import preflight
+    from flightmix.sim._result import SensorModel, SimResult
     from flightmix.sim._scenario import BUILTIN, Event, InitialState, Scenario, builtin_scenario
     from flightmix.sim._scenario_file import load_scenario
     from flightmix.sim._trace import trace_columns, write_trace
@@ -29,8 +30,8 @@ _EXPORTS: dict[str, str] = {
     "InitialState": "flightmix.sim._scenario",
     "OpenLoop": "flightmix.sim._openloop",
     "Scenario": "flightmix.sim._scenario",
-    "SensorModel": "flightmix.sim._loop",
-    "SimResult": "flightmix.sim._loop",
+    "SensorModel": "flightmix.sim._result",
+    "SimResult": "flightmix.sim._result",
     "Variation": "flightmix.sim._montecarlo",
     "builtin_scenario": "flightmix.sim._scenario",
     "check_allocator_name": "flightmix.sim._allocation",

@@ -26,7 +26,8 @@ from flightmix.errors import SimError
 from flightmix.model import Vehicle
 from flightmix.params import ParamSet
 from flightmix.sim._allocation import FIRMWARE, check_allocator_name
-from flightmix.sim._loop import SensorModel, simulate
+from flightmix.sim._loop import simulate
+from flightmix.sim._result import SensorModel
 from flightmix.sim._scenario import Scenario
 from flightmix.sim._vehicle import sim_vehicle
 from flightmix.sim._verdict import Criterion

@@ -123,7 +123,7 @@ class Scenario:
         ``given``: from ``initial``; ``trimmed-glide``: the simulator replaces ``initial`` by
         the airframe's trimmed glide (wings level, 200 m up, the speed and angle of attack at
         which lift and drag balance the weight and the pitching moment is zero) with every
-        propeller stopped (:func:`flightmix.sim._loop.trimmed_glide`).
+        propeller stopped (:func:`flightmix.sim._start.trimmed_glide`).
     field_altitude_m, firmware_air_density, firmware_battery_v
         What the firmware measures (not the physics): the ground's altitude above sea level
         (m), from which its barometer gives the air density of the standard atmosphere

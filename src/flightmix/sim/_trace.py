@@ -19,7 +19,7 @@ import os
 import numpy as np
 
 from flightmix.atomic import write_text_atomic
-from flightmix.sim._loop import SimResult
+from flightmix.sim._result import SimResult
 
 STATE_COLUMNS: tuple[str, ...] = (
     "t_s", "x_m", "y_m", "z_m", "vx_m_s", "vy_m_s", "vz_m_s", "qw", "qx", "qy", "qz",
