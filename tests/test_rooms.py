@@ -54,7 +54,6 @@ REMAINING_FUNCTIONS: dict[str, int] = {
     "plot/_draw.py::_draw_rotors": 110,
     "plot/_draw.py::draw_authority": 113,
     "plot/_geometry.py::table_layout": 100,
-    "sim/_verdict.py::judge": 162,
 }
 
 #: The modules still over :data:`MAX_FILE_LINES`: path -> lines. Only ever remove rows (or

@@ -235,46 +235,63 @@ def judge(
     t = arrays["t_s"]
     t_end = float(t[-1] + 1.0 / rate_hz) if t.size else 0.0
     pos = arrays["position_m"]
-    height = -(pos[:, 2] - pos[0, 2]) if t.size else np.zeros(0)
-    altitude = -pos[:, 2]
-    airborne = altitude > AIRBORNE_M
-    armed = arrays["armed"]
-    tilt = tilt_rad(arrays["quaternion"])
-    rates = arrays["rates_rad_s"]
-    sp = arrays["setpoint"]
-    eul = arrays["euler_rad"]
-    events = scenario.events
-    crits: list[Criterion] = []
+    airborne = -pos[:, 2] > AIRBORNE_M
     started_high = bool(t.size) and bool(airborne[0])
-    if not armed.any() and not started_high and refused is None:
+    if not arrays["armed"].any() and not started_high and refused is None:
         return Verdict(
             "not-applicable",
             "nothing was flown: the scenario never arms the board and starts on the ground",
             (),
         )
+    crits: list[Criterion] = []
     if refused is not None:
         crits.append(Criterion("armed", 0.0, 1.0, "", False, True, True, "did-not-take-off"))
+    crits.extend(_stability_criteria(arrays, scenario, airborne, rate_hz))
+    crits.extend(_altitude_criteria(t, pos, scenario.events, t_end, started_high))
+    changes = _offboard_changes(scenario.events)
+    for e in scenario.events:
+        if e.kind != "step" or e.t_s >= t_end:
+            continue
+        crits.extend(_step_criteria(t, arrays, e, changes, t_end))
+    crits.extend(_answer_criteria(t, arrays["rates_rad_s"], scenario.events, t_end))
+    crits.extend(_drift_criteria(arrays, airborne, windy))
+    return _verdict_of(crits, crash_reason, crash_t_s, refused)
+
+
+def _stability_criteria(
+    arrays: Mapping[str, NDArray[Any]],
+    scenario: Scenario,
+    airborne: NDArray[np.bool_],
+    rate_hz: float,
+) -> list[Criterion]:
+    """The body rate and tilt held (the tilt unless the scenario allows any attitude), and,
+    while airborne with angle or yaw-rate set-points, the errors held and the largest tilt."""
+    tilt = tilt_rad(arrays["quaternion"])
+    rates = arrays["rates_rad_s"]
+    sp = arrays["setpoint"]
+    eul = arrays["euler_rad"]
     held = max(1, round(HELD_S * rate_hz))
     err_held = max(1, round(ERROR_HELD_S * rate_hz))
-    crits.append(
+    crits = [
         _crit(
             f"body rate held for {HELD_S:g} s",
             held_max(np.linalg.norm(rates, axis=1), held),
             MAX_HELD_RATE_RAD_S,
             "rad/s",
         )
-    )
-    if not scenario.allow_tilt:
-        crits.append(
-            _crit(
-                f"tilt held for {HELD_S:g} s",
-                math.degrees(held_max(tilt, held)),
-                MAX_HELD_TILT_DEG,
-                "deg",
-            )
+    ]
+    if scenario.allow_tilt:
+        return crits
+    crits.append(
+        _crit(
+            f"tilt held for {HELD_S:g} s",
+            math.degrees(held_max(tilt, held)),
+            MAX_HELD_TILT_DEG,
+            "deg",
         )
+    )
     angle_rows = airborne & np.isfinite(sp[:, 0])
-    if angle_rows.any() and not scenario.allow_tilt:
+    if angle_rows.any():
         err = np.where(
             angle_rows,
             np.maximum(np.abs(eul[:, 0] - sp[:, 0]), np.abs(eul[:, 1] - sp[:, 1])),
@@ -298,7 +315,7 @@ def judge(
             )
         )
     yaw_rows = airborne & np.isfinite(sp[:, 2])
-    if yaw_rows.any() and not scenario.allow_tilt:
+    if yaw_rows.any():
         yerr = np.where(yaw_rows, np.abs(rates[:, 2] - np.nan_to_num(sp[:, 2])), 0.0)
         crits.append(
             _crit(
@@ -308,6 +325,20 @@ def judge(
                 "rad/s",
             )
         )
+    return crits
+
+
+def _altitude_criteria(
+    t: NDArray[np.float64],
+    pos: NDArray[np.float64],
+    events: Sequence[Event],
+    t_end: float,
+    started_high: bool,
+) -> list[Criterion]:
+    """Each altitude target's highest point (from the ground), time to reach and hold."""
+    height = -(pos[:, 2] - pos[0, 2]) if t.size else np.zeros(0)
+    altitude = -pos[:, 2]
+    crits: list[Criterion] = []
     arm_t = next((e.t_s for e in events if e.kind == "arm"), 0.0)
     for e, until in _segments(events, "altitude", t_end):
         target = e.data.get("altitude_m")
@@ -353,17 +384,29 @@ def judge(
                         "m",
                     )
                 )
-    changes = _offboard_changes(events)
-    for e in events:
-        if e.kind != "step" or e.t_s >= t_end:
-            continue
-        crits.extend(_step_criteria(t, arrays, e, changes, t_end))
-    crits.extend(_answer_criteria(t, rates, events, t_end))
+    return crits
+
+
+def _drift_criteria(
+    arrays: Mapping[str, NDArray[Any]], airborne: NDArray[np.bool_], windy: bool
+) -> list[Criterion]:
+    """The horizontal drift at the end, when every angle set-point flown was level (judged in
+    still air only)."""
+    sp, pos = arrays["setpoint"], arrays["position_m"]
+    angle_rows = airborne & np.isfinite(sp[:, 0])
     level = angle_rows.any() and not np.any(np.abs(sp[angle_rows, :2]) > 0.0)
-    if level and airborne.any():
-        drift = float(np.hypot(pos[-1, 0] - pos[0, 0], pos[-1, 1] - pos[0, 1]))
-        name = "horizontal drift" + (" (wind: reported, not judged)" if windy else "")
-        crits.append(_crit(name, drift, MAX_DRIFT_M, "m", judged=not windy))
+    if not (level and airborne.any()):
+        return []
+    drift = float(np.hypot(pos[-1, 0] - pos[0, 0], pos[-1, 1] - pos[0, 1]))
+    name = "horizontal drift" + (" (wind: reported, not judged)" if windy else "")
+    return [_crit(name, drift, MAX_DRIFT_M, "m", judged=not windy)]
+
+
+def _verdict_of(
+    crits: list[Criterion], crash_reason: str | None, crash_t_s: float | None, refused: str | None
+) -> Verdict:
+    """The verdict of the criteria: crashed, else the first failure's (did-not-take-off before
+    lost-control), else flew."""
     if crash_reason is not None:
         at = "" if crash_t_s is None else f" at t = {crash_t_s:.3f} s"
         return Verdict("crashed", f"{crash_reason}{at}", tuple(crits))
