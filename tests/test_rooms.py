@@ -38,9 +38,6 @@ REMAINING_FUNCTIONS: dict[str, int] = {
     "analysis/_allocation.py::analyse": 102,
     "analysis/_authority.py::authority": 120,
     "analysis/_redesign.py::redesign": 96,
-    "check/_rules_airframe.py::airframe_rules": 144,
-    "check/_rules_header.py::timer_groups": 91,
-    "check/_rules_layout.py::layout_pattern": 86,
     "design/_degraded.py::redesigned": 82,
     "design/_design.py::design_mixer": 151,
     "design/_gains.py::design_gains": 158,
@@ -60,7 +57,6 @@ REMAINING_FUNCTIONS: dict[str, int] = {
 #: lower a count).
 REMAINING_FILES: dict[str, int] = {
     "analysis/_authority.py": 652,
-    "check/_rules_airframe.py": 759,
     "design/_design.py": 910,
     "design/_gains.py": 719,
     "model/_airframe.py": 1126,

@@ -27,6 +27,7 @@ from flightmix.check import _rules_layout as rules_layout
 from flightmix.check import _rules_matrix as rules_matrix
 from flightmix.check import _rules_mixer as rules_mixer
 from flightmix.check import _rules_motor as rules_motor
+from flightmix.check import _rules_motor_airframe as rules_motor_airframe
 from flightmix.check._airframes import ExpectedAirframe, expected_airframe
 from flightmix.check._context import Context, build_context
 from flightmix.check._findings import Finding, Severity, make, sort_findings
@@ -64,7 +65,7 @@ RULE_FUNCTIONS: tuple[RuleFunction, ...] = (
     rules_airframe.airframe_rules,
     rules_airframe.secondary_airframe,
     rules_layout.layout_pattern,
-    rules_airframe.motor_params_airframe,
+    rules_motor_airframe.motor_params_airframe,
     rules_motor.motor_constants,
     rules_motor.num_motors,
     rules_motor.hover_throttle,

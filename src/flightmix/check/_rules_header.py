@@ -143,66 +143,92 @@ def timer_groups(ctx: Context) -> Iterator[Finding]:
     """``pwm-group-harmful``, ``pwm-group-conflict``, ``motor-rate-low``, ``servo-rate-high``."""
     if ctx.mixer is None:
         return
-    board = ctx.board
-    lines = ctx.lines
-    rates = ctx.rates
     reported: set[int] = set()  # outputs a harmful conflict already covers
-    for group in board.timer_groups:
-        requested = {rates[i] for i in group}
-        if len(requested) < 2:
+    for group in ctx.board.timer_groups:
+        finding = _group_conflict(ctx, group)
+        if finding is None:
             continue
-        setter = max(group)
-        win = rates[setter]
-        losers = [i for i in group if rates[i] != win]
-        asked = ", ".join(f"{i} ({ctx.types[i].label}) {_hz(rates[i])}" for i in losers)
-        conflict = (
-            f"timer group {board.group_label(group)} of the {board.label} asks for "
-            f"{', '.join(_hz(r) for r in sorted(requested))}: output {setter} is written last, so "
-            f"the whole group runs at {_hz(win)}"
-        )
-        names = [pwm_rate_param(i) for i in (setter, *losers)]
-        harms: dict[tuple[str, _Harm], list[int]] = {}
-        for i in losers:
-            harm = _harm(ctx, i, rates[i], win)
-            if harm is not None:
-                harms.setdefault((ctx.types[i].label, harm), []).append(i)
-        if harms:
+        if finding.rule == "pwm-group-harmful":
             reported.update(group)
-            hurt = sorted(i for outs in harms.values() for i in outs)
-            said = "; ".join(_said(label, outs, harm) for (label, harm), outs in harms.items())
-            wanted = sorted({rates[i] for i in hurt})
-            # Would the rate the hurt outputs ask for harm another output of the group? Then
-            # one shared rate cannot work (a motor and a servo): only moving actuators does.
-            shared_breaks = len(wanted) > 1 or any(
-                _harm(ctx, j, rates[j], wanted[0]) is not None
-                for j in group
-                if j not in hurt and ctx.types[j] != OutputType.AUX
-            )
-            move = (
-                f"move the actuators on {_outputs(hurt)} to a timer group of their own (or "
-                f"move the others off {board.group_label(group)}), so that each timer group "
-                "drives one kind at one rate: no one rate for the whole group works for all of them"
-                if shared_breaks
-                else f"give {compact_names(pwm_rate_param(i) for i in group)} the rate of "
-                f"{_outputs(hurt)} ({_hz(wanted[0])}), or move the actuators so that each "
-                "timer group drives one kind at one rate"
-            )
-            yield make(
-                "pwm-group-harmful",
-                f"{conflict}: {said}",
-                move,
-                [*(pwm_rate_param(i) for i in hurt), pwm_rate_param(setter)],
-                lines=lines,
-            )
-            continue
-        yield make(
-            "pwm-group-conflict",
-            f"{conflict} (output {asked})",
-            f"give {compact_names(pwm_rate_param(i) for i in group)} one rate",
-            names,
-            lines=lines,
-        )
-    effective = board.effective_rates(list(rates))
+        yield finding
+    yield from _rate_findings(ctx, reported)
+
+
+def _group_conflict(ctx: Context, group: Sequence[int]) -> Finding | None:
+    """``pwm-group-harmful`` or ``pwm-group-conflict``: the outputs of one timer group ask for
+    different rates (the one written last sets the group's), or ``None``."""
+    board, rates = ctx.board, ctx.rates
+    requested = {rates[i] for i in group}
+    if len(requested) < 2:
+        return None
+    setter = max(group)
+    win = rates[setter]
+    losers = [i for i in group if rates[i] != win]
+    asked = ", ".join(f"{i} ({ctx.types[i].label}) {_hz(rates[i])}" for i in losers)
+    conflict = (
+        f"timer group {board.group_label(group)} of the {board.label} asks for "
+        f"{', '.join(_hz(r) for r in sorted(requested))}: output {setter} is written last, so "
+        f"the whole group runs at {_hz(win)}"
+    )
+    harms: dict[tuple[str, _Harm], list[int]] = {}
+    for i in losers:
+        harm = _harm(ctx, i, rates[i], win)
+        if harm is not None:
+            harms.setdefault((ctx.types[i].label, harm), []).append(i)
+    if harms:
+        return _harmful_group(ctx, group, setter, conflict, harms)
+    return make(
+        "pwm-group-conflict",
+        f"{conflict} (output {asked})",
+        f"give {compact_names(pwm_rate_param(i) for i in group)} one rate",
+        [pwm_rate_param(i) for i in (setter, *losers)],
+        lines=ctx.lines,
+    )
+
+
+def _harmful_group(
+    ctx: Context,
+    group: Sequence[int],
+    setter: int,
+    conflict: str,
+    harms: dict[tuple[str, _Harm], list[int]],
+) -> Finding:
+    """``pwm-group-harmful``: the group's rate harms some of its actuators (``harms``: by kind
+    and harm, the outputs hurt); the fix is one rate for the group, or moving actuators."""
+    board, rates = ctx.board, ctx.rates
+    hurt = sorted(i for outs in harms.values() for i in outs)
+    said = "; ".join(_said(label, outs, harm) for (label, harm), outs in harms.items())
+    wanted = sorted({rates[i] for i in hurt})
+    # Would the rate the hurt outputs ask for harm another output of the group? Then
+    # one shared rate cannot work (a motor and a servo): only moving actuators does.
+    shared_breaks = len(wanted) > 1 or any(
+        _harm(ctx, j, rates[j], wanted[0]) is not None
+        for j in group
+        if j not in hurt and ctx.types[j] != OutputType.AUX
+    )
+    move = (
+        f"move the actuators on {_outputs(hurt)} to a timer group of their own (or "
+        f"move the others off {board.group_label(group)}), so that each timer group "
+        "drives one kind at one rate: no one rate for the whole group works for all of them"
+        if shared_breaks
+        else f"give {compact_names(pwm_rate_param(i) for i in group)} the rate of "
+        f"{_outputs(hurt)} ({_hz(wanted[0])}), or move the actuators so that each "
+        "timer group drives one kind at one rate"
+    )
+    return make(
+        "pwm-group-harmful",
+        f"{conflict}: {said}",
+        move,
+        [*(pwm_rate_param(i) for i in hurt), pwm_rate_param(setter)],
+        lines=ctx.lines,
+    )
+
+
+def _rate_findings(ctx: Context, reported: set[int]) -> Iterator[Finding]:
+    """``motor-rate-low``, ``servo-rate-high``: the rates the outputs really run at (outputs a
+    harmful group conflict covers, ``reported``, are left out)."""
+    lines = ctx.lines
+    effective = ctx.board.effective_rates(list(ctx.rates))
     slow = [
         i
         for i in ctx.motors

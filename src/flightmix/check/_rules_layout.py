@@ -76,6 +76,27 @@ def layout_pattern(ctx: Context) -> Iterator[Finding]:
     mixer = ctx.primary[list(_ROWS)][:, motors]
     if not np.all(np.isfinite(mixer)):
         return
+    found = _canned_break(ctx, mixer, motors)
+    if found is None:
+        found = _implied_spin_break(ctx)
+    if found is not None:
+        yield found
+        return
+    yield make(
+        "layout-unchecked",
+        f"a custom multirotor mixer on motor outputs {', '.join(map(str, motors))}: no column "
+        "breaks the pattern of a canned layout or of the layout the mixer implies, but the wiring "
+        "is only checked against an airframe",
+        "pass --airframe AIRFRAME (the file it was designed from, or a canned layout name) to "
+        "check which motor is on which output and which way it spins",
+        [],
+        lines=ctx.lines,
+    )
+
+
+def _canned_break(ctx: Context, mixer: NDArray[np.float64], motors: list[int]) -> Finding | None:
+    """The first canned layout on the same motor outputs whose pattern ``mixer`` (rows Fz, Qx,
+    Qy, Qz x motors) breaks by one swapped pair or one yaw sign, as a finding."""
     for mixer_id in LAYOUTS:
         table = canned_mixer(mixer_id)
         canned_motors = [i for i, t in enumerate(table.output_types) if t == OutputType.MOTOR]
@@ -89,7 +110,7 @@ def layout_pattern(ctx: Context) -> Iterator[Finding]:
         outs = [motors[k] for k in cols]
         names = [mixer_param("PRI", a, b) for b in outs for a in _ROWS]
         if kind == "swap":
-            yield make(
+            return make(
                 "layout-pattern",
                 f"the motor columns follow the {name} pattern except outputs {outs[0]} and "
                 f"{outs[1]}, which are exchanged: two motors swapped in the mixer or the wiring?",
@@ -99,56 +120,51 @@ def layout_pattern(ctx: Context) -> Iterator[Finding]:
                 names,
                 lines=ctx.lines,
             )
-        else:
-            yield make(
-                "layout-pattern",
-                f"the motor columns follow the {name} pattern except output {outs[0]}, whose "
-                "yaw gain has the other sign: a rotor spinning the other way than its "
-                "neighbours?",
-                f"check the spin of the motor on output {outs[0]} (and its propeller); pass "
-                "--airframe to check against the real geometry",
-                [mixer_param("PRI", 5, outs[0])],
-                lines=ctx.lines,
-            )
-        return
+        return make(
+            "layout-pattern",
+            f"the motor columns follow the {name} pattern except output {outs[0]}, whose "
+            "yaw gain has the other sign: a rotor spinning the other way than its "
+            "neighbours?",
+            f"check the spin of the motor on output {outs[0]} (and its propeller); pass "
+            "--airframe to check against the real geometry",
+            [mixer_param("PRI", 5, outs[0])],
+            lines=ctx.lines,
+        )
+    return None
+
+
+def _implied_spin_break(ctx: Context) -> Finding | None:
+    """A rotor of the layout the mixer's own columns imply that spins like its neighbours (or
+    like the other rotor of its coaxial pair), as a finding."""
+    assert ctx.mixer is not None
     primary = ctx.mixer.primary
     found_spins = None if primary is None else spin_breaks(column_rotors(primary))
-    if found_spins:
-        odd = found_spins[0]
-        other = "CW" if odd.spin == "CCW" else "CCW"
-        if odd.coaxial:
-            pair = sorted((odd.output, odd.neighbours[0]))
-            message = (
-                f"in the layout the mixer's columns imply, the coaxial pair on outputs {pair[0]} "
-                f"and {pair[1]} both spin {odd.spin}: a yaw gain of the wrong sign on one of "
-                "them, or a rotor spinning the other way?"
-            )
-            fix = (
-                f"find the rotor of the pair that spins {other} and flip the sign of its "
-                "PRI_MIXER_5_k; pass --airframe to check against the real geometry"
-            )
-            names = [mixer_param("PRI", 5, k) for k in pair]
-        else:
-            near = " and ".join(map(str, odd.neighbours))
-            message = (
-                f"in the layout the mixer's columns imply, the rotor on output {odd.output} "
-                f"spins {odd.spin}, like its neighbours around the hub (outputs {near}): a yaw "
-                "gain of the wrong sign, or a rotor spinning the other way?"
-            )
-            fix = (
-                f"if that rotor spins {other}, flip the sign of PRI_MIXER_5_{odd.output}; pass "
-                "--airframe to check against the real geometry"
-            )
-            names = [mixer_param("PRI", 5, odd.output)]
-        yield make("layout-pattern", message, fix, names, lines=ctx.lines)
-        return
-    yield make(
-        "layout-unchecked",
-        f"a custom multirotor mixer on motor outputs {', '.join(map(str, motors))}: no column "
-        "breaks the pattern of a canned layout or of the layout the mixer implies, but the wiring "
-        "is only checked against an airframe",
-        "pass --airframe AIRFRAME (the file it was designed from, or a canned layout name) to "
-        "check which motor is on which output and which way it spins",
-        [],
-        lines=ctx.lines,
-    )
+    if not found_spins:
+        return None
+    odd = found_spins[0]
+    other = "CW" if odd.spin == "CCW" else "CCW"
+    if odd.coaxial:
+        pair = sorted((odd.output, odd.neighbours[0]))
+        message = (
+            f"in the layout the mixer's columns imply, the coaxial pair on outputs {pair[0]} "
+            f"and {pair[1]} both spin {odd.spin}: a yaw gain of the wrong sign on one of "
+            "them, or a rotor spinning the other way?"
+        )
+        fix = (
+            f"find the rotor of the pair that spins {other} and flip the sign of its "
+            "PRI_MIXER_5_k; pass --airframe to check against the real geometry"
+        )
+        names = [mixer_param("PRI", 5, k) for k in pair]
+    else:
+        near = " and ".join(map(str, odd.neighbours))
+        message = (
+            f"in the layout the mixer's columns imply, the rotor on output {odd.output} "
+            f"spins {odd.spin}, like its neighbours around the hub (outputs {near}): a yaw "
+            "gain of the wrong sign, or a rotor spinning the other way?"
+        )
+        fix = (
+            f"if that rotor spins {other}, flip the sign of PRI_MIXER_5_{odd.output}; pass "
+            "--airframe to check against the real geometry"
+        )
+        names = [mixer_param("PRI", 5, odd.output)]
+    return make("layout-pattern", message, fix, names, lines=ctx.lines)
