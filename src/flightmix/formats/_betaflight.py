@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import re
 from collections.abc import Mapping
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -119,6 +120,20 @@ def _to_flightmix(row: tuple[float, float, float, float], reversed_yaw: bool) ->
     return [thr, roll, -pitch, -yaw if reversed_yaw else yaw]
 
 
+#: A motor's ``(throttle, roll, pitch, yaw)`` factors and the line they were read from.
+_MmixRows = dict[int, tuple[tuple[float, float, float, float], int]]
+
+
+@dataclass(frozen=True)
+class _Dump:
+    """What a dump says of the motor mixer: its ``mmix`` rows (by motor index), its ``mixer``
+    line (the name in upper case, the line), and ``yaw_motors_reversed``."""
+
+    rows: _MmixRows
+    mixer: tuple[str, int] | None
+    reversed_yaw: bool
+
+
 def read(text: str, source: str, default_name: str) -> Read:
     """Read ``mmix`` lines (or a built-in ``mixer`` name) of a Betaflight CLI dump.
 
@@ -128,7 +143,40 @@ def read(text: str, source: str, default_name: str) -> Read:
         A malformed ``mmix`` line, motors not numbered 0..n-1, no mixer at all; one line naming
         file, line and field.
     """
-    rows: dict[int, tuple[tuple[float, float, float, float], int]] = {}
+    dump = _scanned(text, source)
+    lost = [
+        "output mapping: Betaflight motor i is taken as output i (resource remapping is not read)",
+        "sizes, motor and propeller constants, battery and mass: not in a mixer "
+        "(nominal 0.25 m arms and firmware-default motors and propellers)",
+    ]
+    warnings: list[str] = []
+    mixer = dump.mixer
+    custom = mixer is None or mixer[0] in _CUSTOM
+    if mixer is not None and not custom and dump.rows:
+        first = min(line for _, line in dump.rows.values())
+        warnings.append(
+            f"{located(source, first, 'mmix')}: ignored: with mixer {mixer[0]} Betaflight "
+            "flies its built-in table (the mmix lines count only with mixer CUSTOM)"
+        )
+    if dump.rows and custom:
+        table, where = _custom_table(dump.rows, source)
+    else:
+        table, where = _named_table(text, source, mixer, lost)
+    factors = np.array([_to_flightmix(r, dump.reversed_yaw) for r in table], dtype=np.float64)
+    af = airframe_from_factors(default_name, list(range(len(table))), factors, where, source=source)
+    return Read(af, lost=tuple(lost), warnings=tuple(warnings))
+
+
+def _scanned(text: str, source: str) -> _Dump:
+    """The dump's ``mixer``, ``yaw_motors_reversed`` and ``mmix`` lines (``mmix reset`` clears
+    the rows read so far); other lines are skipped.
+
+    Raises
+    ------
+    FormatError
+        A malformed line of those.
+    """
+    rows: _MmixRows = {}
     mixer: tuple[str, int] | None = None
     reversed_yaw = False
     for n, raw in enumerate(text.splitlines(), start=1):
@@ -151,69 +199,98 @@ def read(text: str, source: str, default_name: str) -> Read:
         if [a.lower() for a in args] == ["reset"]:
             rows.clear()
             continue
-        if len(args) != 5:
-            raise FormatError(
-                located(
-                    source,
-                    n,
-                    f"mmix: expected 'mmix INDEX THROTTLE ROLL PITCH YAW', got {len(args)} values",
-                )
+        index, values = _mmix_row(args, source, n)
+        rows[index] = (values, n)
+    return _Dump(rows, mixer, reversed_yaw)
+
+
+def _mmix_row(
+    args: list[str], source: str, n: int
+) -> tuple[int, tuple[float, float, float, float]]:
+    """``mmix INDEX THROTTLE ROLL PITCH YAW`` (``args``, on line ``n``): the index and factors.
+
+    Raises
+    ------
+    FormatError
+        Not five values, an index outside 0..9, a value that is not a finite number.
+    """
+    if len(args) != 5:
+        raise FormatError(
+            located(
+                source,
+                n,
+                f"mmix: expected 'mmix INDEX THROTTLE ROLL PITCH YAW', got {len(args)} values",
             )
-        if not args[0].isdigit() or int(args[0]) > 9:
-            raise FormatError(
-                located(source, n, f"mmix index: expected a motor index 0..9, got {args[0]!r}")
-            )
-        values = []
-        for label, a in zip(("throttle", "roll", "pitch", "yaw"), args[1:], strict=True):
-            try:
-                values.append(float(a))
-            except ValueError:
-                raise FormatError(
-                    located(source, n, f"mmix {args[0]} {label}: expected a number, got {a!r}")
-                ) from None
-            if not np.isfinite(values[-1]):
-                raise FormatError(
-                    located(source, n, f"mmix {args[0]} {label}: expected a finite number")
-                )
-        rows[int(args[0])] = ((values[0], values[1], values[2], values[3]), n)
-    lost = [
-        "output mapping: Betaflight motor i is taken as output i (resource remapping is not read)",
-        "sizes, motor and propeller constants, battery and mass: not in a mixer "
-        "(nominal 0.25 m arms and firmware-default motors and propellers)",
-    ]
-    warnings: list[str] = []
-    custom = mixer is None or mixer[0] in _CUSTOM
-    if mixer is not None and not custom and rows:
-        first = min(line for _, line in rows.values())
-        warnings.append(
-            f"{located(source, first, 'mmix')}: ignored: with mixer {mixer[0]} Betaflight "
-            "flies its built-in table (the mmix lines count only with mixer CUSTOM)"
         )
-    if rows and custom:
-        count = 0
-        while count in rows and rows[count][0][0] != 0.0:
-            count += 1
-        extra = sorted(k for k in rows if k >= count)
-        if extra:
-            k = extra[0]
+    if not args[0].isdigit() or int(args[0]) > 9:
+        raise FormatError(
+            located(source, n, f"mmix index: expected a motor index 0..9, got {args[0]!r}")
+        )
+    values = []
+    for label, a in zip(("throttle", "roll", "pitch", "yaw"), args[1:], strict=True):
+        try:
+            values.append(float(a))
+        except ValueError:
             raise FormatError(
-                located(
-                    source,
-                    rows[k][1],
-                    f"mmix {k}: Betaflight stops at the first motor with "
-                    f"throttle 0 or missing index ({count}): motors must be 0..n-1 with "
-                    "throttle > 0",
-                )
+                located(source, n, f"mmix {args[0]} {label}: expected a number, got {a!r}")
+            ) from None
+        if not np.isfinite(values[-1]):
+            raise FormatError(
+                located(source, n, f"mmix {args[0]} {label}: expected a finite number")
             )
-        table = [rows[i][0] for i in range(count)]
-        where = [located(source, rows[i][1], f"mmix {i}") for i in range(count)]
-    elif mixer is not None and mixer[0] in BUILTIN:
+    return int(args[0]), (values[0], values[1], values[2], values[3])
+
+
+def _custom_table(
+    rows: _MmixRows, source: str
+) -> tuple[list[tuple[float, float, float, float]], list[str]]:
+    """The ``mmix`` rows as Betaflight flies them (motors 0..n-1 up to the first with throttle 0
+    or missing) and where each was read.
+
+    Raises
+    ------
+    FormatError
+        A row past where Betaflight stops.
+    """
+    count = 0
+    while count in rows and rows[count][0][0] != 0.0:
+        count += 1
+    extra = sorted(k for k in rows if k >= count)
+    if extra:
+        k = extra[0]
+        raise FormatError(
+            located(
+                source,
+                rows[k][1],
+                f"mmix {k}: Betaflight stops at the first motor with "
+                f"throttle 0 or missing index ({count}): motors must be 0..n-1 with "
+                "throttle > 0",
+            )
+        )
+    table = [rows[i][0] for i in range(count)]
+    where = [located(source, rows[i][1], f"mmix {i}") for i in range(count)]
+    return table, where
+
+
+def _named_table(
+    text: str, source: str, mixer: tuple[str, int] | None, lost: list[str]
+) -> tuple[list[tuple[float, float, float, float]], list[str]]:
+    """The built-in table of the dump's ``mixer`` line (or of the default mixer, when a dump
+    has none) and where each row comes from; what that reading loses is added to ``lost``.
+
+    Raises
+    ------
+    FormatError
+        A mixer flightmix does not read, or no mixer at all.
+    """
+    if mixer is not None and mixer[0] in BUILTIN:
         table = list(BUILTIN[mixer[0]])
         where = [
             located(source, mixer[1], f"mixer {mixer[0]} motor {i + 1}") for i in range(len(table))
         ]
         lost.append(f"mixer {mixer[0]}: read as Betaflight's built-in table (mixer_init.c)")
-    elif mixer is not None:
+        return table, where
+    if mixer is not None:
         why = NOT_READ.get(mixer[0], "Betaflight has no mixer of that name")
         raise FormatError(
             located(
@@ -223,18 +300,15 @@ def read(text: str, source: str, default_name: str) -> Read:
                 f"{', '.join(BUILTIN)})",
             )
         )
-    elif _HEADER_RE.search(text):
+    if _HEADER_RE.search(text):
         table = list(BUILTIN[DEFAULT_MIXER])
         where = [located(source, None, f"mixer {DEFAULT_MIXER} motor {i + 1}") for i in range(4)]
         lost.append(
             f"mixer: the dump has no mixer line (diff prints it only when it is not the "
             f"default): read as Betaflight's default, {DEFAULT_MIXER}"
         )
-    else:
-        raise FormatError(located(source, None, "mmix: no motor mixer lines (mmix ...) found"))
-    factors = np.array([_to_flightmix(r, reversed_yaw) for r in table], dtype=np.float64)
-    af = airframe_from_factors(default_name, list(range(len(table))), factors, where, source=source)
-    return Read(af, lost=tuple(lost), warnings=tuple(warnings))
+        return table, where
+    raise FormatError(located(source, None, "mmix: no motor mixer lines (mmix ...) found"))
 
 
 def write(airframe: Airframe, extras: Mapping[str, Any]) -> Written:

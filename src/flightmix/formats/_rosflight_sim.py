@@ -67,6 +67,8 @@ _REQUIRED = (
 _SHIPPED_INERTIA = (0.08, 0.0, 0.0, 0.08, 0.0, 0.12)
 _SHIPPED_MASS_KG = 3.5
 _SHIPPED_ARM_M = 0.25
+#: One row of the inertia tensor, kg m^2.
+_Row = tuple[float, float, float]
 
 
 def _params(text: str, source: str) -> dict[str, Located]:
@@ -108,6 +110,29 @@ def _list(params: Mapping[str, Located], key: str, n: int, source: str) -> list[
     return list(item.value[:n])
 
 
+def _num(
+    params: Mapping[str, Located],
+    source: str,
+    key: str,
+    *,
+    positive: bool = False,
+    integer: bool = False,
+) -> float:
+    """Parameter ``key`` as a number (an integer, a positive one).
+
+    Raises
+    ------
+    FormatError
+        Not a number of that kind.
+    """
+    x = number(params[key], source, key, integer=integer)
+    if positive and x <= 0:
+        raise FormatError(
+            located(source, params[key].line, f"{key}: expected a positive number, got {x:g}")
+        )
+    return x
+
+
 def read(text: str, source: str, default_name: str) -> Read:
     """Read a rosflight_sim multirotor dynamics file.
 
@@ -118,62 +143,12 @@ def read(text: str, source: str, default_name: str) -> Read:
         type or value; one line naming file, line and parameter.
     """
     params = _params(text, source)
-    if "wing_s" in params or "C_L_O" in params:
-        raise FormatError(
-            located(
-                source,
-                params.get("wing_s", params.get("C_L_O", Located(0, 0))).line or None,
-                "fixed-wing dynamics: flightmix reads rosflight_sim's multirotor model only",
-            )
-        )
-    for key in _REQUIRED:
-        if key not in params:
-            raise FormatError(
-                located(source, None, f"{key}: missing (rosflight_sim multirotor parameter)")
-            )
+    _check_multirotor(params, source)
 
-    def num(key: str, *, positive: bool = False, integer: bool = False) -> float:
-        x = number(params[key], source, key, integer=integer)
-        if positive and x <= 0:
-            raise FormatError(
-                located(source, params[key].line, f"{key}: expected a positive number, got {x:g}")
-            )
-        return x
+    def num(key: str, *, positive: bool = False) -> float:
+        return _num(params, source, key, positive=positive)
 
-    n = int(num("num_rotors", integer=True))
-    if not 1 <= n <= 10:
-        raise FormatError(
-            located(
-                source,
-                params["num_rotors"].line,
-                f"num_rotors: expected 1..10 rotors (outputs 0..9), got {n}",
-            )
-        )
-    dists = _list(params, "rotor_dists", n, source)
-    angles = _list(params, "rotor_radial_angles", n, source)
-    dirs = _list(params, "rotor_rotation_directions", n, source)
-    rotors = []
-    for i in range(n):
-        d = number(dists[i], source, f"rotor_dists[{i}]")
-        a = math.radians(number(angles[i], source, f"rotor_radial_angles[{i}]"))
-        s = dirs[i].value
-        if isinstance(s, bool) or s not in (-1, 1):
-            raise FormatError(
-                located(
-                    source,
-                    dirs[i].line,
-                    f"rotor_rotation_directions[{i}]: expected -1 "
-                    f"(CCW seen from above) or 1 (CW), got {s!r}",
-                )
-            )
-        rotors.append(
-            Rotor(
-                (d * math.cos(a), d * math.sin(a), 0.0),
-                (0.0, 0.0, -1.0),
-                "CCW" if s == -1 else "CW",
-                i,
-            )
-        )
+    rotors = _rotors(params, source)
     warnings: list[str] = []
     lost: list[str] = []
     if "rho" in params:
@@ -186,20 +161,7 @@ def read(text: str, source: str, default_name: str) -> Read:
     else:
         mass = 1.0
         lost.append("mass: not in the file (rosflight_sim reads it from /**); 1.0 kg assumed")
-    extras: dict[str, Any] = {}
-    for key in EXTRA_KEYS:
-        if key not in params:
-            continue
-        if key == "ground_effect":
-            ge = params[key]
-            if not isinstance(ge.value, list) or len(ge.value) != 5:
-                raise FormatError(located(source, ge.line, "ground_effect: expected 5 numbers"))
-            extras[key] = [number(v, source, f"ground_effect[{k}]") for k, v in enumerate(ge.value)]
-        else:
-            extras[key] = num(key)
-    for key in INERTIA_KEYS:
-        if key in params:
-            extras[key] = num(key)
+    extras = _extras(params, source)
     polys: dict[str, tuple[float, float, float]] = {}
     for key, name in (("CT", "ct_poly"), ("CQ", "cq_poly")):
         if extras.get(f"{key}_1", 0.0) != 0.0 or extras.get(f"{key}_2", 0.0) != 0.0:
@@ -208,20 +170,7 @@ def read(text: str, source: str, default_name: str) -> Read:
                 extras.get(f"{key}_1", 0.0),
                 extras.get(f"{key}_2", 0.0),
             )
-    inertia_tensor = None
-    given = [k for k in INERTIA_KEYS if k in extras]
-    if len(given) == len(INERTIA_KEYS):
-        j = {k: float(extras[k]) for k in INERTIA_KEYS}
-        inertia_tensor = (
-            (j["Jxx"], j["Jxy"], j["Jxz"]),
-            (j["Jxy"], j["Jyy"], j["Jyz"]),
-            (j["Jxz"], j["Jyz"], j["Jzz"]),
-        )
-    elif given:
-        lost.append(
-            f"inertia {', '.join(given)}: only part of the tensor is given (rosflight_sim takes "
-            "its defaults for the rest); the airframe gets no inertia"
-        )
+    inertia_tensor = _inertia(extras, lost)
     drag_area = 0.0
     if "CD" in extras and "A_c" in extras:
         drag_area = float(extras["CD"]) * float(extras["A_c"])
@@ -265,6 +214,120 @@ def read(text: str, source: str, default_name: str) -> Read:
     return Read(af, lost=tuple(lost), warnings=tuple(warnings), extras=extras)
 
 
+def _check_multirotor(params: Mapping[str, Located], source: str) -> None:
+    """Refuse a fixed-wing file and one without a required multirotor parameter.
+
+    Raises
+    ------
+    FormatError
+        Either.
+    """
+    if "wing_s" in params or "C_L_O" in params:
+        raise FormatError(
+            located(
+                source,
+                params.get("wing_s", params.get("C_L_O", Located(0, 0))).line or None,
+                "fixed-wing dynamics: flightmix reads rosflight_sim's multirotor model only",
+            )
+        )
+    for key in _REQUIRED:
+        if key not in params:
+            raise FormatError(
+                located(source, None, f"{key}: missing (rosflight_sim multirotor parameter)")
+            )
+
+
+def _rotors(params: Mapping[str, Located], source: str) -> list[Rotor]:
+    """The rotors: ``num_rotors`` of them, rotor i on output i, placed by ``rotor_dists`` and
+    ``rotor_radial_angles``, spinning by ``rotor_rotation_directions``.
+
+    Raises
+    ------
+    FormatError
+        Not 1..10 rotors, a list too short, a direction other than -1 or 1.
+    """
+    n = int(_num(params, source, "num_rotors", integer=True))
+    if not 1 <= n <= 10:
+        raise FormatError(
+            located(
+                source,
+                params["num_rotors"].line,
+                f"num_rotors: expected 1..10 rotors (outputs 0..9), got {n}",
+            )
+        )
+    dists = _list(params, "rotor_dists", n, source)
+    angles = _list(params, "rotor_radial_angles", n, source)
+    dirs = _list(params, "rotor_rotation_directions", n, source)
+    rotors = []
+    for i in range(n):
+        d = number(dists[i], source, f"rotor_dists[{i}]")
+        a = math.radians(number(angles[i], source, f"rotor_radial_angles[{i}]"))
+        s = dirs[i].value
+        if isinstance(s, bool) or s not in (-1, 1):
+            raise FormatError(
+                located(
+                    source,
+                    dirs[i].line,
+                    f"rotor_rotation_directions[{i}]: expected -1 "
+                    f"(CCW seen from above) or 1 (CW), got {s!r}",
+                )
+            )
+        rotors.append(
+            Rotor(
+                (d * math.cos(a), d * math.sin(a), 0.0),
+                (0.0, 0.0, -1.0),
+                "CCW" if s == -1 else "CW",
+                i,
+            )
+        )
+    return rotors
+
+
+def _extras(params: Mapping[str, Located], source: str) -> dict[str, Any]:
+    """The simulator's terms an airframe file does not hold as such (:data:`EXTRA_KEYS`) and
+    the inertia parameters given, as numbers.
+
+    Raises
+    ------
+    FormatError
+        A value that is not a number, a ground effect that is not 5 numbers.
+    """
+    extras: dict[str, Any] = {}
+    for key in EXTRA_KEYS:
+        if key not in params:
+            continue
+        if key == "ground_effect":
+            ge = params[key]
+            if not isinstance(ge.value, list) or len(ge.value) != 5:
+                raise FormatError(located(source, ge.line, "ground_effect: expected 5 numbers"))
+            extras[key] = [number(v, source, f"ground_effect[{k}]") for k, v in enumerate(ge.value)]
+        else:
+            extras[key] = _num(params, source, key)
+    for key in INERTIA_KEYS:
+        if key in params:
+            extras[key] = _num(params, source, key)
+    return extras
+
+
+def _inertia(extras: Mapping[str, Any], lost: list[str]) -> tuple[_Row, _Row, _Row] | None:
+    """The inertia tensor of ``Jxx..Jzz`` when all six are given (else ``None``; part of them
+    is said in ``lost``)."""
+    given = [k for k in INERTIA_KEYS if k in extras]
+    if len(given) == len(INERTIA_KEYS):
+        j = {k: float(extras[k]) for k in INERTIA_KEYS}
+        return (
+            (j["Jxx"], j["Jxy"], j["Jxz"]),
+            (j["Jxy"], j["Jyy"], j["Jyz"]),
+            (j["Jxz"], j["Jyz"], j["Jzz"]),
+        )
+    if given:
+        lost.append(
+            f"inertia {', '.join(given)}: only part of the tensor is given (rosflight_sim takes "
+            "its defaults for the rest); the airframe gets no inertia"
+        )
+    return None
+
+
 def write(airframe: Airframe, extras: Mapping[str, Any]) -> Written:
     """Write ``airframe`` as a rosflight_sim multirotor dynamics file.
 
@@ -281,6 +344,20 @@ def write(airframe: Airframe, extras: Mapping[str, Any]) -> Written:
     """
     lost: list[str] = []
     warnings: list[str] = []
+    lift = _sim_rotors(airframe, lost)
+    ex = _written_extras(airframe, extras, lift, lost, warnings)
+    return Written(_file_text(airframe, lift, ex), lost=tuple(lost), warnings=tuple(warnings))
+
+
+def _sim_rotors(airframe: Airframe, lost: list[str]) -> list[Rotor]:
+    """The upright rotors, by output (which must be 0..n-1); what the simulator cannot take is
+    said in ``lost``.
+
+    Raises
+    ------
+    FormatError
+        No upright rotor, or the upright rotors are not on outputs 0..n-1.
+    """
     lift, _ = lift_rotors(airframe, lost, "the simulator")
     if not lift:
         raise FormatError(
@@ -304,7 +381,20 @@ def write(airframe: Airframe, extras: Mapping[str, Any]) -> Written:
     if any(r.propeller is not None or r.motor is not None for r in lift):
         lost.append("per-rotor propellers and motors: the simulator has one of each")
     lost.append("output PWM rates and rotor names: not in the simulator's parameters")
-    p, m = airframe.propeller, airframe.motor
+    return lift
+
+
+def _written_extras(
+    airframe: Airframe,
+    extras: Mapping[str, Any],
+    lift: list[Rotor],
+    lost: list[str],
+    warnings: list[str],
+) -> dict[str, Any]:
+    """The simulator's terms to write (``extras`` read from a rosflight_sim file, updated from
+    the airframe's simulation fields): advance-ratio terms, inertia (a placeholder, said in
+    ``warnings``, when the airframe has none), body and induced drag, ground effect."""
+    p = airframe.propeller
     ex = dict(extras)
     for key, poly in (("CT", p.ct_poly), ("CQ", p.cq_poly)):
         if poly is not None:
@@ -341,6 +431,13 @@ def write(airframe: Airframe, extras: Mapping[str, Any]) -> Written:
             f"{SIM_COEFFICIENT_FLOOR:g}, the airframe "
             + (f"by {floor:g}" if floor > 0.0 else "extrapolates the polynomials")
         )
+    return ex
+
+
+def _file_text(airframe: Airframe, lift: list[Rotor], ex: Mapping[str, Any]) -> str:
+    """The parameter file: ``/**`` (mass, gravity), the forces-and-moments node's rotors,
+    propeller, motor and drag terms, the standalone dynamics' inertia."""
+    p, m = airframe.propeller, airframe.motor
 
     def flist(values: list[float]) -> str:
         return "[" + ", ".join(fmt_float(v) for v in values) + "]"
@@ -387,4 +484,4 @@ def write(airframe: Airframe, extras: Mapping[str, Any]) -> Written:
         "  ros__parameters:",
         *[f"    {k}: {fmt_float(ex[k])}" for k in INERTIA_KEYS],
     ]
-    return Written("\n".join(lines) + "\n", lost=tuple(lost), warnings=tuple(warnings))
+    return "\n".join(lines) + "\n"
