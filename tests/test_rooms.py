@@ -56,7 +56,6 @@ REMAINING_FILES: dict[str, int] = {
     "analysis/_authority.py": 652,
     "design/_design.py": 910,
     "design/_gains.py": 719,
-    "model/_airframe.py": 1126,
     "plot/_draw.py": 749,
     "plot/_geometry.py": 874,
     "sim/_physics.py": 713,

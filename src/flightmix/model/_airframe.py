@@ -11,47 +11,39 @@ propeller whose thrust points forward is seen from in front.
 ROSflight's convenience script (roscopter ``compute_multirotor_mixing_matrix.py``) writes the
 drag torque as ``+C_Q ... d e``: its ``d = -1`` is our ``"CCW"`` and ``d = +1`` our ``"CW"`` (its
 comment calls them the other way round, judging the spin from below).
+
+The parts are in :mod:`flightmix.model._airframe_parts`, the validation in
+:mod:`flightmix.model._airframe_checks`, the plain-data form in
+:mod:`flightmix.model._airframe_plain`; their names are re-exported here.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import MISSING, Field, dataclass, field, fields, is_dataclass, replace
-from typing import Any, Literal, TypeVar, get_args, get_type_hints
+from dataclasses import dataclass, field, replace
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from flightmix.errors import AirframeError as AirframeError  # re-exported (old import path)
 from flightmix.errors import located
-from flightmix.model import _motor as rotor_model
-from flightmix.model._constants import (
-    DEFAULT_AIR_DENSITY,
-    GRAVITY,
-    INCH_M,
-    MIN_MOTOR_KV,
-    WRENCH_AXES,
-)
-from flightmix.params import N_MIXER_OUTPUTS, SCHEMA
-
-Spin = Literal["CCW", "CW"]
-Vector = tuple[float, float, float]
-_T = TypeVar("_T")
-
-#: An axis whose norm differs from 1 by more than this is normalised with a warning.
-UNIT_TOLERANCE = 1e-6
-#: A rotor farther than this from the CG (m), or a propeller larger than this (m), is refused:
-#: no aircraft a ROSflight board flies is that large, and a length typed in millimetres or
-#: centimetres (or a diameter in inches) as metres is (a 225 mm arm given as 225).
-MAX_ROTOR_DISTANCE_M = 10.0
-MAX_PROPELLER_DIAMETER_M = 3.0
-#: Above these (m) a rotor distance or a propeller diameter is unusual for a small aircraft:
-#: accepted, with a warning naming the field.
-LARGE_ROTOR_DISTANCE_M = 3.0
-LARGE_PROPELLER_DIAMETER_M = 1.0
-#: Heights (m) where a ground-effect polynomial still pushing gets a warning.
-GROUND_EFFECT_FAR_M = (5.0, 20.0, 100.0)
+from flightmix.model import _airframe_checks as checks
+from flightmix.model._airframe_checks import UNIT_TOLERANCE as UNIT_TOLERANCE
+from flightmix.model._airframe_parts import AERO_COEFFICIENTS as AERO_COEFFICIENTS
+from flightmix.model._airframe_parts import Aero as Aero
+from flightmix.model._airframe_parts import AeroControl as AeroControl
+from flightmix.model._airframe_parts import Motor as Motor
+from flightmix.model._airframe_parts import Propeller as Propeller
+from flightmix.model._airframe_parts import Rotor as Rotor
+from flightmix.model._airframe_parts import Spin as Spin
+from flightmix.model._airframe_parts import Surface as Surface
+from flightmix.model._airframe_parts import Vector as Vector
+from flightmix.model._airframe_plain import FORMAT_VERSION as FORMAT_VERSION
+from flightmix.model._airframe_plain import from_plain, to_plain
+from flightmix.model._constants import DEFAULT_AIR_DENSITY, GRAVITY
+from flightmix.params import N_MIXER_OUTPUTS
 
 
 def field_line(lines: Mapping[str, int], path: str) -> int | None:
@@ -117,205 +109,6 @@ def field_name(names: Mapping[str, str], path: str) -> str:
         cut = max(probe.rfind("."), probe.rfind("["))
         probe = probe[:cut] if cut > 0 else ""
     return path
-
-
-@dataclass(frozen=True)
-class Propeller:
-    """A propeller: ``diameter_m`` (m) and the thrust and torque coefficients ``ct``, ``cq``
-    (thrust = ct rho D^4 Omega^2 / (4 pi^2), torque = cq rho D^5 Omega^2 / (4 pi^2)).
-
-    ``ct_poly`` and ``cq_poly`` (optional, simulation only): rosflight_sim's advance-ratio
-    polynomials ``C_T(J) = ct_poly[0] + ct_poly[1] J + ct_poly[2] J^2`` (and ``C_Q`` alike),
-    ``J = 2 pi V / (Omega D)`` with ``V`` the axial inflow speed (m/s). When given, the
-    simulator uses them instead of ``ct``/``cq`` (which stay what the firmware's motor model and
-    the mixer design use).
-    """
-
-    diameter_m: float
-    ct: float
-    cq: float
-    ct_poly: Vector | None = None
-    cq_poly: Vector | None = None
-
-    @classmethod
-    def firmware_default(cls) -> Propeller:
-        """The firmware's default PROP_DIAMETER, PROP_CT, PROP_CQ."""
-        return cls(
-            float(SCHEMA["PROP_DIAMETER"].default),
-            float(SCHEMA["PROP_CT"].default),
-            float(SCHEMA["PROP_CQ"].default),
-        )
-
-    def thrust_gain(self, rho: float) -> float:
-        """Thrust per Omega^2, N s^2/rad^2: ``ct rho D^4 / (4 pi^2)``."""
-        return rotor_model.thrust_gain(self.ct, rho, self.diameter_m)
-
-    def torque_gain(self, rho: float) -> float:
-        """Drag torque per Omega^2, N m s^2/rad^2: ``cq rho D^5 / (4 pi^2)``."""
-        return rotor_model.torque_gain(self.cq, rho, self.diameter_m)
-
-
-@dataclass(frozen=True)
-class Motor:
-    """A brushless motor: winding ``resistance_ohm``, back-EMF constant ``kv_v_s_per_rad``
-    (V s/rad, *not* rpm/V; rpm/V converts as ``60 / (2 pi kv_rpm_per_v)``), and the no-load
-    current ``no_load_current_a`` (A)."""
-
-    resistance_ohm: float
-    kv_v_s_per_rad: float
-    no_load_current_a: float
-
-    @classmethod
-    def firmware_default(cls) -> Motor:
-        """The firmware's default MOTOR_RESISTANCE, MOTOR_KV, NO_LOAD_CURRENT."""
-        return cls(
-            float(SCHEMA["MOTOR_RESISTANCE"].default),
-            float(SCHEMA["MOTOR_KV"].default),
-            float(SCHEMA["NO_LOAD_CURRENT"].default),
-        )
-
-    @classmethod
-    def from_rpm_per_volt(
-        cls, resistance_ohm: float, kv_rpm_per_v: float, no_load_current_a: float
-    ) -> Motor:
-        """A motor from its rating as sold (``kv_rpm_per_v`` in rpm/V)."""
-        return cls(resistance_ohm, cls.kv_from_rpm_per_volt(kv_rpm_per_v), no_load_current_a)
-
-    @staticmethod
-    def kv_from_rpm_per_volt(kv_rpm_per_v: float) -> float:
-        """Convert a motor constant in rpm/V (as sold) to the firmware's V s/rad.
-
-        >>> round(Motor.kv_from_rpm_per_volt(560.0), 6)
-        0.017052
-        """
-        return 60.0 / (2.0 * math.pi * kv_rpm_per_v)
-
-
-@dataclass(frozen=True)
-class Rotor:
-    """One rotor: position (m, from the CG, NED), unit thrust ``axis``, ``spin`` seen from
-    above, the mixer ``output`` channel 0..9 it is wired to, its PWM rate (Hz), and optionally
-    its own propeller and motor (else the airframe's) and a ``name`` for reports."""
-
-    position_m: Vector
-    axis: Vector
-    spin: Spin
-    output: int
-    pwm_rate_hz: float = 490.0
-    propeller: Propeller | None = None
-    motor: Motor | None = None
-    name: str | None = None
-
-    @property
-    def spin_sign(self) -> int:
-        """+1 for CCW, -1 for CW (seen from above): the sign of the angular velocity on axis."""
-        return 1 if self.spin == "CCW" else -1
-
-
-@dataclass(frozen=True)
-class Surface:
-    """A servo-driven control surface (or any servo) on mixer ``output`` 0..9: the torque
-    (N m) and force (N) on the vehicle per unit of servo command (+1 = full deflection)."""
-
-    name: str
-    output: int
-    torque_per_unit: Vector = (0.0, 0.0, 0.0)
-    force_per_unit: Vector = (0.0, 0.0, 0.0)
-    pwm_rate_hz: float = 50.0
-
-
-#: The aerodynamic coefficients of :class:`Aero` (dimensionless), rosflight_sim's names in the
-#: comments (Beard & McLain chapter 4; rates non-dimensional with ``b/(2 V_a)`` or ``c/(2 V_a)``).
-AERO_COEFFICIENTS: tuple[str, ...] = (
-    "cl_0",  # C_L_O
-    "cl_alpha",  # C_L_alpha
-    "cl_q",  # C_L_q
-    "cl_delta_e",  # C_L_delta_e
-    "cd_p",  # C_D_p (parasitic drag)
-    "cd_q",  # C_D_q
-    "cd_delta_e",  # C_D_delta_e
-    "cy_0",  # C_Y_O
-    "cy_beta",  # C_Y_beta
-    "cy_p",  # C_Y_p
-    "cy_r",  # C_Y_r
-    "cy_delta_a",  # C_Y_delta_a
-    "cy_delta_r",  # C_Y_delta_r
-    "cell_0",  # C_ell_O
-    "cell_beta",  # C_ell_beta
-    "cell_p",  # C_ell_p
-    "cell_r",  # C_ell_r
-    "cell_delta_a",  # C_ell_delta_a
-    "cell_delta_r",  # C_ell_delta_r
-    "cm_0",  # C_m_O
-    "cm_alpha",  # C_m_alpha
-    "cm_q",  # C_m_q
-    "cm_delta_e",  # C_m_delta_e
-    "cn_0",  # C_n_O
-    "cn_beta",  # C_n_beta
-    "cn_p",  # C_n_p
-    "cn_r",  # C_n_r
-    "cn_delta_a",  # C_n_delta_a
-    "cn_delta_r",  # C_n_delta_r
-)
-
-
-@dataclass(frozen=True)
-class AeroControl:
-    """How one servo surface deflects the aerodynamic controls: ``rad_per_unit`` = the
-    aileron, elevator and rudder deflections ``(delta_a, delta_e, delta_r)`` in rad per unit of
-    servo command (+1 = full deflection), Beard & McLain signs (+delta_e trailing edge down,
-    nose down). A V-tail ruddervator gives both delta_e and delta_r."""
-
-    surface: str
-    rad_per_unit: Vector
-
-
-@dataclass(frozen=True)
-class Aero:
-    """Fixed-wing aerodynamics, rosflight_sim's coefficient model (Beard & McLain chapter 4):
-    wing area ``wing_area_m2`` (S), span ``wing_span_m`` (b), mean chord ``wing_chord_m`` (c),
-    Oswald efficiency (rosflight_sim: 0.9), the coefficients of :data:`AERO_COEFFICIENTS`
-    (default 0), and the surfaces that are aerodynamic controls (``controls``; those act only
-    through the coefficients, not through their ``torque_per_unit``).
-
-    ``C_L = cl_0 + cl_alpha alpha`` (no stall), ``C_D = cd_p + C_L^2 / (pi e AR)``,
-    ``AR = b^2 / S``; forces and moments as rosflight_sim section 3.6.
-    """
-
-    wing_area_m2: float
-    wing_span_m: float
-    wing_chord_m: float
-    oswald_efficiency: float = 0.9
-    cl_0: float = 0.0
-    cl_alpha: float = 0.0
-    cl_q: float = 0.0
-    cl_delta_e: float = 0.0
-    cd_p: float = 0.0
-    cd_q: float = 0.0
-    cd_delta_e: float = 0.0
-    cy_0: float = 0.0
-    cy_beta: float = 0.0
-    cy_p: float = 0.0
-    cy_r: float = 0.0
-    cy_delta_a: float = 0.0
-    cy_delta_r: float = 0.0
-    cell_0: float = 0.0
-    cell_beta: float = 0.0
-    cell_p: float = 0.0
-    cell_r: float = 0.0
-    cell_delta_a: float = 0.0
-    cell_delta_r: float = 0.0
-    cm_0: float = 0.0
-    cm_alpha: float = 0.0
-    cm_q: float = 0.0
-    cm_delta_e: float = 0.0
-    cn_0: float = 0.0
-    cn_beta: float = 0.0
-    cn_p: float = 0.0
-    cn_r: float = 0.0
-    cn_delta_a: float = 0.0
-    cn_delta_r: float = 0.0
-    controls: tuple[AeroControl, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -418,7 +211,7 @@ class Airframe:
         >>> Airframe.from_dict(d) == quad
         True
         """
-        return {"flightmix_airframe": FORMAT_VERSION, **_to_plain(self)}
+        return {"flightmix_airframe": FORMAT_VERSION, **to_plain(self)}
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any], *, source: str | None = None) -> Airframe:
@@ -445,7 +238,7 @@ class Airframe:
                         f"known (this is {FORMAT_VERSION})")
             )  # fmt: skip
         body.pop("description", None)
-        result = _from_plain(cls, body, "", source)
+        result = from_plain(cls, body, "", source)
         return replace(result, source=source)
 
     @classmethod
@@ -550,7 +343,7 @@ class Airframe:
         where = self.where(path)
         return AirframeError(f"{where}: {message}" if where else message)
 
-    # -- validation -----------------------------------------------------------------------------
+    # -- validation (flightmix.model._airframe_checks) ------------------------------------------
     def checked(self) -> Airframe:
         """This airframe validated, with thrust axes normalised and spins in upper case.
 
@@ -568,49 +361,7 @@ class Airframe:
             output outside 0..9 or used twice, a spin other than CCW/CW, a zero or non-finite
             axis, a non-positive diameter, C_T, K_V, voltage, density or mass, ...
         """
-        n = self.n_actuators
-        if n > N_MIXER_OUTPUTS:
-            raise self.error(
-                "rotors" if len(self.rotors) > N_MIXER_OUTPUTS else "surfaces",
-                f"{len(self.rotors)} rotors and {len(self.surfaces)} surfaces: the mixer has "
-                f"at most {N_MIXER_OUTPUTS} outputs (0..9)",
-            )
-        af = self.fields_checked()
-        warnings = list(af.warnings)
-        self._plausible_propeller(af.propeller, "propeller", warnings)
-        used: dict[int, str] = {}
-        for i, rotor in enumerate(af.rotors):
-            self._output(rotor.output, f"rotors[{i}].output", f"rotors[{i}]", used)
-            self._plausible_position(rotor, i, warnings)
-            if rotor.propeller is not None:
-                self._plausible_propeller(rotor.propeller, f"rotors[{i}].propeller", warnings)
-        for i, s in enumerate(af.surfaces):
-            self._output(s.output, f"surfaces[{i}].output", f"surfaces[{i}] ({s.name})", used)
-        battery = af.battery_max_v
-        for i, r in enumerate(af.rotors):
-            m = r.motor or af.motor
-            if battery <= m.resistance_ohm * m.no_load_current_a:
-                path = f"rotors[{i}].motor" if r.motor else "battery_max_v"
-                raise self.error(
-                    path,
-                    f"battery_max_v {battery:g} V is not above R i0 = "
-                    f"{m.resistance_ohm * m.no_load_current_a:g} V: the motor cannot turn",
-                )
-        allow = []
-        for k, axis in enumerate(self.allow_uncontrolled):
-            if axis not in WRENCH_AXES[3:]:
-                raise self.error(
-                    f"allow_uncontrolled[{k}]",
-                    f"expected one of Qx, Qy, Qz, got {axis!r}",
-                )
-            allow.append(axis)
-        aero = None if self.aero is None else af._checked_aero(self.aero)
-        return replace(
-            af,
-            allow_uncontrolled=tuple(allow),
-            aero=aero,
-            warnings=tuple(dict.fromkeys(warnings)),
-        )
+        return checks.checked(self)
 
     def fields_checked(self) -> Airframe:
         """This airframe with each field validated on its own, thrust axes normalised and
@@ -626,444 +377,7 @@ class Airframe:
             integer, a spin other than CCW/CW, a zero or non-finite axis, a non-positive
             diameter, C_T, K_V, voltage, density or mass, a simulation field out of range.
         """
-        warnings = list(self.warnings)
-        if not isinstance(self.name, str) or not self.name.strip():
-            raise self.error("name", f"expected a non-empty text, got {self.name!r}")
-        if self.n_actuators == 0:
-            raise self.error("rotors", "the airframe has no rotors and no surfaces")
-        propeller = self._checked_propeller(self.propeller, "propeller")
-        motor = self._checked_motor(self.motor, "motor")
-        battery = self._positive(self.battery_max_v, "battery_max_v", "V")
-        rho = self._positive(self.air_density, "air_density", "kg/m^3")
-        mass = self._positive(self.mass_kg, "mass_kg", "kg")
-        rotors = tuple(self._checked_rotor(r, i, warnings) for i, r in enumerate(self.rotors))
-        surfaces = tuple(self._checked_surface(s, i, warnings) for i, s in enumerate(self.surfaces))
-        sim = self._checked_sim_fields(warnings)
-        return replace(
-            self,
-            **sim,
-            name=self.name.strip(),
-            rotors=rotors,
-            surfaces=surfaces,
-            propeller=propeller,
-            motor=motor,
-            battery_max_v=battery,
-            air_density=rho,
-            mass_kg=mass,
-            warnings=tuple(dict.fromkeys(warnings)),
-        )
-
-    def _plausible_position(self, rotor: Rotor, i: int, warnings: list[str]) -> None:
-        """Refuse a rotor more than :data:`MAX_ROTOR_DISTANCE_M` from the CG, warn above
-        :data:`LARGE_ROTOR_DISTANCE_M`; the message names the field the file gives (``arm_m``,
-        ``z_m`` or ``position_m``; roscopter's ``motor_positions[i]`` through :attr:`names`)."""
-        x, y, z = rotor.position_m
-        distance = math.sqrt(x * x + y * y + z * z)
-        if distance <= LARGE_ROTOR_DISTANCE_M:
-            return
-        path, shown = f"rotors[{i}].position_m", f"[{x:g}, {y:g}, {z:g}] m"
-        arm = math.hypot(x, y)
-        if f"rotors[{i}].arm_m" in self.lines and arm > LARGE_ROTOR_DISTANCE_M:
-            path, shown = f"rotors[{i}].arm_m", f"{arm:g} m"
-        elif f"rotors[{i}].z_m" in self.lines:
-            path, shown = f"rotors[{i}].z_m", f"{z:g} m"
-        what = (
-            f"{shown} puts {rotor.name or f'rotor{i}'} (out {rotor.output}) {distance:.4g} m "
-            "from the centre of gravity"
-        )
-        hint = _unit_hint(
-            distance, {"millimetres": 1e-3, "centimetres": 1e-2}, 0.02, LARGE_ROTOR_DISTANCE_M
-        )
-        if distance > MAX_ROTOR_DISTANCE_M:
-            raise self.error(
-                path,
-                f"{what}: no aircraft a ROSflight board flies is that large (at most "
-                f"{MAX_ROTOR_DISTANCE_M:g} m): {hint}",
-            )
-        warnings.append(
-            f"{self.where(path)}: {what}, large for a small aircraft (over "
-            f"{LARGE_ROTOR_DISTANCE_M:g} m): {hint}"
-        )
-
-    def _plausible_propeller(self, prop: Propeller, path: str, warnings: list[str]) -> None:
-        """Refuse a propeller larger than :data:`MAX_PROPELLER_DIAMETER_M`, warn above
-        :data:`LARGE_PROPELLER_DIAMETER_M`; the message names the field the file gives
-        (``diameter_m`` or ``diameter_in``; roscopter's ``prop_diameter`` through
-        :attr:`names`)."""
-        d = prop.diameter_m
-        if d <= LARGE_PROPELLER_DIAMETER_M:
-            return
-        field_path, shown, typed = f"{path}.diameter_m", f"{d:g} m", d
-        units = {"millimetres": 1e-3, "centimetres": 1e-2, "inches": INCH_M}
-        if f"{path}.diameter_in" in self.lines:
-            typed = d / INCH_M
-            field_path, shown = f"{path}.diameter_in", f"{typed:g} in ({d:.3g} m)"
-            del units["inches"]
-        hint = _unit_hint(typed, units, 0.025, LARGE_PROPELLER_DIAMETER_M)
-        what = f"a propeller of {shown}"
-        if d > MAX_PROPELLER_DIAMETER_M:
-            raise self.error(
-                field_path,
-                f"{what}: no aircraft a ROSflight board flies has one that large (at most "
-                f"{MAX_PROPELLER_DIAMETER_M:g} m); {hint}",
-            )
-        warnings.append(
-            f"{self.where(field_path)}: {what}, large for a small aircraft (over "
-            f"{LARGE_PROPELLER_DIAMETER_M:g} m): {hint}"
-        )
-
-    def _checked_sim_fields(self, warnings: list[str]) -> dict[str, Any]:
-        """The simulation fields validated (inertia symmetric and positive definite); remarks
-        are added to ``warnings``."""
-        out: dict[str, Any] = {
-            name: self._non_negative(getattr(self, name), name, unit)
-            for name, unit in (
-                ("motor_time_constant_s", "s"),
-                ("body_drag_area_m2", "m^2"),
-                ("battery_resistance_ohm", "ohm"),
-                ("servo_time_constant_s", "s"),
-            )
-        }
-        out["servo_rate_per_s"] = self._positive(self.servo_rate_per_s, "servo_rate_per_s", "1/s")
-        out["gravity_m_s2"] = self._positive(self.gravity_m_s2, "gravity_m_s2", "m/s^2")
-        out["induced_drag_s_per_m"] = self._non_negative(
-            self.induced_drag_s_per_m, "induced_drag_s_per_m", "s/m"
-        )
-        out["propeller_coefficient_floor"] = self._non_negative(
-            self.propeller_coefficient_floor, "propeller_coefficient_floor", "dimensionless"
-        )
-        if self.ground_effect_n is not None:
-            ge = self._ground_effect(self.ground_effect_n, "ground_effect_n")
-            out["ground_effect_n"] = ge
-            far = max((float(np.polyval(ge, h)), h) for h in GROUND_EFFECT_FAR_M)
-            if far[0] > 0.0:
-                warnings.append(
-                    f"{self.where('ground_effect_n')}: the ground effect is {far[0]:.3g} N at "
-                    f"{far[1]:g} m up (it should vanish away from the ground; the polynomial "
-                    "acts at every height)"
-                )
-        if self.inertia_kg_m2 is not None:
-            out["inertia_kg_m2"] = self._inertia(self.inertia_kg_m2, "inertia_kg_m2")
-        return out
-
-    def _checked_aero(self, aero: object) -> Aero:
-        if not isinstance(aero, Aero):
-            raise self.error("aero", f"expected an Aero block, got {aero!r}")
-        values: dict[str, Any] = {
-            name: self._positive(getattr(aero, name), f"aero.{name}", unit)
-            for name, unit in (
-                ("wing_area_m2", "m^2"),
-                ("wing_span_m", "m"),
-                ("wing_chord_m", "m"),
-                ("oswald_efficiency", "Oswald efficiency"),
-            )
-        }
-        for name in AERO_COEFFICIENTS:
-            values[name] = self._number(getattr(aero, name), f"aero.{name}")
-        names = {s.name.strip() for s in self.surfaces if isinstance(s.name, str)}
-        controls = []
-        seen: set[str] = set()
-        for k, c in enumerate(aero.controls):
-            path = f"aero.controls[{k}]"
-            if not isinstance(c, AeroControl):
-                raise self.error(path, f"expected a control (surface, rad_per_unit), got {c!r}")
-            name = c.surface.strip() if isinstance(c.surface, str) else c.surface
-            if name not in names:
-                raise self.error(
-                    f"{path}.surface",
-                    f"no surface named {c.surface!r} (surfaces: {', '.join(sorted(names))})",
-                )
-            if name in seen:
-                raise self.error(f"{path}.surface", f"surface {name!r} is given twice")
-            seen.add(name)
-            controls.append(AeroControl(name, self._vector(c.rad_per_unit, f"{path}.rad_per_unit")))
-        values["controls"] = tuple(controls)
-        return Aero(**values)
-
-    def _ground_effect(
-        self, value: object, path: str
-    ) -> tuple[float, float, float, float, float]:
-        if isinstance(value, str) or not isinstance(value, Sequence | np.ndarray):
-            raise self.error(path, f"expected 5 numbers [g0, g1, g2, g3, g4], got {value!r}")
-        g = [self._number(v, f"{path}[{k}]") for k, v in enumerate(value)]
-        if len(g) != 5:
-            raise self.error(
-                path,
-                f"expected 5 numbers [g0, g1, g2, g3, g4] (N at altitude h: g0 h^4 + ... + g4), "
-                f"got {len(g)}",
-            )
-        return (g[0], g[1], g[2], g[3], g[4])
-
-    def _inertia(self, value: object, path: str) -> tuple[Vector, Vector, Vector]:
-        if isinstance(value, str) or not isinstance(value, Sequence | np.ndarray):
-            raise self.error(path, f"expected 3 numbers or a 3 x 3 tensor, got {value!r}")
-        rows = [self._vector(r, f"{path}[{i}]") for i, r in enumerate(value)]
-        if len(rows) != 3:
-            raise self.error(path, f"expected a 3 x 3 tensor, got {len(rows)} rows")
-        j = np.array(rows, dtype=np.float64)
-        if not np.allclose(j, j.T, rtol=1e-9, atol=1e-12):
-            raise self.error(path, "the inertia tensor is not symmetric")
-        eig = np.linalg.eigvalsh(j)
-        if eig[0] <= 0.0:
-            raise self.error(
-                path, f"the inertia tensor is not positive definite (eigenvalues {eig.tolist()})"
-            )
-        ordered = sorted(eig)
-        if ordered[2] > ordered[0] + ordered[1] + 1e-9 * ordered[2]:
-            raise self.error(
-                path,
-                "principal moments violate the triangle inequality (no rigid body has them)",
-            )
-        return (rows[0], rows[1], rows[2])
-
-    def _number(self, value: object, path: str) -> float:
-        if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
-            raise self.error(path, f"expected a number, got {value!r}")
-        x = float(value)
-        if not math.isfinite(x):
-            raise self.error(path, f"expected a finite number, got {value!r}")
-        return x
-
-    def _positive(self, value: object, path: str, unit: str) -> float:
-        x = self._number(value, path)
-        if x <= 0.0:
-            raise self.error(path, f"expected a positive number ({unit}), got {x:g}")
-        return x
-
-    def _non_negative(self, value: object, path: str, unit: str) -> float:
-        x = self._number(value, path)
-        if x < 0.0:
-            raise self.error(path, f"expected a number >= 0 ({unit}), got {x:g}")
-        return x
-
-    def _vector(self, value: object, path: str) -> Vector:
-        if isinstance(value, str) or not isinstance(value, Sequence | np.ndarray):
-            raise self.error(path, f"expected 3 numbers [x, y, z], got {value!r}")
-        if len(value) != 3:
-            raise self.error(path, f"expected 3 numbers [x, y, z], got {len(value)}")
-        x, y, z = (self._number(v, f"{path}[{k}]") for k, v in enumerate(value))
-        return (x, y, z)
-
-    def _output_type(self, value: object, path: str) -> int:
-        if isinstance(value, bool) or not isinstance(value, int | np.integer):
-            raise self.error(path, f"expected an output channel 0..9, got {value!r}")
-        return int(value)
-
-    def _output(self, value: object, path: str, label: str, used: dict[int, str]) -> int:
-        out = self._output_type(value, path)
-        if not 0 <= out < N_MIXER_OUTPUTS:
-            raise self.error(path, f"expected an output channel 0..9, got {out}")
-        if out in used:
-            raise self.error(path, f"output {out} is already used by {used[out]}")
-        used[out] = label
-        return out
-
-    def _pwm(self, value: object, path: str) -> float:
-        rate = self._number(value, path)
-        if not (0.0 < rate <= 490.0 or 150_000.0 <= rate <= 1_200_000.0):
-            raise self.error(
-                path,
-                f"expected a PWM rate 1..490 Hz, or 150000..1200000 for DShot, got {rate:g}",
-            )
-        return rate
-
-    def _checked_propeller(self, prop: object, path: str) -> Propeller:
-        if not isinstance(prop, Propeller):
-            raise self.error(path, f"expected a Propeller, got {prop!r}")
-        polys = {
-            name: None if value is None else self._vector(value, f"{path}.{name}")
-            for name, value in (("ct_poly", prop.ct_poly), ("cq_poly", prop.cq_poly))
-        }
-        if polys["cq_poly"] is not None and polys["cq_poly"][0] <= 0.0:
-            raise self.error(
-                f"{path}.cq_poly[0]",
-                f"expected a positive static torque coefficient, got {polys['cq_poly'][0]:g}",
-            )
-        return Propeller(
-            self._positive(prop.diameter_m, f"{path}.diameter_m", "m"),
-            self._positive(prop.ct, f"{path}.ct", "thrust coefficient"),
-            self._non_negative(prop.cq, f"{path}.cq", "torque coefficient"),
-            **polys,
-        )
-
-    def _checked_motor(self, motor: object, path: str) -> Motor:
-        if not isinstance(motor, Motor):
-            raise self.error(path, f"expected a Motor, got {motor!r}")
-        kv = self._positive(motor.kv_v_s_per_rad, f"{path}.kv_v_s_per_rad", "V s/rad")
-        if kv < MIN_MOTOR_KV:
-            raise self.error(
-                f"{path}.kv_v_s_per_rad",
-                f"{kv:g} V s/rad is below {MIN_MOTOR_KV:g}: the firmware would output 0 on "
-                "every motor",
-            )
-        return Motor(
-            self._non_negative(motor.resistance_ohm, f"{path}.resistance_ohm", "ohm"),
-            kv,
-            self._non_negative(motor.no_load_current_a, f"{path}.no_load_current_a", "A"),
-        )
-
-    def _checked_rotor(self, r: Rotor, i: int, warnings: list[str]) -> Rotor:
-        path = f"rotors[{i}]"
-        if not isinstance(r, Rotor):
-            raise self.error(path, f"expected a Rotor, got {r!r}")
-        output = self._output_type(r.output, f"{path}.output")
-        spin = r.spin.strip().upper() if isinstance(r.spin, str) else None
-        if spin not in ("CCW", "CW"):
-            raise self.error(
-                f"{path}.spin", f"expected CCW or CW (seen from above), got {r.spin!r}"
-            )
-        position = self._vector(r.position_m, f"{path}.position_m")
-        axis = self._vector(r.axis, f"{path}.axis")
-        norm = math.sqrt(sum(c * c for c in axis))
-        if norm == 0.0:
-            raise self.error(
-                f"{path}.axis",
-                "is a zero vector; expected the unit direction of the thrust, e.g. [0, 0, -1]",
-            )
-        unit = (axis[0] / norm, axis[1] / norm, axis[2] / norm)
-        if abs(norm - 1.0) > UNIT_TOLERANCE:
-            shown = ", ".join(f"{c:.6g}" for c in unit)
-            warnings.append(
-                f"{self.where(path + '.axis')}: not a unit vector (norm {norm:.6g}); "
-                f"normalised to [{shown}]"
-            )
-        return Rotor(
-            position,
-            unit,
-            spin,  # type: ignore[arg-type]
-            output,
-            self._pwm(r.pwm_rate_hz, f"{path}.pwm_rate_hz"),
-            None
-            if r.propeller is None
-            else self._checked_propeller(r.propeller, path + ".propeller"),
-            None if r.motor is None else self._checked_motor(r.motor, path + ".motor"),
-            r.name,
-        )
-
-    def _checked_surface(self, s: Surface, i: int, warnings: list[str]) -> Surface:
-        path = f"surfaces[{i}]"
-        if not isinstance(s, Surface):
-            raise self.error(path, f"expected a Surface, got {s!r}")
-        if not isinstance(s.name, str) or not s.name.strip():
-            raise self.error(f"{path}.name", f"expected a non-empty text, got {s.name!r}")
-        output = self._output_type(s.output, f"{path}.output")
-        torque = self._vector(s.torque_per_unit, f"{path}.torque_per_unit")
-        force = self._vector(s.force_per_unit, f"{path}.force_per_unit")
-        if not any(torque) and not any(force):
-            warnings.append(
-                f"{self.where(path)}: surface {s.name!r} gives no torque and no force: "
-                "the mixer will not use it"
-            )
-        return Surface(
-            s.name.strip(), output, torque, force, self._pwm(s.pwm_rate_hz, f"{path}.pwm_rate_hz")
-        )
-
-
-def _unit_hint(typed: float, units: Mapping[str, float], low: float, high: float) -> str:
-    """``did you give millimetres (0.225 m)?``: the units in which the number as ``typed``
-    would be a plausible length (``low``..``high`` metres), or a plain reminder of the unit.
-
-    >>> _unit_hint(225.0, {"millimetres": 1e-3, "centimetres": 1e-2}, 0.02, 3.0)
-    'did you give millimetres (0.225 m) or centimetres (2.25 m)?'
-    >>> _unit_hint(1.5, {"millimetres": 1e-3}, 0.025, 1.0)
-    'check the unit: lengths are in metres'
-    """
-    fits = [
-        f"{unit} ({typed * factor:.3g} m)"
-        for unit, factor in units.items()
-        if low <= typed * factor <= high
-    ]
-    if not fits:
-        return "check the unit: lengths are in metres"
-    return f"did you give {' or '.join(fits)}?"
-
-
-#: Format version of :meth:`Airframe.to_dict` (``flightmix_airframe: 1`` in a file).
-FORMAT_VERSION = 1
-
-
-def _serialised(f: Field[Any]) -> bool:
-    """Whether dataclass field ``f`` is part of the value (not where it was read from)."""
-    return f.compare and f.name != "source"
-
-
-def _to_plain(obj: Any) -> Any:
-    """A dataclass value as plain data, driven by its fields: nested dataclasses become dicts,
-    tuples lists; a field whose default is ``None`` is left out while it is ``None``."""
-    if is_dataclass(obj) and not isinstance(obj, type):
-        out: dict[str, Any] = {}
-        for f in fields(obj):
-            if not _serialised(f):
-                continue
-            value = getattr(obj, f.name)
-            if value is None and f.default is None:
-                continue
-            out[f.name] = _to_plain(value)
-        return out
-    if isinstance(obj, tuple | list):
-        return [_to_plain(v) for v in obj]
-    if isinstance(obj, np.integer):
-        return int(obj)
-    if isinstance(obj, np.floating):
-        return float(obj)
-    return obj
-
-
-def _part_type(hint: Any) -> type | None:
-    """The dataclass a field holds (``Propeller | None``, ``tuple[Rotor, ...]``), if any."""
-    if isinstance(hint, type) and is_dataclass(hint):
-        return hint
-    for arg in get_args(hint):
-        found = _part_type(arg)
-        if found is not None:
-            return found
-    return None
-
-
-def _from_plain(cls: type[_T], data: object, path: str, source: str | None) -> _T:
-    """A ``cls`` dataclass from :func:`_to_plain` data, driven by its fields."""
-    if not isinstance(data, Mapping):
-        raise AirframeError(
-            located(source, None, f"{path or 'airframe'}: expected a mapping, got {data!r}")
-        )
-    known = {f.name: f for f in fields(cls) if _serialised(f)}  # type: ignore[arg-type]
-    hints = get_type_hints(cls)
-    kwargs: dict[str, Any] = {}
-    for key, value in data.items():
-        where = f"{path}.{key}" if path else str(key)
-        if key not in known:
-            raise AirframeError(
-                located(source, None, f"{where}: unknown field (fields: {', '.join(known)})")
-            )
-        part = _part_type(hints[key])
-        if isinstance(value, list | tuple):
-            if part is not None:
-                kwargs[key] = tuple(
-                    _from_plain(part, v, f"{where}[{i}]", source) for i, v in enumerate(value)
-                )
-            else:
-                kwargs[key] = _tuples(value)
-        elif part is not None and value is not None:
-            kwargs[key] = _from_plain(part, value, where, source)
-        else:
-            kwargs[key] = value
-    try:
-        return cls(**kwargs)
-    except TypeError:
-        missing = [
-            n for n, f in known.items() if n not in kwargs and f.default is MISSING
-            and f.default_factory is MISSING
-        ]  # fmt: skip
-        raise AirframeError(
-            located(source, None, f"{path or 'airframe'}: missing {', '.join(missing)}")
-        ) from None
-
-
-def _tuples(value: Any) -> Any:
-    """Lists (nested too) as tuples: the dataclasses hold tuples."""
-    if isinstance(value, list | tuple):
-        return tuple(_tuples(v) for v in value)
-    return value
+        return checks.fields_checked(self)
 
 
 def _vector3(value: Sequence[float], path: str) -> Vector:
