@@ -63,7 +63,7 @@ class Flight:
     warnings: list[str]
     hold: AltitudeHold | None = None
     kernel: KernelInputs = field(init=False)
-    #: The next scenario event to apply (index) and its time (s).
+    #: The index of the next scenario event to apply (its time: :attr:`next_t`).
     next_event: int = 0
     rc_us: tuple[int, ...] | None = None
     rc_lost: bool = False
