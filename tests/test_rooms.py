@@ -36,27 +36,16 @@ GENERATED = ("board/_dialect",)
 #: Only ever remove rows (or lower a count after shortening one).
 REMAINING_FUNCTIONS: dict[str, int] = {
     "analysis/_allocation.py::analyse": 102,
-    "check/_rules_airframe.py::airframe_rules": 144,
-    "check/_rules_header.py::timer_groups": 91,
-    "check/_rules_layout.py::layout_pattern": 86,
     "design/_degraded.py::redesigned": 82,
     "design/_design.py::design_mixer": 150,
     "design/_report.py::DesignReport.text": 100,
     "design/_report.py::DesignReport.to_dict": 85,
-    "formats/_betaflight.py::read": 115,
-    "formats/_rosflight_sim.py::read": 154,
-    "formats/_rosflight_sim.py::write": 122,
-    "sim/_loop.py::simulate": 350,
-    "sim/_verdict.py::judge": 162,
 }
 
 #: The modules still over :data:`MAX_FILE_LINES`: path -> lines. Only ever remove rows (or
 #: lower a count).
 REMAINING_FILES: dict[str, int] = {
-    "check/_rules_airframe.py": 759,
     "design/_design.py": 909,
-    "model/_airframe.py": 1126,
-    "sim/_loop.py": 680,
     "sim/_physics.py": 713,
 }
 
