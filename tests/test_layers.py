@@ -37,7 +37,9 @@ class Layer:
 
 #: The layers, bottom up.
 LAYERS: tuple[Layer, ...] = (
-    Layer("utilities", ("errors", "textio", "yamlnodes", "atomic", "jit"), ordered=True),
+    Layer(
+        "utilities", ("errors", "textio", "yamlnodes", "atomic", "jit", "_renamed"), ordered=True
+    ),
     Layer("parameters", ("params",)),
     Layer("model", ("model",)),
     Layer("firmware", ("firmware",)),

@@ -39,6 +39,11 @@ if _typing.TYPE_CHECKING:  # pragma: no cover - for type checkers; at run time s
 
 __version__ = "0.1.0"
 
+# The module paths before issue 23 still import, with a DeprecationWarning (flightmix._renamed).
+from flightmix import _renamed as _renamed_paths
+
+_renamed_paths.install()
+
 #: Where each public name is defined: name -> module.
 _EXPORTS: dict[str, str] = {
     "Airframe": "flightmix.design",
