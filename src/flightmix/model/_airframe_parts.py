@@ -1,17 +1,7 @@
 """The airframe's parts as values: propellers, motors, rotors, control surfaces and the
 fixed-wing aerodynamics (frozen dataclasses; validated with the airframe, see
-:mod:`flightmix.model._airframe_checks`).
-Conventions: body frame NED (x forward, y right, z down), positions in metres from the centre of
-gravity. A rotor's ``axis`` is the unit vector along which its thrust pushes the vehicle:
-``(0, 0, -1)`` is straight up. Spin is stated as seen from above, that is looking at the rotor
-from the side its thrust points to: a ``"CCW"`` rotor turns counter-clockwise seen from there,
-its angular velocity points along ``axis``, and its drag torque on the vehicle points along
-``-axis`` (for an upright rotor: +Qz, nose-right, as in the canned tables). A pusher or puller
-propeller whose thrust points forward is seen from in front.
-
-ROSflight's convenience script (roscopter ``compute_multirotor_mixing_matrix.py``) writes the
-drag torque as ``+C_Q ... d e``: its ``d = -1`` is our ``"CCW"`` and ``d = +1`` our ``"CW"`` (its
-comment calls them the other way round, judging the spin from below).
+:mod:`flightmix.model._airframe_checks`). The conventions (NED, spin seen from above, the drag
+torque's sign) are those of :mod:`flightmix.model._airframe`.
 """
 
 from __future__ import annotations
