@@ -1,11 +1,12 @@
-"""The module paths before issue 23 still import, with a DeprecationWarning, and give the same
-objects as the new places (flightmix._renamed)."""
+"""The module paths before issue 23 still import, without a warning, and give the same objects as
+the new places (flightmix._renamed)."""
 
 from __future__ import annotations
 
 import importlib
 import subprocess
 import sys
+import warnings
 
 import pytest
 
@@ -26,10 +27,11 @@ OLD = {
 
 
 @pytest.mark.parametrize("old", sorted(OLD))
-def test_an_old_path_imports_with_a_warning_and_the_same_objects(old: str) -> None:
+def test_an_old_path_imports_quietly_with_the_same_objects(old: str) -> None:
     name, new = OLD[old]
     sys.modules.pop(old, None)
-    with pytest.warns(DeprecationWarning, match=old.replace(".", r"\.") + " is deprecated"):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # a tool that fails on any warning still imports it
         module = importlib.import_module(old)
     assert getattr(module, name) is getattr(importlib.import_module(new), name)
 
@@ -38,10 +40,9 @@ def test_an_unknown_path_is_still_an_import_error() -> None:
     assert _renamed.new_path("flightmix.firmware.no_such_module") is None
     with pytest.raises(ModuleNotFoundError):
         importlib.import_module("flightmix.firmware.no_such_module")
+    sys.modules.pop("flightmix.firmware.mixer", None)
+    mixer = importlib.import_module("flightmix.firmware.mixer")
     with pytest.raises(AttributeError, match="no attribute 'no_such_name'"):
-        with pytest.warns(DeprecationWarning):
-            sys.modules.pop("flightmix.firmware.mixer", None)
-            mixer = importlib.import_module("flightmix.firmware.mixer")
         mixer.no_such_name  # noqa: B018
 
 
@@ -53,22 +54,22 @@ def test_the_real_modules_are_not_touched() -> None:
 
 
 def test_the_new_code_imports_no_old_path() -> None:
-    """flightmix itself never goes through the finder: a run of the CLI with the warning made an
-    error still works."""
+    """flightmix itself never goes through the finder: a CLI run imports no old path."""
     code = (
         "import sys; from flightmix.cli import main; "
-        "sys.exit(main(['mix', '--params', 'examples/params/quad_x.yaml', "
-        "'--u', '0,0,-0.5,0,0,0']))"
+        "rc = main(['mix', '--params', 'examples/params/quad_x.yaml', '--u', '0,0,-0.5,0,0,0']); "
+        "old = [m for m, mod in list(sys.modules.items()) "
+        "if type(getattr(getattr(mod, '__spec__', None), 'loader', None)).__name__ "
+        "== '_OldPathFinder']; print(old, file=sys.stderr); sys.exit(rc if not old else 3)"
     )
     done = subprocess.run(
-        [sys.executable, "-W", "error::DeprecationWarning", "-c", code],
+        [sys.executable, "-c", code],
         capture_output=True,
         text=True,
         cwd=str(_root()),
         timeout=120,
     )
     assert done.returncode == 0, done.stderr
-    assert "deprecated" not in done.stderr
 
 
 def _root() -> object:

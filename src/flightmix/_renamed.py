@@ -1,4 +1,4 @@
-"""The module paths of flightmix before issue 23 ("one house"), kept importable with a warning.
+"""The module paths of flightmix before issue 23 ("one house"), kept importable.
 
 Issue 23 made every implementation module private (``flightmix.firmware.mixer`` is now
 ``flightmix.firmware._mixer``; its public names are imported from the package,
@@ -6,10 +6,12 @@ Issue 23 made every implementation module private (``flightmix.firmware.mixer`` 
 (``flightmix.commands`` into ``flightmix.logs``, the parameter schema into ``flightmix.params``,
 ...). Code written against the old paths (a user's script, a notebook, a tool) still imports:
 :func:`install` puts a finder on :data:`sys.meta_path` that answers an old path with a stand-in
-module. The stand-in raises a :class:`DeprecationWarning` naming the new place when it is
-imported, and looks each name up in the module that holds it now, then in its package's public
-names. The finder answers only ``flightmix.<package>.<module>`` paths that do not exist and whose
-private ``_<module>`` does (or that :data:`MOVED` lists); it never shadows a real module.
+module, which looks each name up in the module that holds it now, then in its package's public
+names. It does so without a warning: tools that treat any warning as a failure (our fuzzer
+imports five of these paths) keep working; the deprecation is stated in docs/api.md and the
+changelog. The finder answers only ``flightmix.<package>.<module>`` paths that do not exist
+and whose private ``_<module>`` does (or that :data:`MOVED` lists); it never shadows a real
+module.
 Deprecated: these paths go in a later release.
 """
 
@@ -21,7 +23,6 @@ import importlib.machinery
 import importlib.util
 import sys
 import types
-import warnings
 from collections.abc import Sequence
 
 __all__ = ["MOVED", "install", "new_path"]
@@ -84,12 +85,6 @@ class _OldPathFinder(importlib.abc.MetaPathFinder, importlib.abc.Loader):
         assert spec is not None and spec.origin is not None
         new = spec.origin
         package = new.rsplit(".", 1)[0]
-        warnings.warn(
-            f"{module.__name__} is deprecated: import its names from {package} "
-            f"(its code is in {new} now)",
-            DeprecationWarning,
-            stacklevel=2,
-        )
         holder = importlib.import_module(new)
         public = importlib.import_module(package)
 
