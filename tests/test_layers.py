@@ -47,7 +47,7 @@ LAYERS: tuple[Layer, ...] = (
     Layer("tools", ("design", "formats", "check", "sim", "logs", "board", "resolve"), ordered=True),
     Layer("public names", ("<top>",)),
     Layer("pictures", ("plot",)),
-    Layer("shells", ("cli", "__main__"), ordered=True),
+    Layer("shells", ("studio", "cli", "__main__"), ordered=True),
 )
 #: Third-party packages allowed only in these modules.
 EXTERNAL_ONLY_IN: dict[str, set[str]] = {
