@@ -62,7 +62,7 @@ EXTERNAL_ONLY_IN: dict[str, set[str]] = {
     "numba": {"flightmix.jit"},
 }
 #: Units nothing of the core may import: they sit above every other layer.
-SHELLS = {"plot", "cli", "__main__"}
+SHELLS = {"plot", "studio", "cli", "__main__"}
 
 
 def _position(unit: str) -> tuple[int, int]:
