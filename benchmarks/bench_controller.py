@@ -21,7 +21,7 @@ import time
 import numpy as np
 
 from flightmix import FlightController, OffboardCommand, RCFrame, StateEstimate
-from flightmix.firmware import _controller_kernel as controller_kernel
+from flightmix import jit
 
 RATE_HZ = 500
 SECONDS = 10.0
@@ -55,7 +55,7 @@ def main() -> None:
     args = parser.parse_args()
     _flight(10, "tuple")  # compile / load the kernel
     n = int(RATE_HZ * SECONDS)
-    print(f"numba kernel: {controller_kernel.HAVE_JIT}; {n} steps = {SECONDS:g} s at {RATE_HZ} Hz")
+    print(f"numba kernel: {jit.HAVE_JIT}; {n} steps = {SECONDS:g} s at {RATE_HZ} Hz")
     print(f"{'scenario':<52} {'best s':>8} {'median s':>9} {'us/step':>8} {'cpu us/step':>12}")
     for label, rc_every, kind in (
         ("state tuple every step, no RC", 0, "tuple"),

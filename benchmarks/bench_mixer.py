@@ -21,7 +21,7 @@ import tracemalloc
 import numpy as np
 
 import flightmix
-from flightmix.firmware import _kernel as kernel
+from flightmix import jit
 
 
 def bench_single(mixer: flightmix.Mixer, repeat: int) -> tuple[float, float]:
@@ -68,7 +68,7 @@ def main() -> None:
     commands[:, 2] = rng.uniform(-1.0, 0.0, args.rows)
     commands[:, 3:6] = rng.uniform(-0.5, 0.5, (args.rows, 3))
     overrides = rng.integers(0, 1024, args.rows)
-    print(f"flightmix {flightmix.__version__}; numba JIT: {kernel.HAVE_JIT}; rows: {args.rows:,}")
+    print(f"flightmix {flightmix.__version__}; numba JIT: {jit.HAVE_JIT}; rows: {args.rows:,}")
     for name in ("quad_x", "octo_x"):
         mixer = flightmix.Mixer({"PRIMARY_MIXER": flightmix.canned_mixer(name).id,
                                  "SECONDARY_MIXER": 1})  # fmt: skip
