@@ -36,16 +36,11 @@ GENERATED = ("board/_dialect",)
 #: Only ever remove rows (or lower a count after shortening one).
 REMAINING_FUNCTIONS: dict[str, int] = {
     "analysis/_allocation.py::analyse": 102,
-    "design/_degraded.py::redesigned": 82,
-    "design/_design.py::design_mixer": 150,
-    "design/_report.py::DesignReport.text": 100,
-    "design/_report.py::DesignReport.to_dict": 85,
 }
 
 #: The modules still over :data:`MAX_FILE_LINES`: path -> lines. Only ever remove rows (or
 #: lower a count).
 REMAINING_FILES: dict[str, int] = {
-    "design/_design.py": 909,
     "sim/_physics.py": 713,
 }
 

@@ -154,7 +154,7 @@ def declare(
 def _yaw_imbalance(base: Design, params: ParamSet) -> float | None:
     """``|net drag torque| / total drag torque`` of ``base``'s rotors (their own spins) at
     hover (``base``'s hover command) through the firmware-equivalent mixer of ``params``."""
-    from flightmix.design._design import _wrench_of_outputs  # the pipeline's motor model
+    from flightmix.design._hover import wrench_of_outputs  # the pipeline's motor model
     from flightmix.errors import FlightmixError
     from flightmix.firmware import Mixer
 
@@ -169,7 +169,7 @@ def _yaw_imbalance(base: Design, params: ParamSet) -> float | None:
         return None
     raw = [float(mixed.raw[o]) for o in af.outputs()]
     b = base.effectiveness
-    _, omegas, _ = _wrench_of_outputs(af, b, raw, af.battery_max_v)
+    _, omegas, _ = wrench_of_outputs(af, b, raw, af.battery_max_v)
     n = len(af.rotors)
     drag = b[5, :n] * np.square(np.array(omegas))
     total = float(np.abs(drag).sum())

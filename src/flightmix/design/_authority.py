@@ -10,7 +10,7 @@ from numpy.typing import NDArray
 
 from flightmix import jit
 from flightmix.analysis import Authority, authority, vehicle_of_mixer
-from flightmix.design._report import HoverReport
+from flightmix.design._hover import HoverReport
 from flightmix.firmware import Mixer
 from flightmix.model import Airframe, vehicle_of_airframe
 from flightmix.params import ParamSet

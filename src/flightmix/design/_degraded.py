@@ -18,7 +18,8 @@ from typing import Any
 import numpy as np
 
 from flightmix.analysis import GIVE_UP_CHOICES, failed_airframe, redesign, rotor_text
-from flightmix.design._design import Design, cannot_hover_warning
+from flightmix.design._design import Design
+from flightmix.design._hover import cannot_hover_warning
 from flightmix.design._report import DesignReport, Failure
 from flightmix.errors import AirframeError, AuthorityError
 from flightmix.model import Airframe
@@ -130,24 +131,7 @@ def redesigned(
     try:
         base = design_mixer(af, normalised=normalised, board=board, bandwidth_hz=bandwidth_hz)
     except AirframeError:
-        # The design pipeline's pseudo-inverse of the rotors left couples the axes: say why
-        # from the intact design's vehicle with the failed motors' bounds set to 0.
-        intact = design_mixer(airframe, normalised=normalised, board=board)
-        fz0 = None if intact.hover is None else float(intact.hover.command[2])
-        try:
-            trial = redesign(intact.params, failed=failed, give_up=give_up, fz=fz0)
-        except AuthorityError:
-            why = f"{who} cannot control {', '.join(kept)} independently"
-        else:
-            index = float(trial.data["acai"])
-            at = _fz_text(fz0 or 0.0, normalised)
-            why = (
-                f"{who} cannot hold {', '.join(kept)} at the hover thrust ({at}, {mass}) with "
-                f"margin in every direction (hover ACAI {index:.3g} <= 0): not controllable"
-                if index <= 0
-                else f"{who} could hold {', '.join(kept)} (hover ACAI {index:.3g}), but their "
-                "pseudo-inverse couples the axes and flightmix cannot design that mixer"
-            )
+        why = _why_not_designed(airframe, failed, give_up, normalised, board, who, kept)
         advice = _give_up_advice(airframe, failed, give_up, inverse, normalised, board)
         return replace(nothing, refused=f"not designed: {why}{advice}")
     if base.hover is None or not base.airframe.rotors:
@@ -175,6 +159,39 @@ def redesigned(
     data = {**redone.data, "failed": [o for _, o in lost], "hover_fz": fz}
     return Degraded(
         design, lost, give_up, inverse, fz, index, tuple(notes), tuple(loud), data, None
+    )
+
+
+def _why_not_designed(
+    airframe: Airframe,
+    failed: tuple[int, ...],
+    give_up: tuple[str, ...],
+    normalised: bool,
+    board: str,
+    who: str,
+    kept: Sequence[str],
+) -> str:
+    """Why the design pipeline refused the rotors left (its pseudo-inverse of them couples the
+    axes), said from the intact design's vehicle with the failed motors' bounds set to 0:
+    ``who`` (the rotors left) cannot hold the ``kept`` axes at the hover thrust, or could, but
+    not with that mixer."""
+    from flightmix.design._design import design_mixer
+
+    mass = f"the weight of {airframe.mass_kg:g} kg"
+    intact = design_mixer(airframe, normalised=normalised, board=board)
+    fz0 = None if intact.hover is None else float(intact.hover.command[2])
+    try:
+        trial = redesign(intact.params, failed=failed, give_up=give_up, fz=fz0)
+    except AuthorityError:
+        return f"{who} cannot control {', '.join(kept)} independently"
+    index = float(trial.data["acai"])
+    at = _fz_text(fz0 or 0.0, normalised)
+    return (
+        f"{who} cannot hold {', '.join(kept)} at the hover thrust ({at}, {mass}) with "
+        f"margin in every direction (hover ACAI {index:.3g} <= 0): not controllable"
+        if index <= 0
+        else f"{who} could hold {', '.join(kept)} (hover ACAI {index:.3g}), but their "
+        "pseudo-inverse couples the axes and flightmix cannot design that mixer"
     )
 
 
@@ -215,7 +232,7 @@ def _with_mixer(base: Design, params: ParamSet) -> Design:
     matrix recomputed: controllability, the table and parameters, hover, torque authority."""
     from flightmix.design import _maths as maths
     from flightmix.design._authority import design_authority
-    from flightmix.design._design import _hover  # the pipeline's own hover, for this matrix
+    from flightmix.design._hover import hover_of  # the pipeline's own hover, for this matrix
     from flightmix.params import mixer_param
 
     af = base.airframe
@@ -246,7 +263,7 @@ def _with_mixer(base: Design, params: ParamSet) -> Design:
             values[mixer_param("PRI", a, out)] = float(matrix32[a, out])
     table = replace(base.table, matrix=matrix32)
     new_params = base.params.updated(values)
-    hover, hover_note = _hover(af, ctrl, mixer, units, new_params, base.normalised)
+    hover, hover_note = hover_of(af, ctrl, mixer, units, new_params, base.normalised)
     authority, authority_nm, authority_note = design_authority(
         af, new_params, hover, base.normalised
     )

@@ -15,7 +15,8 @@ from typing import Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from flightmix.design._design import FAILSAFE_OF_HOVER, Design, DesignError
+from flightmix.design._design import Design, DesignError
+from flightmix.design._hover import FAILSAFE_OF_HOVER
 from flightmix.firmware import (
     CANNED_NAMES,
     CUSTOM_MIXER_ID,

@@ -1,13 +1,12 @@
 """The design report: what :func:`~flightmix.design.design_mixer` found, as text and JSON.
 
 :class:`DesignReport` is a view of a :class:`~flightmix.design.Design` (it holds nothing of its
-own); :class:`HoverReport` and :class:`ThrustReport` are the figures the pipeline computes.
+own); the hover and thrust figures it shows are :mod:`flightmix.design._hover`'s.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -16,6 +15,7 @@ from numpy.typing import NDArray
 
 from flightmix.analysis import Authority
 from flightmix.design._gains import gains_json, gains_section
+from flightmix.design._hover import HoverReport, ThrustReport, balance_text
 from flightmix.design._maths import Controllability
 from flightmix.firmware import MixerTable, format_matrix
 from flightmix.model import AXIS_NAMES, GRAVITY, INPUT_LABELS
@@ -25,98 +25,11 @@ from flightmix.params import N_MIXER_OUTPUTS
 if TYPE_CHECKING:  # pragma: no cover
     from flightmix.design._design import Design
 
-__all__ = ["DesignReport", "Failure", "HoverReport", "ThrustReport"]
+__all__ = ["DesignReport", "Failure"]
 
 #: One torque axis of the design's authority: ``(axis, negative, positive, limited by -,
 #: limited by +)`` (N m, signed; actuator labels).
 AxisFigures = tuple[str, float | None, float | None, str | None, str | None]
-
-
-@dataclass(frozen=True)
-class HoverReport:
-    """Hover at the vehicle mass, through flightmix's firmware-equivalent mixer.
-
-    Attributes
-    ----------
-    command
-        The mixer command ``u`` (6,): ``[0, 0, -m g, 0, 0, 0]`` in N (physical), or ``-m g``
-        over the Fz unit (normalised).
-    raw, pwm_us
-        The board's raw output (throttle for motors, servo position in [0, 1]) and pulse width of
-        each actuator, rotors first.
-    omega_rad_s, thrust_n
-        Speed and thrust of each rotor from the motor model at that throttle (the rotor's own
-        motor and propeller), at full battery voltage.
-    wrench
-        The resulting wrench (6,), N and N m.
-    weight_n
-        ``m g``.
-    thrust_error
-        ``|force + weight| / weight`` (relative): 0 when the thrust holds the vehicle exactly.
-    saturated
-        The firmware scaled the motors down (an output above 1).
-    at_idle
-        Rotors the hover needs below the idle throttle (or negative), which the firmware raises
-        to idle: the hover is then not what was asked.
-    idling
-        Rotors the hover does not use (e.g. a quadplane's pusher): they turn at idle
-        (ARM_SPIN_MOTORS) and their share of attitude commands around hover is lost.
-    """
-
-    command: tuple[float, ...]
-    raw: tuple[float, ...]
-    pwm_us: tuple[int, ...]
-    omega_rad_s: tuple[float, ...]
-    thrust_n: tuple[float, ...]
-    wrench: tuple[float, ...]
-    weight_n: float
-    thrust_error: float
-    saturated: bool
-    at_idle: tuple[str, ...]
-    idling: tuple[str, ...] = ()
-
-    @property
-    def feasible(self) -> bool:
-        """Every motor within (idle, 1) and no saturation scaling."""
-        return not self.saturated and not self.at_idle
-
-
-def balance_text(wrench: Sequence[float], weight_n: float) -> str:
-    """The hover's force balance as the error figure is computed: ``|F + W| / |W|`` over all
-    three force axes, so a horizontal force (an idling pusher's) is named beside the vertical
-    balance rather than hidden in it.
-
-    >>> balance_text([0.0, 0.0, -10.0, 0.0, 0.0, 0.0], 10.0)
-    'thrust up 10 N for a weight of 10 N (force error 0 % of the weight)'
-    >>> balance_text([0.5, 0.0, -10.0, 0.0, 0.0, 0.0], 10.0).split("), ")[1]
-    'horizontal force 0.5 N (Fx 0.5 N, Fy 0 N): force error 5 % of the weight'
-    """
-    fx, fy, fz = (float(x) for x in wrench[:3])
-    up = -fz
-    vertical = abs(up - weight_n) / weight_n
-    horizontal = math.hypot(fx, fy)
-    total = math.sqrt(fx * fx + fy * fy + (up - weight_n) ** 2) / weight_n
-    head = f"thrust up {up:.5g} N for a weight of {weight_n:.5g} N"
-    if horizontal <= 1e-6 * weight_n:
-        return f"{head} (force error {100 * total:.3g} % of the weight)"
-    return (
-        f"{head} (vertical error {100 * vertical:.3g} %), horizontal force {horizontal:.4g} N "
-        f"(Fx {fx:.4g} N, Fy {fy:.4g} N): force error {100 * total:.3g} % of the weight"
-    )
-
-
-@dataclass(frozen=True)
-class ThrustReport:
-    """Maximum thrust at full battery voltage: per rotor (N), total, upward total,
-    thrust-to-weight (upward over ``m g``) and the firmware's throttle scale
-    ``NUM_MOTORS * T_max`` (section 5; what full RC throttle means with ``USE_MOTOR_PARAM = 1``
-    before ``RC_MAX_THR``)."""
-
-    per_rotor_n: tuple[float, ...]
-    total_n: float
-    upward_n: float
-    thrust_to_weight: float
-    firmware_throttle_scale_n: float
 
 
 @dataclass(frozen=True)
@@ -292,7 +205,33 @@ class DesignReport:
     def text(self, *, with_warnings: bool = True) -> str:
         """The report as readable text; its warnings at the end unless ``with_warnings`` is
         false (the command line prints them on stderr instead, once)."""
-        lines: list[str] = []
+        lines = self._heading_lines()
+        for section in (
+            self._actuator_lines,
+            self._effectiveness_lines,
+            self._table_lines,
+            self._controllability_lines,
+            self._hover_lines,
+            self._authority_lines,
+        ):
+            lines.append("")
+            lines.extend(section())
+        fail = self.failure
+        if fail is not None and fail.notes:
+            lines.append("")
+            lines.append("verdict of the redesign:")
+            lines.extend(f"  {n}" for n in fail.notes)
+        lines.extend(gains_section(self.design))
+        lines.append("")
+        lines.append(f"{self.parameter_count} parameters")
+        if self.warnings and with_warnings:
+            lines.append("")
+            lines.append("warnings:")
+            lines.extend(f"  {w}" for w in self.warnings)
+        return "\n".join(lines)
+
+    def _heading_lines(self) -> list[str]:
+        """The airframe, the slot and form of the mixer, and what a degraded design is for."""
         slot = "secondary" if self.secondary else "primary"
         form = (
             "normalised units (USE_MOTOR_PARAM = 0, like the canned mixers)"
@@ -300,13 +239,15 @@ class DesignReport:
             else "physical units (USE_MOTOR_PARAM = 1: N and N m in, Omega^2 to the motors)"
         )
         src = f" ({self.source})" if self.source else ""
-        lines.append(f"airframe {self.name}{src}: custom {slot} mixer, {form}")
-        fail = self.failure
-        if fail is not None:
+        lines = [f"airframe {self.name}{src}: custom {slot} mixer, {form}"]
+        if self.failure is not None:
             n_rotors = sum(1 for a in self.actuators if a["kind"] == "rotor")
-            lines.append(fail.describe(n_rotors))
-        lines.append("")
-        lines.append("actuators:")
+            lines.append(self.failure.describe(n_rotors))
+        return lines
+
+    def _actuator_lines(self) -> list[str]:
+        """One line per actuator (and per failed rotor of a degraded design)."""
+        lines = ["actuators:"]
         width = max([10] + [len(a["label"]) for a in self.actuators])
         for a in self.actuators:
             where = (
@@ -321,55 +262,54 @@ class DesignReport:
                 fc = ", ".join(f"{x:g}" for x in a["force_per_unit"])
                 where += f"  torque ({tq}) N m, force ({fc}) N per unit"
             lines.append(where)
-        for label, out in () if fail is None else fail.failed:
+        for label, out in () if self.failure is None else self.failure.failed:
             lines.append(f"  {label:<{width}} out{out} FAILED: not driven (output type aux)")
+        return lines
+
+    def _effectiveness_lines(self) -> list[str]:
+        """The physical and the normalised effectiveness matrices."""
         cols = [f"out{a['output']}" for a in self.actuators]
-        lines.append("")
-        lines.append(
-            "effectiveness (wrench per unit command: per Omega^2 in rad^2/s^2 for rotors, "
-            "per unit deflection for servos; N and N m):"
-        )
-        lines.append(_indent(format_matrix(self.effectiveness, AXES, cols, digits=5)))
         units = ", ".join(f"{a} {u:.5g}" for a, u in zip(AXES, self.units, strict=True))
-        lines.append(
+        return [
+            "effectiveness (wrench per unit command: per Omega^2 in rad^2/s^2 for rotors, "
+            "per unit deflection for servos; N and N m):",
+            _indent(format_matrix(self.effectiveness, AXES, cols, digits=5)),
             "normalised effectiveness (unit free; 1 = full range of an actuator; axis units "
-            f"N or N m: {units}):"
-        )
-        lines.append(_indent(format_matrix(self.normalised_effectiveness, AXES, cols, digits=5)))
+            f"N or N m: {units}):",
+            _indent(format_matrix(self.normalised_effectiveness, AXES, cols, digits=5)),
+        ]
+
+    def _table_lines(self) -> list[str]:
+        """The mixer as the board holds it: inputs x outputs, with the header."""
         prefix = "SEC" if self.secondary else "PRI"
         unit = (
             "throttle fraction per unit command"
             if self.normalised
             else "Omega^2 per N or N m for motors, deflection per N m for servos"
         )
-        lines.append("")
-        lines.append(f"mixer ({prefix}_MIXER_a_b: rows are inputs, columns outputs; {unit}):")
-        all_cols = [f"out{i}" for i in range(N_MIXER_OUTPUTS)]
-        lines.append(
-            _indent(
-                format_matrix(
-                    self.table.matrix[:6],
-                    INPUT_LABELS[:6],
-                    all_cols,
-                    digits=7,
-                    header_rows=[
-                        ("type", [t.label for t in self.table.output_types]),
-                        ("Hz", [f"{r:g}" for r in self.table.pwm_rate_hz]),
-                    ],
-                )
-            )
+        matrix = format_matrix(
+            self.table.matrix[:6],
+            INPUT_LABELS[:6],
+            [f"out{i}" for i in range(N_MIXER_OUTPUTS)],
+            digits=7,
+            header_rows=[
+                ("type", [t.label for t in self.table.output_types]),
+                ("Hz", [f"{r:g}" for r in self.table.pwm_rate_hz]),
+            ],
         )
-        lines.append("  (inputs u6..u9 and unused outputs are 0)")
-        lines.append("")
-        lines.extend(self._controllability_lines())
-        lines.append("")
-        lines.extend(self._hover_lines())
-        lines.append("")
-        lines.append(
+        return [
+            f"mixer ({prefix}_MIXER_a_b: rows are inputs, columns outputs; {unit}):",
+            _indent(matrix),
+            "  (inputs u6..u9 and unused outputs are 0)",
+        ]
+
+    def _authority_lines(self) -> list[str]:
+        """The torque authority of each torque axis."""
+        lines = [
             f"torque authority at {self.authority.hover_note}, until an actuator leaves its range"
             + (f" ({self.authority_note})" if self.authority_note else "")
             + ":"
-        )
+        ]
         for axis, negative, positive, lo, hi in self.authority_axes():
             if negative is None or positive is None:
                 lines.append(f"  {axis}  not controlled")
@@ -378,18 +318,7 @@ class DesignReport:
                 f"  {axis}  {negative:+.4g} .. {positive:+.4g} N m"
                 f"  (limited by {lo or '-'} / {hi or '-'})"
             )
-        if fail is not None and fail.notes:
-            lines.append("")
-            lines.append("verdict of the redesign:")
-            lines.extend(f"  {n}" for n in fail.notes)
-        lines.extend(gains_section(self.design))
-        lines.append("")
-        lines.append(f"{self.parameter_count} parameters")
-        if self.warnings and with_warnings:
-            lines.append("")
-            lines.append("warnings:")
-            lines.extend(f"  {w}" for w in self.warnings)
-        return "\n".join(lines)
+        return lines
 
     def _controllability_lines(self) -> list[str]:
         c = self.controllability
@@ -482,9 +411,6 @@ class DesignReport:
     # -- JSON -----------------------------------------------------------------------------------
     def to_dict(self) -> dict[str, Any]:
         """The report as JSON-ready data (stable keys, see ``docs/airframe-format.md``)."""
-        c = self.controllability
-        h = self.hover
-        t = self.thrust
         return {
             "airframe": self.name,
             "source": self.source,
@@ -506,42 +432,10 @@ class DesignReport:
                 "pwm_rate_hz": [float(r) for r in self.table.pwm_rate_hz],
                 "values": _rows(self.table.matrix),
             },
-            "controllability": {
-                "rank": c.rank,
-                "condition_number": _finite_or_none(c.condition_number),
-                "physical_condition_number": _finite_or_none(c.physical_condition_number),
-                "singular_values": list(c.singular_values),
-                "controlled": list(c.controlled),
-                "uncontrolled": list(c.uncontrolled),
-                "coupled": list(c.coupled),
-                "identity_error": c.identity_error,
-            },
-            "hover": None
-            if h is None
-            else {
-                "command": list(h.command),
-                "raw": list(h.raw),
-                "pwm_us": list(h.pwm_us),
-                "omega_rad_s": list(h.omega_rad_s),
-                "thrust_n": list(h.thrust_n),
-                "wrench": list(h.wrench),
-                "weight_n": h.weight_n,
-                "thrust_error": h.thrust_error,
-                "saturated": h.saturated,
-                "at_idle": list(h.at_idle),
-                "idling": list(h.idling),
-                "feasible": h.feasible,
-            },
+            "controllability": _controllability_json(self.controllability),
+            "hover": None if self.hover is None else _hover_json(self.hover),
             "hover_note": self.hover_note,
-            "max_thrust": None
-            if t is None
-            else {
-                "per_rotor_n": list(t.per_rotor_n),
-                "total_n": t.total_n,
-                "upward_n": t.upward_n,
-                "thrust_to_weight": t.thrust_to_weight,
-                "firmware_throttle_scale_n": t.firmware_throttle_scale_n,
-            },
+            "max_thrust": None if self.thrust is None else _thrust_json(self.thrust),
             "torque_authority": {
                 "at": self.authority.hover_note,
                 "note": self.authority_note,
@@ -557,15 +451,61 @@ class DesignReport:
             "gains": gains_json(self.design),
             "parameter_count": self.parameter_count,
             "warnings": list(self.warnings),
-            "degraded": None
-            if self.failure is None
-            else {
-                "failed": [{"label": lab, "output": out} for lab, out in self.failure.failed],
-                "give_up": list(self.failure.give_up),
-                "inverse": self.failure.inverse,
-                "notes": list(self.failure.notes),
-            },
+            "degraded": None if self.failure is None else _failure_json(self.failure),
         }
+
+
+def _controllability_json(c: Controllability) -> dict[str, Any]:
+    """The ``controllability`` object of :meth:`DesignReport.to_dict`."""
+    return {
+        "rank": c.rank,
+        "condition_number": _finite_or_none(c.condition_number),
+        "physical_condition_number": _finite_or_none(c.physical_condition_number),
+        "singular_values": list(c.singular_values),
+        "controlled": list(c.controlled),
+        "uncontrolled": list(c.uncontrolled),
+        "coupled": list(c.coupled),
+        "identity_error": c.identity_error,
+    }
+
+
+def _hover_json(h: HoverReport) -> dict[str, Any]:
+    """The ``hover`` object of :meth:`DesignReport.to_dict`."""
+    return {
+        "command": list(h.command),
+        "raw": list(h.raw),
+        "pwm_us": list(h.pwm_us),
+        "omega_rad_s": list(h.omega_rad_s),
+        "thrust_n": list(h.thrust_n),
+        "wrench": list(h.wrench),
+        "weight_n": h.weight_n,
+        "thrust_error": h.thrust_error,
+        "saturated": h.saturated,
+        "at_idle": list(h.at_idle),
+        "idling": list(h.idling),
+        "feasible": h.feasible,
+    }
+
+
+def _thrust_json(t: ThrustReport) -> dict[str, Any]:
+    """The ``max_thrust`` object of :meth:`DesignReport.to_dict`."""
+    return {
+        "per_rotor_n": list(t.per_rotor_n),
+        "total_n": t.total_n,
+        "upward_n": t.upward_n,
+        "thrust_to_weight": t.thrust_to_weight,
+        "firmware_throttle_scale_n": t.firmware_throttle_scale_n,
+    }
+
+
+def _failure_json(failure: Failure) -> dict[str, Any]:
+    """The ``degraded`` object of :meth:`DesignReport.to_dict`."""
+    return {
+        "failed": [{"label": lab, "output": out} for lab, out in failure.failed],
+        "give_up": list(failure.give_up),
+        "inverse": failure.inverse,
+        "notes": list(failure.notes),
+    }
 
 
 def _rows(m: NDArray[np.floating]) -> list[list[float]]:
