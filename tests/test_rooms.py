@@ -35,7 +35,6 @@ GENERATED = ("board/_dialect",)
 #: The functions still over :data:`MAX_FUNCTION_LINES`: ``path::qualified name`` -> body lines.
 #: Only ever remove rows (or lower a count after shortening one).
 REMAINING_FUNCTIONS: dict[str, int] = {
-    "analysis/_allocation.py::analyse": 102,
 }
 
 #: The modules still over :data:`MAX_FILE_LINES`: path -> lines. Only ever remove rows (or

@@ -41,8 +41,6 @@ from numpy.typing import NDArray
 from flightmix.alloc import STRATEGY_NAMES, Allocator, FirmwareAllocator, strategy
 from flightmix.analysis._attainable import (
     Halfspaces,
-    acai,
-    distance_to_zonotope,
     linear_region,
     polytope_vertices,
     polytope_volume,
@@ -52,6 +50,7 @@ from flightmix.analysis._attainable import (
     zonotope_halfspaces,
 )
 from flightmix.analysis._authority import Authority, authority, vehicle_of_mixer
+from flightmix.analysis._hover import ROWS, Hover, hover_verdict
 from flightmix.analysis._source import VehicleSource
 from flightmix.errors import AuthorityError
 from flightmix.firmware import Mixer
@@ -63,8 +62,6 @@ Array = NDArray[np.float64]
 SAMPLES = 6000
 #: A wrench row is delivered when within this fraction of its span (float32 firmware: ~1e-7).
 DELIVERY_RTOL = 1e-5
-#: Labels of the four controlled rows.
-ROWS: tuple[str, ...] = ("Fz", "Qx", "Qy", "Qz")
 #: The strategies told which motors failed (the others keep the intact vehicle's mix).
 TOLD_OF_FAILURES: frozenset[str] = frozenset({"px4", "optimal"})
 
@@ -145,44 +142,6 @@ def multirotor_of_mixer(
     except AuthorityError as exc:
         raise AuthorityError(f"{name}: {exc}") from None
     return multirotor(vehicle, mixer)
-
-
-@dataclass(frozen=True, eq=False)
-class Hover:
-    """Hover (or any wanted wrench at zero torque) after the failures.
-
-    Attributes
-    ----------
-    feasible
-        The wrench ``(Fz, 0, 0, 0)`` is attainable.
-    controllable
-        ACAI > 0: some margin in every direction of (Fz, Qx, Qy, Qz).
-    acai
-        Du-Quan-Cai index (mixed units, as the paper: N and N m, or normalised).
-    lost
-        Axes (``Fz``, ``+Qz``, ...) with no authority at all in that direction at hover.
-    """
-
-    feasible: bool
-    controllable: bool
-    acai: float
-    lost: tuple[str, ...]
-
-    def verdict(self) -> str:
-        """One plain sentence."""
-        if not self.feasible:
-            return (
-                "cannot hover: the working motors cannot make this thrust with zero torque; "
-                "the vehicle will come down"
-            )
-        if self.controllable:
-            return f"can hover under full control (ACAI {self.acai:.4g} > 0)"
-        lost = ", ".join(self.lost) if self.lost else "a torque direction"
-        return (
-            "can hold the thrust but NOT control attitude at hover: the hover point is on the "
-            f"edge of the attainable set (ACAI 0; no authority towards {lost}). A rank check "
-            "would say fine; the vehicle is not controllable (consider --give-up Qz)"
-        )
 
 
 @dataclass(frozen=True, eq=False)
@@ -357,16 +316,7 @@ def analyse(
     AuthorityError
         A failed output that is not one of the vehicle's motors, or every motor failed.
     """
-    cols = list(vehicle.motor_columns)
-    for f in failed:
-        if f not in cols:
-            raise AuthorityError(
-                f"--failed {f}: not a motor output of {vehicle.name} "
-                f"(motors on {', '.join(str(c) for c in cols)})"
-            )
-    dead = np.array([c in failed for c in cols], dtype=bool)
-    if dead.all():
-        raise AuthorityError("every motor failed: nothing to analyse")
+    dead = _dead_motors(vehicle, failed)
     b_true = vehicle.motor_effectiveness.copy()
     b_true[:, dead] = 0.0
     w_true = thrust_torque_rows(b_true)
@@ -380,22 +330,7 @@ def analyse(
     sl = torque_slice(h4, fz) if h4.a.shape[0] else None
     volume = sl.volume if sl is not None else 0.0
     limits = sl.axis_limits if sl is not None else np.zeros((3, 2))
-    hover_w = np.array([fz, 0.0, 0.0, 0.0])
-    size = float(np.abs(w_live).sum(axis=1).max() * np.abs(hi_live - lo_live).max())
-    feasible = distance_to_zonotope(w_live, lo_live, hi_live, hover_w) <= 1e-9 * size
-    index = acai(w_live, lo_live, hi_live, hover_w)
-    lost = []
-    for k, name in enumerate(ROWS):
-        for j, sign in enumerate("-+"):
-            if k == 0:
-                e = np.zeros(4)
-                e[0] = -1.0 if sign == "+" else 1.0  # +thrust is -Fz
-                lim = ray_limit(h4, hover_w, e) if h4.a.shape[0] else 0.0
-            else:
-                lim = float(limits[k - 1, j])
-            if feasible and lim <= 1e-9 * size:
-                lost.append(f"{sign}{'thrust' if k == 0 else name}")
-    hover = Hover(bool(feasible), bool(feasible and index > 0), float(index), tuple(lost))
+    hover = hover_verdict(w_live, lo_live, hi_live, h4, limits, fz)
     fw_authority = firmware_authority(vehicle, mixer, fz, failed=failed)
 
     fractions: dict[str, float] = {}
@@ -435,6 +370,27 @@ def analyse(
     return AllocationStudy(vehicle, tuple(failed), fz, r, volume, limits, hover, fractions,
                            tuple(warnings), sl.vertices, points, sections,
                            fw_authority)  # fmt: skip
+
+
+def _dead_motors(vehicle: Vehicle, failed: Sequence[int]) -> NDArray[np.bool_]:
+    """Which of ``vehicle``'s motors (in its column order) are on the ``failed`` outputs.
+
+    Raises
+    ------
+    AuthorityError
+        A failed output that is not one of the vehicle's motors, or every motor failed.
+    """
+    cols = list(vehicle.motor_columns)
+    for f in failed:
+        if f not in cols:
+            raise AuthorityError(
+                f"--failed {f}: not a motor output of {vehicle.name} "
+                f"(motors on {', '.join(str(c) for c in cols)})"
+            )
+    dead = np.array([c in failed for c in cols], dtype=bool)
+    if dead.all():
+        raise AuthorityError("every motor failed: nothing to analyse")
+    return dead
 
 
 def firmware_authority(
