@@ -34,14 +34,11 @@ GENERATED = ("board/_dialect",)
 
 #: The functions still over :data:`MAX_FUNCTION_LINES`: ``path::qualified name`` -> body lines.
 #: Only ever remove rows (or lower a count after shortening one).
-REMAINING_FUNCTIONS: dict[str, int] = {
-}
+REMAINING_FUNCTIONS: dict[str, int] = {}
 
 #: The modules still over :data:`MAX_FILE_LINES`: path -> lines. Only ever remove rows (or
 #: lower a count).
-REMAINING_FILES: dict[str, int] = {
-    "sim/_physics.py": 713,
-}
+REMAINING_FILES: dict[str, int] = {}
 
 
 def _modules() -> list[Path]:

@@ -12,6 +12,7 @@ import pytest
 from flightmix.design import Airframe, AirframeError, design_mixer
 from flightmix.design._maths import GRAVITY
 from flightmix.formats._flightmix_file import load_airframe, loads_airframe
+from flightmix.model import _actuator_tables as tb
 from flightmix.model._vehicle import Vehicle
 from flightmix.sim import _physics as ph
 from flightmix.sim import builtin_scenario, kernel_params, sim_vehicle, simulate
@@ -111,7 +112,7 @@ def test_each_control_gives_its_surface_torque_per_unit(plane: Airframe) -> None
         k = int(np.argmax(np.abs(s.torque_per_unit)))
         assert got[k] == pytest.approx(s.torque_per_unit[k], rel=1e-3), s.name
         # the surface's own torque_per_unit is not added on top (it acts through the model)
-        assert np.all(veh.surfaces[j, ph.S_TORQUE : ph.S_TORQUE + 3] == 0.0)
+        assert np.all(veh.surfaces[j, tb.S_TORQUE : tb.S_TORQUE + 3] == 0.0)
 
 
 def test_hover_only_warning_only_without_aero_block(plane: Airframe) -> None:

@@ -24,6 +24,7 @@ from flightmix.design import Airframe
 from flightmix.errors import AirframeError
 from flightmix.formats import _rosflight_sim as rs
 from flightmix.formats._flightmix_file import dumps_airframe, loads_airframe
+from flightmix.model import _actuator_tables as tb
 from flightmix.model._constants import GRAVITY
 from flightmix.model._vehicle import Vehicle
 from flightmix.sim import _physics as ph
@@ -114,7 +115,7 @@ def test_defaults_keep_todays_physics() -> None:
     par = kernel_params(veh)
     assert par[ph.P_G] == GRAVITY and par[ph.P_CD_INDUCED] == 0.0
     assert not par[ph.P_GE : ph.P_GE + 5].any()
-    assert not veh.rotors[:, ph.R_KT_FLOOR].any() and not veh.rotors[:, ph.R_KQ_FLOOR].any()
+    assert not veh.rotors[:, tb.R_KT_FLOOR].any() and not veh.rotors[:, tb.R_KQ_FLOOR].any()
 
 
 # -- ground effect ---------------------------------------------------------------------------
@@ -242,7 +243,7 @@ def test_coefficient_floor_at_idle_in_a_climb(shipped: Airframe, params: dict) -
                 cq = cq if cq > 0.0 else floor
             t, q = ph.rotor_load(veh.rotors, i, w, 5.0)
             assert t == pytest.approx(ct * rho * d**4 * w * w / (4 * math.pi**2), rel=1e-9)
-            spin = veh.rotors[i, ph.R_SPIN]
+            spin = veh.rotors[i, tb.R_SPIN]
             assert q == pytest.approx(-spin * cq * rho * d**5 * w * w / (4 * math.pi**2), rel=1e-9)
             total_t += t
         print(f"floor {floor:g}: idle thrust in a 5 m/s climb {total_t:.4f} N")

@@ -18,8 +18,10 @@ from flightmix.design import Airframe, AirframeError, design_mixer
 from flightmix.design._maths import GRAVITY, omega_for_voltage
 from flightmix.errors import FlightmixError, ScenarioError, SimError
 from flightmix.formats._flightmix_file import load_airframe
+from flightmix.model import _actuator_tables as tb
 from flightmix.params._paramset import ParamSet
 from flightmix.sim import Scenario, builtin_scenario, sim_vehicle, simulate
+from flightmix.sim import _cycle as cy
 from flightmix.sim import _physics as ph
 from flightmix.sim._scenario import InitialState
 from flightmix.sim._scenario_file import load_scenario, loads_scenario
@@ -92,9 +94,9 @@ def test_drag_slows_the_fall(quad: Airframe) -> None:
 def test_constant_torque_on_known_inertia(axis: int, inertia: tuple[float, float, float]) -> None:
     torque = [0.0, 0.0, 0.0]
     torque[axis] = 0.1
-    surf = np.zeros((1, ph.N_SURF_COLS))
-    surf[0, ph.S_TORQUE : ph.S_TORQUE + 3] = torque
-    rot = np.zeros((0, ph.N_ROTOR_COLS))
+    surf = np.zeros((1, tb.N_SURF_COLS))
+    surf[0, tb.S_TORQUE : tb.S_TORQUE + 3] = torque
+    rot = np.zeros((0, tb.N_ROTOR_COLS))
     x = np.zeros(14)
     x[2] = -100.0
     x[6] = 1.0
@@ -134,8 +136,8 @@ def test_constant_torque_on_known_inertia(axis: int, inertia: tuple[float, float
 def test_full_inertia_tensor_couples_axes() -> None:
     """With a product of inertia, a pure roll torque gives dw/dt = J^-1 tau (at rest)."""
     jmat = np.array([[0.02, 0.0, 0.004], [0.0, 0.03, 0.0], [0.004, 0.0, 0.05]])
-    surf = np.zeros((1, ph.N_SURF_COLS))
-    surf[0, ph.S_TORQUE] = 0.1
+    surf = np.zeros((1, tb.N_SURF_COLS))
+    surf[0, tb.S_TORQUE] = 0.1
     x = np.zeros(14)
     x[2], x[6], x[13] = -100.0, 1.0, 1.0
     par = np.zeros(ph.N_PARAMS)
@@ -146,7 +148,7 @@ def test_full_inertia_tensor_couples_axes() -> None:
         np.zeros(ph.N_STATUS),
         np.zeros(1),
         np.ones(1),
-        np.zeros((0, ph.N_ROTOR_COLS)),
+        np.zeros((0, tb.N_ROTOR_COLS)),
         surf,
         par,
         jmat,
@@ -168,7 +170,7 @@ def test_hover_equilibrium_thrust_equals_weight(name: str) -> None:
     assert r.flew, r.reason
     veh = sim_vehicle(af)
     last = r.t_s >= r.t_s[-1] - 1.0
-    thrust = (veh.rotors[:, ph.R_KT] * r.omega_rad_s[last] ** 2).sum(axis=1)
+    thrust = (veh.rotors[:, tb.R_KT] * r.omega_rad_s[last] ** 2).sum(axis=1)
     rel = abs(float(thrust.mean()) - af.mass_kg * GRAVITY) / (af.mass_kg * GRAVITY)
     alt = -r.position_m[-1, 2]
     vz = r.velocity_m_s[-1, 2]
@@ -181,7 +183,7 @@ def test_hover_equilibrium_thrust_equals_weight(name: str) -> None:
     want = [
         omega_for_voltage(
             af.propeller, af.motor, af.air_density,
-            ph.motor_command_from_pwm(ph.pulse_width_us(c)) * af.battery_max_v,
+            cy.motor_command_from_pwm(cy.pulse_width_us(c)) * af.battery_max_v,
         )
         for c in raw
     ]  # fmt: skip
@@ -242,9 +244,9 @@ def test_motor_failure_initial_acceleration_and_outcome(name: str) -> None:
     veh = sim_vehicle(af)
     w = r.omega_rad_s[k, 0]
     row = veh.rotors[0]
-    e = row[ph.R_AXIS : ph.R_AXIS + 3]
-    f = row[ph.R_KT] * w * w * e
-    lost = np.cross(row[ph.R_POS : ph.R_POS + 3], f) - row[ph.R_SPIN] * row[ph.R_KQ] * w * w * e
+    e = row[tb.R_AXIS : tb.R_AXIS + 3]
+    f = row[tb.R_KT] * w * w * e
+    lost = np.cross(row[tb.R_POS : tb.R_POS + 3], f) - row[tb.R_SPIN] * row[tb.R_KQ] * w * w * e
     want = np.linalg.solve(veh.inertia_kg_m2, -lost)
     before = (r.rates_rad_s[k] - r.rates_rad_s[k - 1]) * r.rate_hz
     got = (r.rates_rad_s[k + 1] - r.rates_rad_s[k]) * r.rate_hz - before

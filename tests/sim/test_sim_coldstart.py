@@ -14,6 +14,7 @@ import pytest
 
 from flightmix import jit
 from flightmix.formats._flightmix_file import load_airframe
+from flightmix.model import _actuator_tables as tb
 from flightmix.sim import _physics as ph
 from flightmix.sim._vehicle import sim_vehicle
 
@@ -56,9 +57,9 @@ def test_python_steady_speed_has_the_kernel_bits() -> None:
     jit.load()
     kernel = ph._omega_ss  # the compiled root, once numba is loaded
     assert kernel is not ph._omega_ss_py
-    volts = np.concatenate([[0.0, rot[0, ph.R_C], -1.0], np.linspace(0.01, 16.8, 400)])
-    for a in (rot[0, ph.R_A], 0.0):  # the quadratic and the linear (a = 0) branch
-        rot[0, ph.R_A] = a
+    volts = np.concatenate([[0.0, rot[0, tb.R_C], -1.0], np.linspace(0.01, 16.8, 400)])
+    for a in (rot[0, tb.R_A], 0.0):  # the quadratic and the linear (a = 0) branch
+        rot[0, tb.R_A] = a
         got = np.array([ph.steady_omega(rot, 0, float(v)) for v in volts])
         want = np.array([kernel(rot, 0, float(v)) for v in volts])
         assert np.array_equal(got.view(np.uint64), want.view(np.uint64))

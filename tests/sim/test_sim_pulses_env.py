@@ -22,6 +22,7 @@ from flightmix.firmware._mixer import Mixer
 from flightmix.formats import _rosflight_sim as rs
 from flightmix.formats._flightmix_file import load_airframe
 from flightmix.params._paramset import ParamSet
+from flightmix.sim import _cycle as cy
 from flightmix.sim import _physics as ph
 from flightmix.sim import builtin_scenario, sim_vehicle, simulate
 from flightmix.sim._scenario import (
@@ -48,13 +49,13 @@ def vehicle() -> tuple[Airframe, ParamSet]:
 
 # -- pulse widths ----------------------------------------------------------------------------
 def test_pulse_width_is_the_firmwares_truncation() -> None:
-    assert ph.pulse_width_us(0.4799) == 1479 and ph.pulse_width_us(0.47999) == 1479
-    assert ph.pulse_width_us(0.0) == 1000 and ph.pulse_width_us(1.0) == 2000
-    assert ph.pulse_width_us(-0.2) == 1000 and ph.pulse_width_us(1.7) == 2000
-    assert ph.pulse_width_us(math.nan) == 1000
-    assert ph.motor_command_from_pwm(1479) == pytest.approx(0.479, abs=1e-15)
-    assert ph.servo_command_from_pwm(1500) == 0.0 and ph.servo_command_from_pwm(1000) == -1.0
-    drive = ph.pulse_drive(np.array([[1000, 1479, 2000] + [1500] * 11], dtype=np.int32))
+    assert cy.pulse_width_us(0.4799) == 1479 and cy.pulse_width_us(0.47999) == 1479
+    assert cy.pulse_width_us(0.0) == 1000 and cy.pulse_width_us(1.0) == 2000
+    assert cy.pulse_width_us(-0.2) == 1000 and cy.pulse_width_us(1.7) == 2000
+    assert cy.pulse_width_us(math.nan) == 1000
+    assert cy.motor_command_from_pwm(1479) == pytest.approx(0.479, abs=1e-15)
+    assert cy.servo_command_from_pwm(1500) == 0.0 and cy.servo_command_from_pwm(1000) == -1.0
+    drive = cy.pulse_drive(np.array([[1000, 1479, 2000] + [1500] * 11], dtype=np.int32))
     assert drive.dtype == np.float32
     assert drive[0, :3].tolist() == [0.0, np.float32(0.479), 1.0]
 
@@ -76,7 +77,7 @@ def test_rotors_spin_at_the_pulse_widths_command(
     worst_pulse = worst_raw = 0.0
     for k in rows:
         raw = float(r.raw[k, 0])
-        esc = np.float32(ph.motor_command_from_pwm(ph.pulse_width_us(raw)))  # the kernel's
+        esc = np.float32(cy.motor_command_from_pwm(cy.pulse_width_us(raw)))  # the kernel's
         at_pulse = ph.steady_omega(veh.rotors, 0, float(esc) * veh.battery_v)
         at_raw = ph.steady_omega(veh.rotors, 0, float(np.float32(raw)) * veh.battery_v)
         got = float(r.omega_rad_s[k + 1, 0])
@@ -146,9 +147,9 @@ def test_rosflight_sims_loop_is_reproduced(vehicle: tuple[Airframe, ParamSet]) -
     want = mixer.mix(wrench, battery_voltage=RS_BATTERY_V, rho=air_density_at(1387.0)).raw[0]
     assert raw_rs == want
     print(f"hover thrust: raw {raw_default:.4f} (1.225, 24 V), {raw_rs:.4f} (1.070, 23 V) "
-          f"= {ph.pulse_width_us(raw_rs)} us")  # fmt: skip
+          f"= {cy.pulse_width_us(raw_rs)} us")  # fmt: skip
     assert round(float(raw_default), 3) == 0.480
-    assert ph.motor_command_from_pwm(ph.pulse_width_us(raw_rs)) == pytest.approx(0.499, abs=1e-12)
+    assert cy.motor_command_from_pwm(cy.pulse_width_us(raw_rs)) == pytest.approx(0.499, abs=1e-12)
     assert default.final["position_m"][2] == 0.0  # on the ground: 1479 us is just short
     assert as_rs.final["velocity_m_s"][2] < -0.1  # climbing
 

@@ -415,8 +415,8 @@ def run_replay(args: argparse.Namespace) -> int:
     from flightmix.cli._common import dumps_json
     from flightmix.errors import OutputExistsError
     from flightmix.formats import load_airframe
+    from flightmix.model import _actuator_tables as tb
     from flightmix.sim import OpenLoop, sim_vehicle, trace_columns
-    from flightmix.sim import _physics as ph
 
     _refuse_closed_loop_options(args)
     import os
@@ -429,9 +429,9 @@ def run_replay(args: argparse.Namespace) -> int:
     airframe = load_airframe(args.airframe)
     vehicle = sim_vehicle(airframe)
     labels: dict[int, str] = {}
-    for i, out in enumerate(vehicle.rotors[:, ph.R_OUT]):
+    for i, out in enumerate(vehicle.rotors[:, tb.R_OUT]):
         labels[int(out)] = f"{vehicle.rotor_labels[i]} (out {int(out)})"
-    for j, out in enumerate(vehicle.surfaces[:, ph.S_OUT]):
+    for j, out in enumerate(vehicle.surfaces[:, tb.S_OUT]):
         labels[int(out)] = f"{vehicle.surface_labels[j]} (out {int(out)})"
     log = open_outputs_log(args.outputs_log)
     try:

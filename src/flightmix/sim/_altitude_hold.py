@@ -14,6 +14,7 @@ from numpy.typing import NDArray
 from flightmix.design import GRAVITY
 from flightmix.firmware import Mixer
 from flightmix.model import Vehicle
+from flightmix.model import _actuator_tables as tb
 from flightmix.sim import _physics as ph
 from flightmix.sim._board import BoardController
 from flightmix.sim._vehicle import battery_volts
@@ -85,9 +86,9 @@ def thrust_table(
             out = mixer.mix(wrench, battery_voltage=sensed_v, rho=rho)
         total = 0.0
         for j in range(vehicle.n_rotors):
-            c = float(min(max(out.raw[int(vehicle.rotors[j, ph.R_OUT])], 0.0), 1.0))
+            c = float(min(max(out.raw[int(vehicle.rotors[j, tb.R_OUT])], 0.0), 1.0))
             w = ph.steady_omega(vehicle.rotors, j, c * volts)
-            total += vehicle.rotors[j, ph.R_KT] * w * w * -vehicle.rotors[j, ph.R_AXIS + 2]
+            total += vehicle.rotors[j, tb.R_KT] * w * w * -vehicle.rotors[j, tb.R_AXIS + 2]
         thrust[i] = total
     if not np.all(np.isfinite(thrust)):
         thrust = np.nan_to_num(thrust)

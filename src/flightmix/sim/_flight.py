@@ -16,6 +16,7 @@ from numpy.typing import NDArray
 from flightmix.errors import ScenarioError
 from flightmix.firmware import Mixer
 from flightmix.model import Vehicle
+from flightmix.model import _actuator_tables as tb
 from flightmix.params import ParamSet
 from flightmix.sim import _physics as ph
 from flightmix.sim._allocation import MotorAllocator
@@ -137,7 +138,7 @@ def _set_params(flight: Flight, data: Mapping[str, Any]) -> None:
         rotors, health = flight.vehicle.rotors, flight.health
         for i in range(flight.vehicle.n_rotors):
             if health[i] == 0.0:
-                flight.motors.set_thrust(int(rotors[i, ph.R_OUT]), 0.0)
+                flight.motors.set_thrust(int(rotors[i, tb.R_OUT]), 0.0)
 
 
 def _motor_fault(flight: Flight, e: Event) -> None:
@@ -150,7 +151,7 @@ def _motor_fault(flight: Flight, e: Event) -> None:
     """
     out = int(e.data["output"])
     rotors = flight.vehicle.rotors
-    hit = [i for i in range(flight.vehicle.n_rotors) if int(rotors[i, ph.R_OUT]) == out]
+    hit = [i for i in range(flight.vehicle.n_rotors) if int(rotors[i, tb.R_OUT]) == out]
     if not hit:
         raise ScenarioError(f"motor fault at {e.t_s:g} s: no rotor on output {out}")
     for i in hit:

@@ -33,7 +33,9 @@ from flightmix.errors import SimError
 from flightmix.firmware import Mixer, OutputType
 from flightmix.firmware import _kernel as fk
 from flightmix.model import Vehicle
+from flightmix.model import _actuator_tables as tb
 from flightmix.params import ParamSet
+from flightmix.sim import _cycle as cy
 from flightmix.sim import _physics as ph
 from flightmix.sim._allocation import FIRMWARE, MotorAllocator, check_allocator_name
 from flightmix.sim._altitude_hold import AltitudeHold, thrust_table
@@ -107,11 +109,11 @@ class _Sensing:
 
 
 def _crash_reason(code: int, impact_m_s: float) -> str:
-    if code == ph.CRASH_IMPACT:
+    if code == cy.CRASH_IMPACT:
         return f"ground impact at {impact_m_s:.2f} m/s (above {CRASH_IMPACT_M_S:g})"
-    if code == ph.CRASH_TILT:
+    if code == cy.CRASH_TILT:
         return "tilted past 90 degrees"
-    if code == ph.CRASH_BOX:
+    if code == cy.CRASH_BOX:
         return f"left the {CRASH_BOX_M:g} m box around the start"
     return "the state is no longer finite"
 
@@ -270,10 +272,10 @@ def _fly(
     jmat, jinv, rho_mixer, sensed_batt = (
         flight.inertia, flight.inertia_inv, flight.rho_mixer, flight.sensed_batt
     )  # fmt: skip
-    trace = np.zeros((n_steps, ph.TRACE_FIXED + veh.n_rotors))
+    trace = np.zeros((n_steps, cy.TRACE_FIXED + veh.n_rotors))
     armed_log = np.zeros(n_steps, dtype=np.bool_)
     u_in = np.zeros((1, 10))
-    control, matrix_index = ph.control_cycle_compiled, fk.matrix_index
+    control, matrix_index = cy.control_cycle_compiled, fk.matrix_index
     noisy, noise, bias, rng = sensing.noisy, sensing.noise, sensing.bias, sensing.rng
     delay, history = sensing.delay, sensing.history
     mats, live, kinds, aux_values, icfg, fcfg = flight.kernel
@@ -321,7 +323,7 @@ def _fly(
             )  # fmt: skip
         else:
             driven = motors.outputs(u_in[0], armed, batt, icfg, fcfg)
-            code = ph.control_cycle_outputs_compiled(
+            code = cy.control_cycle_outputs_compiled(
                 t, u_in, which, armed, mats, live, kinds, aux_values, icfg,
                 fcfg, rho_mixer, batt, motors.channels, driven, x, st, rotors,
                 surfaces, par, jmat, jinv, health, substeps, dt_sub, trace, k, pulse_widths,
@@ -350,7 +352,7 @@ def _trace_arrays(flight: Flight, flown: _Flown, n_steps: int) -> dict[str, NDAr
         "euler_rad": tr[:, 14:17].copy(),
         "u": tr[:, 17:27].copy(),
         "raw": tr[:, 27:41].copy(),
-        "omega_rad_s": tr[:, ph.TRACE_FIXED :].copy(),
+        "omega_rad_s": tr[:, cy.TRACE_FIXED :].copy(),
         "setpoint": setpoint[:rows].copy(),
         "armed": flown.armed[:rows].copy(),
     }
@@ -392,7 +394,7 @@ def _result(
     scenario, values, events = flight.scenario, flight.values, flight.scenario.events
     result_arrays = _trace_arrays(flight, flown, clock.n_steps)
     t_end = float(flown.trace[flown.rows - 1, 0] + clock.dt)
-    motor_outputs = tuple(int(o) for o in flight.vehicle.rotors[:, ph.R_OUT])
+    motor_outputs = tuple(int(o) for o in flight.vehicle.rotors[:, tb.R_OUT])
     floor = float(values.get("MOTOR_IDLE_THR", 0.1)) if values.get("ARM_SPIN_MOTORS", 1) else 0.0
     metrics = flight_metrics(
         result_arrays,

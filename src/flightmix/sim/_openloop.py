@@ -40,6 +40,8 @@ from numpy.typing import NDArray
 from flightmix.errors import SimError
 from flightmix.jit import njit as _njit
 from flightmix.model import Vehicle
+from flightmix.model import _actuator_tables as tb
+from flightmix.sim import _cycle as cy
 from flightmix.sim import _physics as ph
 from flightmix.sim._attitude import euler_into, tilt_rad
 from flightmix.sim._vehicle import battery_volts, kernel_params
@@ -158,10 +160,10 @@ def _replay_rows(
         landed_before = st[ph.ST_LANDED] != 0.0
         if j > 0:
             for i in range(n):
-                v = raw[j - 1, int(rot[i, ph.R_OUT])]
+                v = raw[j - 1, int(rot[i, tb.R_OUT])]
                 cmd[i] = 0.0 if v < 0.0 else (1.0 if v > 1.0 else v)
             for k in range(m):
-                scmd[k] = 2.0 * raw[j - 1, int(surf[k, ph.S_OUT])] - 1.0
+                scmd[k] = 2.0 * raw[j - 1, int(surf[k, tb.S_OUT])] - 1.0
             hold = t[j] - t[j - 1]
             count = math.ceil(hold / max_step * (1.0 - 1e-12))
             if count < 1:
@@ -188,7 +190,7 @@ def _replay_rows(
         for c in range(N_OUTPUTS):
             trace[row, 27 + c] = raw[j, c]
         for i in range(n):
-            trace[row, ph.TRACE_FIXED + i] = x[ph.X_OMEGA + i]
+            trace[row, cy.TRACE_FIXED + i] = x[ph.X_OMEGA + i]
         for c in range(x.shape[0]):
             if not math.isfinite(x[c]):
                 return j
@@ -268,7 +270,7 @@ class OpenLoop:
     @property
     def n_columns(self) -> int:
         """Columns of a trace row (:func:`flightmix.sim.trace_columns`)."""
-        return ph.TRACE_FIXED + self.vehicle.n_rotors
+        return cy.TRACE_FIXED + self.vehicle.n_rotors
 
     def feed(self, t_s: NDArray[np.float64], raw: NDArray[np.float64]) -> NDArray[np.float64]:
         """Replay the next rows: times ``t_s`` (n,) s, strictly increasing and after every

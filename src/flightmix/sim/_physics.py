@@ -1,10 +1,10 @@
 """The vehicle's physics step, compiled with numba: rotors, servos, drag, gravity, ground, RK4.
 
-Everything is on plain float64 arrays built by :mod:`flightmix.sim._vehicle`; one call of
-:func:`control_cycle` mixes one controller output with the firmware's own compiled mixing loop
-(:func:`flightmix.firmware._kernel.mix_row`, the code :class:`flightmix.Mixer` runs) and then
-integrates the rigid body over one control period in ``n_sub`` classical RK4 steps, holding the
-mixer outputs (zero-order hold, as the ESCs and servos see them).
+Everything is on plain float64 arrays built by :mod:`flightmix.sim._vehicle`; :func:`integrate`
+advances the rigid body over one control period in ``n_sub`` classical RK4 steps, holding the
+mixer outputs (zero-order hold, as the ESCs and servos see them). One control period of the
+closed loop (the firmware's mix, the pulses, the trace, the crash rules) is
+:mod:`flightmix.sim._cycle`.
 
 State vector ``x`` (float64, ``13 + n_rotors + n_surfaces``):
 
@@ -36,7 +36,7 @@ effect ``max(0, g0 h^4 + ... + g4)`` N along body ``-z`` at altitude ``h``, what
 (``P_GE``); the floor of the advance-ratio coefficients (``R_KT_FLOOR``, ``R_KQ_FLOOR``: a
 ``C_T(J)`` or ``C_Q(J)`` at or below 0 becomes the floor); gravity ``P_G``. In closed loop the
 motors and servos are driven by the board's whole-microsecond pulse widths
-(:func:`pulse_drive`).
+(:func:`flightmix.sim._cycle.pulse_drive`).
 """
 
 from __future__ import annotations
@@ -46,36 +46,32 @@ from collections.abc import Callable
 
 import numpy as np
 
-from flightmix.firmware import _kernel as fk
 from flightmix.jit import njit as _njit
 
 # The columns of the rotor and surface tables, defined with the vehicle (flightmix.model).
-from flightmix.model._actuator_tables import N_ROTOR_COLS as N_ROTOR_COLS
-from flightmix.model._actuator_tables import N_SURF_COLS as N_SURF_COLS
-from flightmix.model._actuator_tables import R_A as R_A
-from flightmix.model._actuator_tables import R_AXIS as R_AXIS
-from flightmix.model._actuator_tables import R_B as R_B
-from flightmix.model._actuator_tables import R_B1 as R_B1
-from flightmix.model._actuator_tables import R_C as R_C
-from flightmix.model._actuator_tables import R_C2 as R_C2
-from flightmix.model._actuator_tables import R_KQ as R_KQ
-from flightmix.model._actuator_tables import R_KQ1 as R_KQ1
-from flightmix.model._actuator_tables import R_KQ2 as R_KQ2
-from flightmix.model._actuator_tables import R_KQ_FLOOR as R_KQ_FLOOR
-from flightmix.model._actuator_tables import R_KT as R_KT
-from flightmix.model._actuator_tables import R_KT1 as R_KT1
-from flightmix.model._actuator_tables import R_KT2 as R_KT2
-from flightmix.model._actuator_tables import R_KT_FLOOR as R_KT_FLOOR
-from flightmix.model._actuator_tables import R_OUT as R_OUT
-from flightmix.model._actuator_tables import R_POS as R_POS  # the rotor and surface tables' columns
-from flightmix.model._actuator_tables import R_RES as R_RES
-from flightmix.model._actuator_tables import R_SPIN as R_SPIN
-from flightmix.model._actuator_tables import R_TAU as R_TAU
-from flightmix.model._actuator_tables import S_DEFL as S_DEFL
-from flightmix.model._actuator_tables import S_FORCE as S_FORCE
-from flightmix.model._actuator_tables import S_OUT as S_OUT
-from flightmix.model._actuator_tables import S_TORQUE as S_TORQUE
-from flightmix.sim._attitude import euler_into
+from flightmix.model._actuator_tables import (
+    R_A,
+    R_AXIS,
+    R_B,
+    R_B1,
+    R_C,
+    R_C2,
+    R_KQ,
+    R_KQ1,
+    R_KQ2,
+    R_KQ_FLOOR,
+    R_KT,
+    R_KT1,
+    R_KT2,
+    R_KT_FLOOR,
+    R_POS,
+    R_RES,
+    R_SPIN,
+    R_TAU,
+    S_DEFL,
+    S_FORCE,
+    S_TORQUE,
+)
 
 # Entries of the parameter vector.
 P_MASS = 0
@@ -109,13 +105,6 @@ AERO_MIN_AIRSPEED = 2.0
 (A_CL0, A_CLA, A_CLQ, A_CLDE, A_CDP, A_CDQ, A_CDDE, A_CY0, A_CYB, A_CYP, A_CYR, A_CYDA,
  A_CYDR, A_CL0_ELL, A_CLB_ELL, A_CLP_ELL, A_CLR_ELL, A_CLDA_ELL, A_CLDR_ELL, A_CM0, A_CMA,
  A_CMQ, A_CMDE, A_CN0, A_CNB, A_CNP, A_CNR, A_CNDA, A_CNDR) = range(N_AERO_COEF)  # fmt: skip
-
-# Return codes of control_cycle.
-OK = 0
-CRASH_IMPACT = 1
-CRASH_TILT = 2
-CRASH_NOT_FINITE = 3
-CRASH_BOX = 4
 
 # Entries of the status vector.
 ST_LANDED = 0
@@ -481,180 +470,6 @@ def _integrate(
             st[ST_LANDED] = 1.0
 
 
-#: Columns of a trace row before the rotor speeds: t, 13 state, 3 Euler, 10 u, 14 raw.
-TRACE_FIXED = 1 + 13 + 3 + 10 + 14
-
-
-def control_cycle(
-    t: float,
-    u_in: np.ndarray,
-    which: int,
-    armed: bool,
-    mats: np.ndarray,
-    live_rows: np.ndarray,
-    kinds: np.ndarray,
-    aux_values: np.ndarray,
-    icfg: np.ndarray,
-    fcfg: np.ndarray,
-    rho_mixer: float,
-    batt_sensed: float,
-    x: np.ndarray,
-    st: np.ndarray,
-    rot: np.ndarray,
-    surf: np.ndarray,
-    par: np.ndarray,
-    jmat: np.ndarray,
-    jinv: np.ndarray,
-    health: np.ndarray,
-    n_sub: int,
-    dt_sub: float,
-    trace: np.ndarray,
-    row: int,
-    pulses: bool = True,
-) -> int:
-    """Mix ``u_in`` (float64 (1, 10)) with the firmware's loop, integrate one control period,
-    and write trace row ``row``: ``t``, the state at the start of the period (what the
-    controller saw), Euler angles, ``u``, the 14 raw outputs, the rotor speeds. Returns
-    :data:`OK` or the ``CRASH_*`` code of the state after the period.
-
-    With ``pulses`` (default) the motors and servos are driven by what the board emits: the
-    pulse width in whole microseconds (``1000 + 1000 raw``, truncated, as the firmware writes
-    it), read back as the ESC and the servo read it (:func:`pulse_drive`); without, by the
-    raw float before the truncation. The trace keeps the raw outputs."""
-    raw = np.empty((1, 14), dtype=np.float32)
-    pwm = np.empty((1, 14), dtype=np.int32)
-    fk.mix_row(
-        u_in, 0, mats, live_rows, which, kinds, aux_values, icfg, fcfg, armed,
-        np.float32(batt_sensed), np.float32(rho_mixer), raw, pwm,
-    )  # fmt: skip
-    drive = pulse_drive(pwm) if pulses else raw
-    return _advance(t, u_in, raw, drive, x, st, rot, surf, par, jmat, jinv, health, n_sub,
-                    dt_sub, trace, row)  # fmt: skip
-
-
-def pulse_width_us(value: float) -> int:
-    """The pulse width (whole microseconds) the board writes for an output ``value`` (0..1,
-    clipped; NaN gives 1000): ``1000 + 1000 value`` in float32, truncated, as the firmware's
-    output stage (:mod:`flightmix.firmware._kernel`)."""
-    one = np.float32(1.0)
-    c = np.float32(value)
-    c = one if c > one else c
-    c = c if c >= np.float32(0.0) else np.float32(0.0)
-    return int(np.int32(c * np.float32(1000.0) + np.float32(1000.0)))
-
-
-def pulse_drive(pwm: np.ndarray) -> np.ndarray:
-    """The outputs (float32 (1, 14), 0..1) as the ESCs and servos read the pulse widths ``pwm``
-    (int (1, 14), us): ``(pwm - 1000) / 1000``, so a motor gets ``(pwm - 1000) / 1000`` and a
-    servo (``2 v - 1``) ``(pwm - 1500) / 500``: rosflight_sim's decoding, in steps of 0.001
-    (motors) and 0.002 (servos)."""
-    drive = np.empty((1, 14), dtype=np.float32)
-    for j in range(14):
-        drive[0, j] = np.float32((float(pwm[0, j]) - 1000.0) / 1000.0)
-    return drive
-
-
-def control_cycle_outputs(
-    t: float,
-    u_in: np.ndarray,
-    which: int,
-    armed: bool,
-    mats: np.ndarray,
-    live_rows: np.ndarray,
-    kinds: np.ndarray,
-    aux_values: np.ndarray,
-    icfg: np.ndarray,
-    fcfg: np.ndarray,
-    rho_mixer: float,
-    batt_sensed: float,
-    channels: np.ndarray,
-    values: np.ndarray,
-    x: np.ndarray,
-    st: np.ndarray,
-    rot: np.ndarray,
-    surf: np.ndarray,
-    par: np.ndarray,
-    jmat: np.ndarray,
-    jinv: np.ndarray,
-    health: np.ndarray,
-    n_sub: int,
-    dt_sub: float,
-    trace: np.ndarray,
-    row: int,
-    pulses: bool = True,
-) -> int:
-    """:func:`control_cycle` with the raw outputs on ``channels`` (int (k,)) replaced by
-    ``values`` (float32 (k,)) after the firmware's mix: another allocator drives those motors,
-    and the firmware's loop the rest (servos, aux outputs). Their pulse widths are the
-    firmware's (``1000 + 1000 value``, truncated)."""
-    raw = np.empty((1, 14), dtype=np.float32)
-    pwm = np.empty((1, 14), dtype=np.int32)
-    fk.mix_row(
-        u_in, 0, mats, live_rows, which, kinds, aux_values, icfg, fcfg, armed,
-        np.float32(batt_sensed), np.float32(rho_mixer), raw, pwm,
-    )  # fmt: skip
-    for j in range(channels.shape[0]):
-        raw[0, channels[j]] = values[j]
-        pwm[0, channels[j]] = pulse_width_us(values[j])
-    drive = pulse_drive(pwm) if pulses else raw
-    return _advance(t, u_in, raw, drive, x, st, rot, surf, par, jmat, jinv, health, n_sub,
-                    dt_sub, trace, row)  # fmt: skip
-
-
-def _advance(
-    t: float,
-    u_in: np.ndarray,
-    raw: np.ndarray,
-    drive: np.ndarray,
-    x: np.ndarray,
-    st: np.ndarray,
-    rot: np.ndarray,
-    surf: np.ndarray,
-    par: np.ndarray,
-    jmat: np.ndarray,
-    jinv: np.ndarray,
-    health: np.ndarray,
-    n_sub: int,
-    dt_sub: float,
-    trace: np.ndarray,
-    row: int,
-) -> int:
-    """The outputs ``drive`` (float32 (1, 14), as the ESCs and servos read them) held over one
-    control period: trace row ``row`` written (with the raw outputs ``raw``), the body
-    integrated, the crash rules checked (see :func:`control_cycle`)."""
-    n = rot.shape[0]
-    m = surf.shape[0]
-    cmd = np.empty(max(n, 1))
-    scmd = np.empty(max(m, 1))
-    for i in range(n):
-        v = float(drive[0, int(rot[i, R_OUT])])
-        cmd[i] = 0.0 if v < 0.0 else (1.0 if v > 1.0 else v)
-    for j in range(m):
-        scmd[j] = 2.0 * float(drive[0, int(surf[j, S_OUT])]) - 1.0
-    trace[row, 0] = t
-    for j in range(13):
-        trace[row, 1 + j] = x[j]
-    euler_into(x, trace[row], 14)
-    for j in range(10):
-        trace[row, 17 + j] = u_in[0, j]
-    for j in range(14):
-        trace[row, 27 + j] = raw[0, j]
-    for i in range(n):
-        trace[row, TRACE_FIXED + i] = x[X_OMEGA + i]
-    _integrate(x, st, cmd, scmd, rot, surf, par, jmat, jinv, health, n_sub, dt_sub)
-    if st[ST_IMPACT] > par[P_IMPACT]:
-        return CRASH_IMPACT
-    if par[P_ALLOW_TILT] == 0.0 and 1.0 - 2.0 * (x[7] * x[7] + x[8] * x[8]) < 0.0:
-        return CRASH_TILT
-    for j in range(x.shape[0]):
-        if not math.isfinite(x[j]):
-            return CRASH_NOT_FINITE
-    for j in range(3):
-        if abs(x[j] - par[P_BOX + j]) > par[P_BOX_HALF]:
-            return CRASH_BOX
-    return OK
-
-
 #: The steady rotor speed as plain Python (the same float64 operations, so the same bits):
 #: :func:`steady_omega` uses it, so that a command that only asks for a few steady speeds
 #: (the simulator's thrust table, the preflight check) does not load numba for them.
@@ -673,16 +488,8 @@ if _njit is not None:
     _battery = _njit(inline="always", **_fast)(_battery)
     _derivative = _njit(**_fast)(_derivative)
     integrate: Callable[..., None] = _njit(**_fast)(_integrate)
-    _integrate = integrate
-    _advance = _njit(**_fast)(_advance)
-    pulse_drive = _njit(**_fast)(pulse_drive)
-    pulse_width_us = _njit(**_fast)(pulse_width_us)
-    control_cycle_compiled: Callable[..., int] = _njit(**_fast)(control_cycle)
-    control_cycle_outputs_compiled: Callable[..., int] = _njit(**_fast)(control_cycle_outputs)
 else:  # pragma: no cover
     integrate = _integrate
-    control_cycle_compiled = control_cycle
-    control_cycle_outputs_compiled = control_cycle_outputs
 
 
 def rotor_load(
@@ -693,18 +500,6 @@ def rotor_load(
     poly = bool(np.any(rot[i, R_KT1 : R_C2 + 1] != 0.0))
     t, q = _rotor_load(rot, i, float(w), float(v_in), float(health), poly)
     return float(t), float(q)
-
-
-def motor_command_from_pwm(pwm_us: float) -> float:
-    """The motor command (0..1) an ESC reads from a pulse of ``pwm_us`` microseconds, as
-    rosflight_sim decodes it: ``(pwm - 1000) / 1000``, clipped."""
-    return min(max((float(pwm_us) - 1000.0) / 1000.0, 0.0), 1.0)
-
-
-def servo_command_from_pwm(pwm_us: float) -> float:
-    """The servo command (-1..1) of a pulse of ``pwm_us`` microseconds, as rosflight_sim decodes
-    it: ``(pwm - 1500) / 500``, clipped."""
-    return min(max((float(pwm_us) - 1500.0) / 500.0, -1.0), 1.0)
 
 
 def steady_omega(rot: np.ndarray, i: int, volts: float) -> float:

@@ -16,6 +16,7 @@ from flightmix.design import GRAVITY, Airframe
 from flightmix.errors import ScenarioError
 from flightmix.firmware import Mixer
 from flightmix.model import Vehicle
+from flightmix.model import _actuator_tables as tb
 from flightmix.params import ParamSet
 from flightmix.sim import _physics as ph
 from flightmix.sim._scenario import BUILTIN, Scenario, builtin_scenario
@@ -74,7 +75,7 @@ def lift_criterion(vehicle: Vehicle, mass_kg: float) -> Criterion:
     total = 0.0
     for j in range(vehicle.n_rotors):
         w = ph.steady_omega(vehicle.rotors, j, volts)
-        total += vehicle.rotors[j, ph.R_KT] * w * w * -vehicle.rotors[j, ph.R_AXIS + 2]
+        total += vehicle.rotors[j, tb.R_KT] * w * w * -vehicle.rotors[j, tb.R_AXIS + 2]
     weight = mass_kg * GRAVITY
     return Criterion(
         f"upward thrust at full throttle ({volts:g} V) against the weight "

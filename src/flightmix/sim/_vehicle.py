@@ -13,6 +13,7 @@ from numpy.typing import NDArray
 
 from flightmix.errors import SimError
 from flightmix.model import Airframe, Vehicle, vehicle_of_airframe
+from flightmix.model import _actuator_tables as tb
 from flightmix.sim import _physics as ph
 
 __all__ = ["battery_volts", "kernel_params", "sim_vehicle"]
@@ -84,7 +85,7 @@ def kernel_params(
     p[ph.P_SERVO_TAU] = vehicle.servo_time_constant_s
     p[ph.P_SERVO_RATE] = vehicle.servo_rate_per_s
     p[ph.P_WIND : ph.P_WIND + 3] = wind_ned
-    poly = vehicle.rotors[:, ph.R_KT1 : ph.R_C2 + 1]
+    poly = vehicle.rotors[:, tb.R_KT1 : tb.R_C2 + 1]
     p[ph.P_POLY] = 1.0 if poly.size and bool(np.any(poly != 0.0)) else 0.0
     if vehicle.aero is not None:
         p[ph.P_AERO] = 1.0
