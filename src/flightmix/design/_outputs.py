@@ -74,6 +74,8 @@ def board_table(af: Airframe, mixer: NDArray[np.float64], board: Board, lifts: b
 
 
 def _table(af: Airframe, mixer: NDArray[np.float64], board: Board) -> MixerTable:
+    """``mixer`` (actuator x wrench input) laid out input x output with each output's type
+    and PWM rate (Hz), as the firmware holds it."""
     types = [OutputType.AUX] * N_MIXER_OUTPUTS
     rates: list[float | None] = [None] * N_MIXER_OUTPUTS
     matrix = np.zeros((N_INPUTS, N_MIXER_OUTPUTS), dtype=np.float64)
@@ -169,6 +171,9 @@ def mixer_params(
     fixed_wing: int,
     rc_f_axis: int,
 ) -> ParamSet:
+    """The parameters that load ``table`` as the primary (or ``secondary``) custom mixer: the
+    mixer ids, USE_MOTOR_PARAM (0 when ``normalised``), the matrix and header, the shared motor
+    model, the battery voltage (V), FIXED_WING, RC_F_AXIS and the default FAILSAFE_THR."""
     values: dict[str, object] = {}
     if secondary:
         values["SECONDARY_MIXER"] = CUSTOM_MIXER_ID
