@@ -20,8 +20,7 @@ import time
 
 import numpy as np
 
-from flightmix import FlightController, OffboardCommand, RCFrame, StateEstimate
-from flightmix import jit
+from flightmix import FlightController, OffboardCommand, RCFrame, StateEstimate, jit
 
 RATE_HZ = 500
 SECONDS = 10.0
