@@ -60,6 +60,9 @@ EXTERNAL_ONLY_IN: dict[str, set[str]] = {
     },
     # Loaded once, for every compiled kernel.
     "numba": {"flightmix.jit"},
+    # The studio's web server (the studio extra).
+    "starlette": {"flightmix.studio._server"},
+    "uvicorn": {"flightmix.studio._server"},
 }
 #: Units nothing of the core may import: they sit above every other layer.
 SHELLS = {"plot", "studio", "cli", "__main__"}

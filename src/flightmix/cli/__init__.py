@@ -55,6 +55,7 @@ PLUGIN_MODULES: tuple[str, ...] = (
     "flightmix.cli._control",
     "flightmix.cli._sim",
     "flightmix.cli._board",
+    "flightmix.cli._studio",
     "flightmix.cli._warmup",
 )
 

@@ -1,0 +1,421 @@
+"""The studio's JSON API as pure handlers: a request body (a dict) in, a response (a dict) out.
+
+No HTTP here (:mod:`flightmix.studio._server` serves these). Each handler calls the library the
+way the matching command does, and returns the object that command's ``--json`` prints
+(``design``, ``check``, ``authority``, ``sim``), plus what the page needs to draw. Bad input
+raises a :class:`~flightmix.errors.FlightmixError` whose one line is the command's
+(:func:`error_body` turns it into the 400 answer, with the field and line it names).
+
+The airframe text is named ``airframe`` in messages, a parameter file's text ``params.yaml``.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Mapping, Sequence
+from dataclasses import replace
+from importlib import resources
+from typing import TYPE_CHECKING, Any
+
+from flightmix.errors import FlightmixError, one_line
+
+if TYPE_CHECKING:  # pragma: no cover
+    from flightmix.model import Airframe
+    from flightmix.params import ParamSet
+
+#: How messages name the airframe text and the parameter text of a request.
+AIRFRAME_SOURCE = "airframe"
+PARAMS_SOURCE = "params.yaml"
+#: At most this many samples of a flight's trace are sent.
+MAX_TRACE_SAMPLES = 600
+#: Monte-Carlo runs the studio flies at most.
+MAX_MONTE_CARLO = 500
+#: The mixer inputs shown in the matrix.
+INPUTS = ("Fx", "Fy", "Fz", "Qx", "Qy", "Qz")
+#: One line for each built-in scenario (the page's picker).
+SCENARIO_DESCRIPTIONS: Mapping[str, str] = {
+    "hover": "arm, climb to 2 m and hold it",
+    "roll-step": "hover, then a step in the roll angle",
+    "pitch-step": "hover, then a step in the pitch angle",
+    "yaw-step": "hover, then a step in the yaw rate",
+    "drop": "released in the air, catch itself",
+    "motor-failure": "hover, then one motor stops",
+    "fw-roll-step": "fixed wing: a step in the roll angle",
+    "fw-pitch-step": "fixed wing: a step in the pitch angle",
+    "fw-yaw-step": "fixed wing: a step in the yaw rate",
+}
+
+
+class BadRequestError(FlightmixError):
+    """A request body with a missing field or a field of the wrong type (HTTP 400)."""
+
+
+class RefusedError(FlightmixError):
+    """Input the command would refuse after looking at it (a preflight check with errors):
+    HTTP 400 with the findings."""
+
+    def __init__(self, message: str, extra: Mapping[str, Any]) -> None:
+        super().__init__(message)
+        self.extra = dict(extra)
+
+
+# -- request fields --------------------------------------------------------------------------
+def text_field(body: Mapping[str, Any], name: str, *, required: bool = True) -> str | None:
+    """The text field ``name`` of ``body`` (``None`` when absent and not required)."""
+    value = body.get(name)
+    if value is None:
+        if required:
+            raise BadRequestError(f"{name}: missing (expected text)")
+        return None
+    if not isinstance(value, str):
+        raise BadRequestError(f"{name}: expected text, got {_json_type(value)}")
+    return value
+
+
+def outputs_field(body: Mapping[str, Any], name: str = "failed") -> list[int]:
+    """A list of board outputs 0..9 (``failed``), sorted, without repeats."""
+    value = body.get(name)
+    if value is None:
+        return []
+    if not isinstance(value, list) or not all(
+        isinstance(v, int) and not isinstance(v, bool) for v in value
+    ):
+        raise BadRequestError(f"{name}: expected a list of output numbers like [0, 2]")
+    for v in value:
+        if not 0 <= v <= 9:
+            raise BadRequestError(f"{name}: output {v} is not a mixer output 0..9")
+    return sorted(set(value))
+
+
+def give_up_field(body: Mapping[str, Any]) -> list[str]:
+    """``give_up``: the axes a degraded mixer gives up (only ``Qz``)."""
+    value = body.get("give_up")
+    if value is None:
+        return []
+    if not isinstance(value, list) or not all(v == "Qz" for v in value):
+        raise BadRequestError('give_up: expected [] or ["Qz"]')
+    return sorted(set(value))
+
+
+def board_field(body: Mapping[str, Any]) -> str:
+    """``board``: the flight controller (default the CLI's)."""
+    from flightmix.firmware import BOARDS, DEFAULT_BOARD
+
+    value = body.get("board")
+    if value is None:
+        return DEFAULT_BOARD
+    if not isinstance(value, str) or value not in BOARDS:
+        raise BadRequestError(f"board: expected one of {', '.join(sorted(BOARDS))}")
+    return value
+
+
+def _int_field(body: Mapping[str, Any], name: str, default: int | None) -> int | None:
+    value = body.get(name)
+    if value is None:
+        return default
+    if not isinstance(value, int) or isinstance(value, bool):
+        raise BadRequestError(f"{name}: expected a whole number, got {_json_type(value)}")
+    return value
+
+
+def _json_type(value: object) -> str:
+    names = {
+        bool: "true/false",
+        int: "a number",
+        float: "a number",
+        str: "text",
+        list: "a list",
+        dict: "an object",
+    }
+    return names.get(type(value), type(value).__name__)
+
+
+def airframe_of(text: str) -> Airframe:
+    """The airframe of an airframe file's text (messages name it ``airframe``)."""
+    from flightmix.formats import loads_airframe
+
+    return loads_airframe(text, AIRFRAME_SOURCE, default_name="airframe")
+
+
+def params_of(text: str) -> ParamSet:
+    """The parameter set of a parameter file's text (messages name it ``params.yaml``)."""
+    from flightmix.params import loads_params
+
+    return loads_params(text, PARAMS_SOURCE)
+
+
+# -- errors and JSON ----------------------------------------------------------------------------
+_LOCATED = re.compile(r"^(?P<source>[^:\n]+):(?P<line>\d+): (?P<rest>.*)$", re.S)
+_FIELD = re.compile(
+    r"^(?P<field>[A-Za-z_][A-Za-z0-9_]*(\[\d+\])*(\.[A-Za-z_][A-Za-z0-9_]*(\[\d+\])*)*):"
+)
+
+
+def error_body(exc: FlightmixError) -> dict[str, Any]:
+    """The 400 answer for ``exc``: its one line, and the field path and line it names when the
+    message has the ``FILE:LINE: FIELD: ...`` form (``airframe:34: rotors[2].spin: ...``)."""
+    message = one_line(str(exc))
+    line: int | None = None
+    field: str | None = None
+    rest = message
+    located = _LOCATED.match(message)
+    if located is not None:
+        line = int(located.group("line"))
+        rest = located.group("rest")
+    named = _FIELD.match(rest)
+    if named is not None:
+        field = named.group("field")
+    body: dict[str, Any] = {"error": message, "field": field, "line": line}
+    if isinstance(exc, RefusedError):
+        body.update(exc.extra)
+    return body
+
+
+def finite(data: Any) -> Any:
+    """``data`` as plain JSON: numpy numbers and arrays become Python ones, tuples lists, and a
+    number that is not finite ``None`` (JSON has no NaN)."""
+    if isinstance(data, dict):
+        return {str(k): finite(v) for k, v in data.items()}
+    if isinstance(data, list | tuple):
+        return [finite(v) for v in data]
+    if isinstance(data, bool) or data is None or isinstance(data, str | int):
+        return data
+    if isinstance(data, float):
+        return data if math.isfinite(data) else None
+    tolist = getattr(data, "tolist", None)
+    if tolist is not None:  # numpy scalars and arrays
+        return finite(tolist())
+    return data
+
+
+def finite_object(data: Mapping[str, Any]) -> dict[str, Any]:
+    """:func:`finite` of a JSON object."""
+    out: dict[str, Any] = finite(dict(data))
+    return out
+
+
+# -- examples ----------------------------------------------------------------------------------
+def example_texts() -> dict[str, str]:
+    """The example airframe files shipped in the package: stem -> text, sorted by stem."""
+    folder = resources.files("flightmix.studio").joinpath("airframes")
+    out: dict[str, str] = {}
+    for entry in sorted(folder.iterdir(), key=lambda e: e.name):
+        if entry.name.endswith(".yaml"):
+            out[entry.name[: -len(".yaml")]] = entry.read_text(encoding="utf-8")
+    return out
+
+
+def examples(files: Sequence[Mapping[str, str]] = (), board: str | None = None) -> dict[str, Any]:
+    """``GET /api/examples``: the example airframes (parsed), the canned mixers, the built-in
+    scenarios, the files of DIR (``files``) and the board the studio talks to, if any."""
+    import yaml
+
+    from flightmix.firmware import canned_mixer
+    from flightmix.sim import BUILTIN
+
+    texts = example_texts()
+    airframes = []
+    for name, text in texts.items():
+        data = yaml.safe_load(text)
+        airframes.append(
+            {
+                "name": name,
+                "title": str(data.get("name", name)),
+                "description": " ".join(str(data.get("description", "")).split()),
+                "airframe": data,
+            }
+        )
+    canned = []
+    for mixer_id in range(11):
+        table = canned_mixer(mixer_id)
+        stem = table.name.lower()
+        canned.append(
+            {"name": table.name, "id": mixer_id, "airframe": stem if stem in texts else None}
+        )
+    scenarios = [{"name": n, "description": SCENARIO_DESCRIPTIONS.get(n, n)} for n in BUILTIN]
+    return finite_object(
+        {
+            "airframes": airframes,
+            "canned": canned,
+            "scenarios": scenarios,
+            "files": [dict(f) for f in files],
+            "board": None if board is None else {"target": board},
+        }
+    )
+
+
+# -- airframe ----------------------------------------------------------------------------------
+def airframe(body: Mapping[str, Any]) -> dict[str, Any]:
+    """``POST /api/airframe``: the airframe read and validated, and its top view's layout."""
+    af = airframe_of(text_field(body, "airframe") or "")
+    return finite_object(
+        {"airframe": af.to_dict(), "layout": layout(af), "warnings": list(af.warnings)}
+    )
+
+
+def layout(af: Airframe) -> dict[str, Any]:
+    """What the top view draws: each rotor (output, name, position, radius, spin, axis), each
+    surface, the CG, and the half-span (metres: the largest |x| or |y| plus a radius)."""
+    rotors = []
+    span = 0.0
+    for i, r in enumerate(af.rotors):
+        prop = r.propeller if r.propeller is not None else af.propeller
+        radius = prop.diameter_m / 2.0
+        x, y, z = r.position_m
+        span = max(span, abs(x) + radius, abs(y) + radius)
+        rotors.append(
+            {
+                "output": r.output,
+                "name": r.name or f"rotor {i + 1}",
+                "x_m": x,
+                "y_m": y,
+                "z_m": z,
+                "radius_m": radius,
+                "spin": r.spin,
+                "axis": list(r.axis),
+            }
+        )
+    surfaces = [{"output": s.output, "name": s.name} for s in af.surfaces]
+    return {"rotors": rotors, "surfaces": surfaces, "cg": [0.0, 0.0], "span_m": span}
+
+
+# -- design ------------------------------------------------------------------------------------
+def design(body: Mapping[str, Any]) -> dict[str, Any]:
+    """``POST /api/design``: ``flightmix design AIRFRAME --json`` (with ``--failed``,
+    ``--give-up``, ``--board``), the parameter file it writes, the matrix as the page shows it,
+    the design's text report and what ``flightmix check`` says of the file."""
+    from flightmix.design import design_mixer, redesigned
+    from flightmix.params import dumps_params
+
+    af = airframe_of(text_field(body, "airframe") or "")
+    failed = outputs_field(body)
+    give_up = give_up_field(body)
+    board = board_field(body)
+    degraded = None
+    if failed or give_up:
+        degraded = redesigned(af, failed=failed, give_up=give_up, board=board)
+        if degraded.refused is not None:
+            return finite_object(
+                {
+                    "params": None,
+                    "matrix": None,
+                    "hover_throttle": None,
+                    "report": {
+                        "refused": degraded.refused,
+                        "output": None,
+                        "failed": failed,
+                        "give_up": give_up,
+                    },
+                    "report_text": degraded.refused,
+                    "findings": [],
+                    "refused": degraded.refused,
+                }
+            )
+        assert degraded.design is not None
+        made = degraded.design
+        report = degraded.report
+    else:
+        made = design_mixer(af, board=board)
+        report = made.report
+    params = made.params
+    text = dumps_params(params)
+    warnings = list(made.warnings)
+    if degraded is not None:
+        warnings.extend(degraded.loud)
+    found = _check_report(text, af, board, failed, give_up)
+    data = report.to_dict()
+    data["warnings"] = warnings
+    data["output"] = None
+    data["merged_from"] = None
+    data["parameter_count"] = len(params)
+    if degraded is not None:
+        data["redesign"] = {**degraded.data, "notes": list(degraded.notes)}
+    return finite_object(
+        {
+            "params": text,
+            "matrix": _matrix(data),
+            "hover_throttle": _hover_throttle(data),
+            "report": data,
+            "report_text": report.text(with_warnings=True),
+            "findings": [f.to_json() for f in found.findings],
+            "refused": None,
+        }
+    )
+
+
+def _matrix(report: Mapping[str, Any]) -> dict[str, Any]:
+    """The design report's matrix as the page shows it: the six inputs by the driven outputs."""
+    m = report["matrix"]
+    values = m["values"][: len(INPUTS)]
+    types = m["output_types"]
+    driven = [
+        k
+        for k in range(len(m["columns"]))
+        if types[k] != "aux" or any(row[k] != 0.0 for row in values)
+    ]
+    return {
+        "inputs": list(INPUTS),
+        "outputs": driven,
+        "values": [[row[k] for k in driven] for row in values],
+        "types": [types[k] for k in driven],
+        "pwm_rates_hz": [m["pwm_rate_hz"][k] for k in driven],
+    }
+
+
+def _hover_throttle(report: Mapping[str, Any]) -> list[float | None] | None:
+    """The hover throttle (0..1) of each driven output, from the report's hover."""
+    hover = report.get("hover")
+    if not hover:
+        return None
+    by_output = {
+        a["output"]: raw for a, raw in zip(report["actuators"], hover["raw"], strict=False)
+    }
+    return [by_output.get(k) for k in _matrix(report)["outputs"]]
+
+
+# -- check -------------------------------------------------------------------------------------
+def check(body: Mapping[str, Any]) -> dict[str, Any]:
+    """``POST /api/check``: ``flightmix check PARAMS [--airframe A] [--failed ..] [--give-up
+    Qz] --json``'s findings, their counts and the summary line."""
+    from flightmix.check import Severity
+    from flightmix.check._render import summary_line
+
+    text = text_field(body, "params") or ""
+    airframe_text = text_field(body, "airframe", required=False)
+    failed = outputs_field(body)
+    give_up = give_up_field(body)
+    board = board_field(body)
+    if (failed or give_up) and airframe_text is None:
+        raise BadRequestError(
+            "failed/give_up: no airframe; give the airframe the mixer was designed from"
+        )
+    af = None if airframe_text is None else airframe_of(airframe_text)
+    report = _check_report(text, af, board, failed, give_up)
+    return finite_object(
+        {
+            **report.to_json(),
+            "counts": {s.value: report.count(s) for s in Severity},
+            "summary": summary_line(report),
+        }
+    )
+
+
+def _check_report(
+    text: str, af: Airframe | None, board: str, failed: Sequence[int], give_up: Sequence[str]
+) -> Any:
+    """:func:`flightmix.check.check_text` of a parameter text, as ``flightmix check`` runs it
+    (a declared degraded mixer against the airframe without its failed rotors)."""
+    from flightmix.check import check_text
+
+    if af is None or not (failed or give_up):
+        return check_text(text, PARAMS_SOURCE, board=board, airframe=af)
+    from flightmix.analysis import failed_airframe
+    from flightmix.check import declare, scan_text
+
+    failed_airframe(af, list(failed), list(give_up))  # a bad failed list first
+    declared = declare(
+        af, scan_text(text, PARAMS_SOURCE).params, failed=list(failed), give_up=list(give_up)
+    )
+    report = check_text(text, PARAMS_SOURCE, board=board, airframe=declared.expected)
+    return replace(report, findings=tuple(declared.excuse(report.findings)))
