@@ -211,7 +211,8 @@ def examples(files: Sequence[Mapping[str, str]] = (), board: str | None = None) 
     scenarios, the files of DIR (``files``) and the board the studio talks to, if any."""
     import yaml
 
-    from flightmix.firmware import canned_mixer
+    from flightmix.params import CANNED_NAMES, dumps_params
+    from flightmix.resolve import canned_params
     from flightmix.sim import BUILTIN
 
     texts = example_texts()
@@ -227,12 +228,11 @@ def examples(files: Sequence[Mapping[str, str]] = (), board: str | None = None) 
             }
         )
     canned = []
-    for mixer_id in range(11):
-        table = canned_mixer(mixer_id)
-        stem = table.name.lower()
-        canned.append(
-            {"name": table.name, "id": mixer_id, "airframe": stem if stem in texts else None}
-        )
+    for mixer_id, stem in enumerate(CANNED_NAMES):
+        canned.append({
+            "name": stem.upper(), "id": mixer_id, "airframe": stem if stem in texts else None,
+            "params": dumps_params(canned_params(mixer_id)),
+        })  # fmt: skip
     scenarios = [{"name": n, "description": SCENARIO_DESCRIPTIONS.get(n, n)} for n in BUILTIN]
     return finite_object(
         {
@@ -419,3 +419,175 @@ def _check_report(
     )
     report = check_text(text, PARAMS_SOURCE, board=board, airframe=declared.expected)
     return replace(report, findings=tuple(declared.excuse(report.findings)))
+
+
+# -- authority ---------------------------------------------------------------------------------
+def authority(body: Mapping[str, Any]) -> dict[str, Any]:
+    """``POST /api/authority``: ``flightmix authority TARGET --json`` of the airframe (the mixer
+    designed for it, hover at its weight) or of a parameter file, plus, per motor, what its
+    failure leaves (``failures``: controllable or not, and the verdict)."""
+    from flightmix.analysis import analyse, collective_for, vehicle_of_source
+    from flightmix.resolve import airframe_source, params_source
+
+    airframe_text = text_field(body, "airframe", required=False)
+    failed = outputs_field(body)
+    if airframe_text is not None:
+        af = airframe_of(airframe_text)
+        source = airframe_source(af, name=af.name)
+    else:
+        params_text = text_field(body, "params", required=False)
+        if params_text is None:
+            raise BadRequestError("airframe: missing (give the airframe text, or params)")
+        source = params_source(params_of(params_text), name=PARAMS_SOURCE)
+    vehicle = vehicle_of_source(source)
+    mixer = source.mixer
+    assert mixer is not None  # vehicle_of_source refuses a source without one
+    fz = collective_for(vehicle)
+    result = analyse(vehicle, mixer, fz, failed=failed)
+    data = result.to_dict()
+    data["failures"] = _failures(vehicle, mixer, fz)
+    return finite_object(data)
+
+
+def _failures(vehicle: Any, mixer: Any, fz: float) -> list[dict[str, Any]]:
+    """Hover after each motor's failure alone: one entry per motor output."""
+    from flightmix.analysis import analyse
+
+    motors = [o for o in _motor_outputs(mixer)]
+    out = []
+    for k in motors:
+        hover = analyse(vehicle, mixer, fz, failed=[k], strategies=("optimal",)).hover
+        out.append({"output": k, "controllable": hover.controllable,
+                    "feasible": hover.feasible, "verdict": hover.verdict()})  # fmt: skip
+    return out
+
+
+def _motor_outputs(mixer: Any) -> list[int]:
+    """The outputs the primary mixer drives as motors."""
+    table = mixer.primary
+    if table is None:
+        return []
+    return [k for k, kind in enumerate(table.output_types) if _is_motor(kind)]
+
+
+def _is_motor(kind: object) -> bool:
+    name = getattr(kind, "name", kind)
+    return str(name).lower() in ("m", "motor", "2")
+
+
+# -- sim ---------------------------------------------------------------------------------------
+def sim(body: Mapping[str, Any]) -> dict[str, Any]:
+    """``POST /api/sim``: ``flightmix sim PARAMS --airframe A --scenario S --json`` (one flight,
+    with its trace downsampled to at most :data:`MAX_TRACE_SAMPLES`), or with ``monte_carlo``
+    N the ``--monte-carlo N --seed S --json`` object. The preflight check's errors refuse the
+    flight (400, the findings listed), as the command does."""
+    from flightmix.firmware import Mixer
+
+    params = params_of(text_field(body, "params") or "")
+    af = airframe_of(text_field(body, "airframe") or "")
+    scenario = _scenario(body)
+    n = _int_field(body, "monte_carlo", None)
+    seed = _int_field(body, "seed", 0)
+    assert seed is not None
+    if n is not None and not 1 <= n <= MAX_MONTE_CARLO:
+        raise BadRequestError(f"monte_carlo: expected 1..{MAX_MONTE_CARLO} flights, got {n}")
+    names = {"scenario": scenario.name, "airframe": af.name, "airframe_file": AIRFRAME_SOURCE,
+             "params": PARAMS_SOURCE}  # fmt: skip
+    mixer = Mixer(params) if n is None else None
+    grounded = _preflight(params, af, scenario, mixer, names)
+    if grounded is not None:
+        return grounded
+    if n is not None:
+        return _monte_carlo(params, af, scenario, n, seed, names)
+    from flightmix.sim import simulate
+
+    result = simulate(mixer, af, scenario)
+    data = {**names, **result.to_json(), "flew": result.flew, "trace": trace(result)}
+    return finite_object(data)
+
+
+def _scenario(body: Mapping[str, Any]) -> Any:
+    from flightmix.sim import builtin_scenario
+
+    name = text_field(body, "scenario", required=False) or "hover"
+    scenario = builtin_scenario(name)  # an unknown name: the command's one line
+    duration = body.get("duration_s")
+    if duration is not None:
+        if isinstance(duration, bool) or not isinstance(duration, int | float):
+            raise BadRequestError("duration_s: expected a number of seconds")
+        if not 0.0 < float(duration) <= 600.0:
+            raise BadRequestError(f"duration_s: expected 0 < seconds <= 600, got {duration:g}")
+        scenario = scenario.with_duration(float(duration))
+    return scenario
+
+
+def _preflight(
+    params: Any, af: Any, scenario: Any, mixer: Any, names: Mapping[str, Any]
+) -> dict[str, Any] | None:
+    """Refuse (:class:`RefusedError`) or ground (the did-not-take-off answer) before flying, as
+    ``flightmix sim`` does; ``None``: fly."""
+    from flightmix.sim import preflight
+
+    pre = preflight(params, af, scenario, mixer=mixer)
+    if pre.errors:
+        n = len(pre.errors)
+        first = pre.errors[0]
+        raise RefusedError(
+            f"sim: the preflight check found {n} error{'s' * (n != 1)} in {PARAMS_SOURCE} on "
+            f"the airframe {af.name} (first: {first.rule}: {first.text()}): not flown; fix them",
+            {"findings": [f.to_json() for f in pre.errors],
+             "warnings": [f.to_json() for f in pre.warnings]},
+        )  # fmt: skip
+    if pre.lift is not None and not pre.lift.passed:
+        reason = (
+            f"the rotors give at most {pre.lift.value:.4g} N upward at full throttle on a full "
+            f"battery, less than the weight, {pre.lift.limit:.4g} N ({af.mass_kg:g} kg): "
+            "not flown"
+        )
+        return finite_object({
+            **names, "verdict": "did-not-take-off", "flew": False, "checked": True,
+            "reason": reason, "criteria": [pre.lift.to_json()], "trace": None,
+        })  # fmt: skip
+    return None
+
+
+def _monte_carlo(
+    params: Any, af: Any, scenario: Any, n: int, seed: int, names: Mapping[str, Any]
+) -> dict[str, Any]:
+    from flightmix.sim import monte_carlo
+
+    mc = monte_carlo(params, af, scenario, n, seed=seed, engine="local", workers=1)
+    counts: dict[str, int] = {}
+    for o in mc.outcomes:
+        counts[o.verdict] = counts.get(o.verdict, 0) + 1
+    return finite_object({
+        **names, "checked": True, "n": mc.n, "flown": mc.flown, "seed": mc.seed,
+        "verdicts": counts,
+        "worst": [{**c.to_json(), "variant": i} for c, i in mc.worst()],
+        "failures": [
+            {"variant": o.index, "verdict": o.verdict, "reason": o.reason} for o in mc.failures
+        ],
+    })  # fmt: skip
+
+
+def trace(result: Any) -> dict[str, Any]:
+    """A flight's trace for the page's plots, at most :data:`MAX_TRACE_SAMPLES` samples: time
+    (s), roll/pitch/yaw (degrees), NED position (m), and each driven output's raw value."""
+    import numpy as np
+
+    n = len(result.t_s)
+    step = max(1, -(-n // MAX_TRACE_SAMPLES))
+    rows = np.arange(0, n, step)
+    if n and rows[-1] != n - 1:
+        rows = np.append(rows[: MAX_TRACE_SAMPLES - 1], n - 1)
+    raw = np.asarray(result.raw)
+    driven = [k for k in range(min(raw.shape[1], 10)) if np.any(raw[:, k] != 0.0)] if n else []
+    labels = dict(zip(result.motor_outputs, result.rotor_labels, strict=False))
+    return {
+        "t_s": result.t_s[rows],
+        "attitude_deg": np.degrees(result.euler_rad[rows]),
+        "position_ned_m": result.position_m[rows],
+        "outputs": raw[rows][:, driven] if driven else [[] for _ in rows],
+        "output_numbers": driven,
+        "output_names": [labels.get(k, f"out{k}") for k in driven],
+    }

@@ -363,7 +363,15 @@ def _save_file(folder: StudioDir, body: dict[str, Any]) -> dict[str, Any]:
     if not isinstance(overwrite, bool):
         raise _api.BadRequestError("overwrite: expected true or false")
     path = folder.save(body.get("path"), text, overwrite=overwrite)
-    return {"path": path, "written": True}
+    from flightmix.params._loading import load_commands
+
+    absolute = str(folder.resolve(path))
+    return {
+        "path": path,
+        "written": True,
+        "absolute_path": absolute,
+        "load_commands": list(load_commands(absolute)),
+    }
 
 
 def bind(host: str, port: int) -> socket.socket:
