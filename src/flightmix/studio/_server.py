@@ -26,6 +26,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+import uvicorn
 from starlette.applications import Starlette
 from starlette.concurrency import run_in_threadpool
 from starlette.requests import Request
@@ -426,8 +427,6 @@ def serve(
     StudioError
         The address cannot be bound (in use).
     """
-    import uvicorn
-
     try:
         sock = bind(host, port)
     except OSError as exc:
