@@ -189,3 +189,37 @@ def test_no_board_is_404_and_unknown_pages_are_json(client: TestClient) -> None:
     assert client.get("/api/design").status_code == 405
     assert client.get("/static/../_server.py").status_code in (403, 404)
     assert client.get("/static/nothing.js").status_code == 404
+
+
+def test_the_board_panel_pulls_diffs_and_pushes_with_read_back(folder: Path) -> None:
+    pytest.importorskip("pymavlink")
+    import sys
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "board"))
+    from board_emulator import BoardEmulator
+
+    from flightmix.studio import BoardSession
+
+    params = _api.design({"airframe": HEX_X})["params"]
+    with BoardEmulator() as emu:
+        session = BoardSession(udp=f"127.0.0.1:{emu.address[1]}", timeout_s=2.0)
+        app = build_app(folder, host="127.0.0.1", port=PORT, token=TOKEN, board=session)
+        client = TestClient(app, base_url=f"http://127.0.0.1:{PORT}")
+        target = client.get("/api/examples").json()["board"]
+        assert target == {"target": f"udp:127.0.0.1:{emu.address[1]}"}
+        pulled = post(client, "/api/board/pull", {}).json()
+        assert "- {name: PRIMARY_MIXER, type: 6, value: " in pulled["params"]
+        assert pulled["count"] > 300
+        diff = post(client, "/api/board/diff", {"params": params}).json()
+        assert diff["same"] is False
+        assert "PRIMARY_MIXER" in [c["name"] for c in diff["diff"]]
+        assert diff["text"].startswith("pushing the file to ")
+        pushed = post(client, "/api/board/push", {"params": params})
+        assert pushed.status_code == 200, pushed.text
+        assert pushed.json()["verified"] is True
+        assert emu.get("PRIMARY_MIXER") == 11
+        assert post(client, "/api/board/diff", {"params": params}).json()["same"] is True
+        wrong = "- {name: PRIMARY_MIXER, type: 6, value: 12}\n"  # check finds an error
+        refused = post(client, "/api/board/push", {"params": wrong})
+        assert refused.status_code == 400 and "flightmix check finds" in refused.json()["error"]
+        assert emu.get("PRIMARY_MIXER") == 11
