@@ -10,16 +10,21 @@ Safe by default (docs/studio.md, "Security"):
 - bad input gets 400 with the command's one line; a handler that crashes gets 500 with one line
   (logged on stderr, no traceback) and the server keeps serving.
 
-The computations run in Starlette's thread pool, so the event loop stays free for the page.
+The computations run on worker threads (:func:`compute`), so the event loop stays free for the
+page, and Ctrl-C or SIGTERM stops the studio at once even during a long Monte-Carlo.
 """
 
 from __future__ import annotations
 
+import asyncio
+import contextlib
 import json
+import logging
 import secrets
 import signal
 import socket
 import sys
+import threading
 from collections.abc import Awaitable, Callable
 from dataclasses import dataclass
 from importlib import resources
@@ -28,7 +33,6 @@ from typing import Any
 
 import uvicorn
 from starlette.applications import Starlette
-from starlette.concurrency import run_in_threadpool
 from starlette.requests import Request
 from starlette.responses import HTMLResponse, JSONResponse, Response
 from starlette.routing import Route
@@ -237,7 +241,7 @@ class Studio:
                 if needs_board and self.board is None:
                     raise HttpError(404, {"error": NO_BOARD})
                 handler = _handler(name, self.folder, self.board)
-                result = await run_in_threadpool(handler, body)
+                result = await compute(handler, body, request)
                 return _json(200, _api.finite_object(result))
             except HttpError as exc:
                 return _json(exc.status, exc.body)
@@ -275,6 +279,69 @@ class Studio:
         except (FileNotFoundError, NotADirectoryError, IsADirectoryError):
             return missing
         return Response(data, media_type=CONTENT_TYPES[suffix], headers=HEADERS)
+
+
+#: At most this many computations run at once (the others wait their turn).
+MAX_COMPUTING = 4
+_computing: dict[int, asyncio.Semaphore] = {}
+
+
+async def compute(handler: Handler, body: dict[str, Any], request: Request) -> dict[str, Any]:
+    """``handler(body)`` on a worker thread, so the event loop stays free for the page.
+
+    The threads are daemons: Ctrl-C or SIGTERM ends the studio at once, even during a long
+    Monte-Carlo (whose answer nobody is waiting for any more). A request whose page went away
+    while it waited for its turn is not computed (HTTP 499, which nobody reads).
+    """
+    loop = asyncio.get_running_loop()
+    slots = _computing.setdefault(id(loop), asyncio.Semaphore(MAX_COMPUTING))
+    async with slots:
+        if await request.is_disconnected():
+            raise HttpError(499, {"error": "the page went away"})
+        done: asyncio.Future[dict[str, Any]] = loop.create_future()
+
+        def settle(result: dict[str, Any] | None, error: BaseException | None) -> None:
+            if done.done():
+                return  # cancelled meanwhile (the server is stopping)
+            if error is not None:
+                done.set_exception(error)
+            else:
+                assert result is not None
+                done.set_result(result)
+
+        def work() -> None:
+            result, error = None, None
+            try:
+                result = handler(body)
+            except BaseException as exc:  # handed to the event loop, raised there
+                error = exc
+            with contextlib.suppress(RuntimeError):  # a closed loop: the studio has stopped
+                loop.call_soon_threadsafe(settle, result, error)
+
+        threading.Thread(target=work, name="flightmix-studio-compute", daemon=True).start()
+        return await done
+
+
+class OneLineLog(logging.Handler):
+    """uvicorn's log records as one line each on the real stderr (no traceback); a request
+    cancelled because the studio is stopping is not news."""
+
+    def emit(self, record: logging.LogRecord) -> None:
+        info = record.exc_info
+        if info and info[0] is not None and issubclass(info[0], asyncio.CancelledError):
+            return
+        text = record.getMessage()
+        if info and info[1] is not None:
+            text += f": {type(info[1]).__name__}: {info[1]}"
+        log(text)
+
+
+def quiet_uvicorn() -> None:
+    """Route uvicorn's loggers to :class:`OneLineLog` (warnings and errors only)."""
+    for name in ("uvicorn", "uvicorn.error", "uvicorn.access"):
+        logger = logging.getLogger(name)
+        logger.handlers = [OneLineLog(logging.WARNING)]
+        logger.propagate = False
 
 
 async def read_body(request: Request) -> dict[str, Any]:
@@ -457,6 +524,7 @@ def serve(
                 webbrowser.open(url)
 
     server = StudioServer(config)
+    quiet_uvicorn()
     # uvicorn catches SIGINT and SIGTERM, shuts down gracefully, then raises the signal again
     # for the handler before it: that one does nothing, so the exit is a clean 0.
     previous = {s: signal.signal(s, _ignore_signal) for s in (signal.SIGINT, signal.SIGTERM)}
