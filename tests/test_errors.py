@@ -40,6 +40,10 @@ BUILTIN_OF = {
     "OutputWriteError": OSError,
     "ScenarioError": ValueError,
     "SimError": ValueError,
+    "StudioError": RuntimeError,
+    "StudioFileMissingError": FileNotFoundError,
+    "StudioPathError": PermissionError,
+    "StudioRequestError": ValueError,
 }
 
 #: Old import paths that must keep working: module -> names re-exported there.

@@ -63,6 +63,10 @@ __all__ = [
     "PlotUnavailableError",
     "ScenarioError",
     "SimError",
+    "StudioError",
+    "StudioFileMissingError",
+    "StudioPathError",
+    "StudioRequestError",
     "expect_type",
     "located",
     "one_line",
@@ -262,3 +266,25 @@ class AllocationError(FlightmixError, ValueError):
 class AuthorityError(FlightmixError, ValueError):
     """An authority analysis cannot be made for this target (not a multirotor, an invalid
     primary mixer, a canned mixer with ``USE_MOTOR_PARAM = 1``, a bad option)."""
+
+
+class StudioError(FlightmixError, RuntimeError):
+    """flightmix studio cannot start: its address is in use, or the studio extra is missing."""
+
+
+class StudioRequestError(FlightmixError, ValueError):
+    """A studio request that is refused as the command would refuse it (HTTP 400): a missing or
+    mistyped field, or input refused after a look at it (``extra``: more of the answer, e.g. the
+    preflight check's findings)."""
+
+    def __init__(self, message: str, extra: dict[str, object] | None = None) -> None:
+        super().__init__(message)
+        self.extra = dict(extra or {})
+
+
+class StudioPathError(FlightmixError, PermissionError):
+    """A studio path that is not inside its folder: absolute, ``..``, a symlink out (HTTP 403)."""
+
+
+class StudioFileMissingError(FlightmixError, FileNotFoundError):
+    """A file the studio was asked to open is not in its folder (HTTP 404)."""

@@ -14,7 +14,7 @@ pytest.importorskip("starlette")
 
 from flightmix.check import check_text
 from flightmix.cli import main
-from flightmix.errors import FlightmixError
+from flightmix.errors import FlightmixError, StudioRequestError
 from flightmix.studio import _api
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -142,7 +142,7 @@ def test_a_mass_the_rotors_cannot_lift_does_not_take_off(quad_params: str) -> No
 
 
 def test_a_reversed_spin_is_refused_before_flying(quad_params: str) -> None:
-    with pytest.raises(_api.RefusedError) as caught:
+    with pytest.raises(StudioRequestError) as caught:
         _api.sim({"params": quad_params, "airframe": edited(QUAD_X, reversed_spin),
                   "duration_s": 2})  # fmt: skip
     body = _api.error_body(caught.value)
@@ -187,7 +187,7 @@ def test_bad_airframe_text_names_its_field_and_line() -> None:
     ],
 )
 def test_wrong_fields_are_one_line_errors(body: dict[str, object], words: str) -> None:
-    with pytest.raises(_api.BadRequestError, match=words):
+    with pytest.raises(StudioRequestError, match=words):
         _api.design(body)
 
 

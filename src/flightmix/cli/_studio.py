@@ -17,14 +17,10 @@ import argparse
 import sys
 from typing import Any
 
-from flightmix.errors import FlightmixError
+from flightmix.errors import StudioError
 
 #: The hosts that are reachable from this machine only.
 LOCAL_HOSTS = ("127.0.0.1", "localhost", "::1")
-
-
-class StudioUnavailableError(FlightmixError, ImportError):
-    """The studio extra (Starlette, uvicorn) is not installed."""
 
 
 def _port(text: str) -> int:
@@ -86,12 +82,12 @@ def run(args: argparse.Namespace) -> int:
 
     if not os.path.isdir(args.dir):
         what = "no such folder" if not os.path.lexists(args.dir) else "not a folder"
-        raise FlightmixError(f"{one_line(args.dir)}: {what} (DIR: the folder to open and save in)")
+        raise StudioError(f"{one_line(args.dir)}: {what} (DIR: the folder to open and save in)")
     try:
         from flightmix.studio import serve
     except ModuleNotFoundError as exc:
         if (exc.name or "").split(".")[0] in ("starlette", "uvicorn", "anyio", "h11", "click"):
-            raise StudioUnavailableError(
+            raise StudioError(
                 "flightmix studio needs the studio extra: pip install 'flightmix[studio]'"
             ) from None
         raise

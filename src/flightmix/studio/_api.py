@@ -18,7 +18,7 @@ from dataclasses import replace
 from importlib import resources
 from typing import TYPE_CHECKING, Any
 
-from flightmix.errors import FlightmixError, one_line
+from flightmix.errors import FlightmixError, StudioRequestError, one_line
 
 if TYPE_CHECKING:  # pragma: no cover
     from flightmix.model import Airframe
@@ -47,29 +47,16 @@ SCENARIO_DESCRIPTIONS: Mapping[str, str] = {
 }
 
 
-class BadRequestError(FlightmixError):
-    """A request body with a missing field or a field of the wrong type (HTTP 400)."""
-
-
-class RefusedError(FlightmixError):
-    """Input the command would refuse after looking at it (a preflight check with errors):
-    HTTP 400 with the findings."""
-
-    def __init__(self, message: str, extra: Mapping[str, Any]) -> None:
-        super().__init__(message)
-        self.extra = dict(extra)
-
-
 # -- request fields --------------------------------------------------------------------------
 def text_field(body: Mapping[str, Any], name: str, *, required: bool = True) -> str | None:
     """The text field ``name`` of ``body`` (``None`` when absent and not required)."""
     value = body.get(name)
     if value is None:
         if required:
-            raise BadRequestError(f"{name}: missing (expected text)")
+            raise StudioRequestError(f"{name}: missing (expected text)")
         return None
     if not isinstance(value, str):
-        raise BadRequestError(f"{name}: expected text, got {_json_type(value)}")
+        raise StudioRequestError(f"{name}: expected text, got {_json_type(value)}")
     return value
 
 
@@ -81,10 +68,10 @@ def outputs_field(body: Mapping[str, Any], name: str = "failed") -> list[int]:
     if not isinstance(value, list) or not all(
         isinstance(v, int) and not isinstance(v, bool) for v in value
     ):
-        raise BadRequestError(f"{name}: expected a list of output numbers like [0, 2]")
+        raise StudioRequestError(f"{name}: expected a list of output numbers like [0, 2]")
     for v in value:
         if not 0 <= v <= 9:
-            raise BadRequestError(f"{name}: output {v} is not a mixer output 0..9")
+            raise StudioRequestError(f"{name}: output {v} is not a mixer output 0..9")
     return sorted(set(value))
 
 
@@ -94,7 +81,7 @@ def give_up_field(body: Mapping[str, Any]) -> list[str]:
     if value is None:
         return []
     if not isinstance(value, list) or not all(v == "Qz" for v in value):
-        raise BadRequestError('give_up: expected [] or ["Qz"]')
+        raise StudioRequestError('give_up: expected [] or ["Qz"]')
     return sorted(set(value))
 
 
@@ -106,7 +93,7 @@ def board_field(body: Mapping[str, Any]) -> str:
     if value is None:
         return DEFAULT_BOARD
     if not isinstance(value, str) or value not in BOARDS:
-        raise BadRequestError(f"board: expected one of {', '.join(sorted(BOARDS))}")
+        raise StudioRequestError(f"board: expected one of {', '.join(sorted(BOARDS))}")
     return value
 
 
@@ -115,7 +102,7 @@ def _int_field(body: Mapping[str, Any], name: str, default: int | None) -> int |
     if value is None:
         return default
     if not isinstance(value, int) or isinstance(value, bool):
-        raise BadRequestError(f"{name}: expected a whole number, got {_json_type(value)}")
+        raise StudioRequestError(f"{name}: expected a whole number, got {_json_type(value)}")
     return value
 
 
@@ -167,7 +154,7 @@ def error_body(exc: FlightmixError) -> dict[str, Any]:
     if named is not None:
         field = named.group("field")
     body: dict[str, Any] = {"error": message, "field": field, "line": line}
-    if isinstance(exc, RefusedError):
+    if isinstance(exc, StudioRequestError):
         body.update(exc.extra)
     return body
 
@@ -387,7 +374,7 @@ def check(body: Mapping[str, Any]) -> dict[str, Any]:
     give_up = give_up_field(body)
     board = board_field(body)
     if (failed or give_up) and airframe_text is None:
-        raise BadRequestError(
+        raise StudioRequestError(
             "failed/give_up: no airframe; give the airframe the mixer was designed from"
         )
     af = None if airframe_text is None else airframe_of(airframe_text)
@@ -437,7 +424,7 @@ def authority(body: Mapping[str, Any]) -> dict[str, Any]:
     else:
         params_text = text_field(body, "params", required=False)
         if params_text is None:
-            raise BadRequestError("airframe: missing (give the airframe text, or params)")
+            raise StudioRequestError("airframe: missing (give the airframe text, or params)")
         source = params_source(params_of(params_text), name=PARAMS_SOURCE)
     vehicle = vehicle_of_source(source)
     mixer = source.mixer
@@ -490,7 +477,7 @@ def sim(body: Mapping[str, Any]) -> dict[str, Any]:
     seed = _int_field(body, "seed", 0)
     assert seed is not None
     if n is not None and not 1 <= n <= MAX_MONTE_CARLO:
-        raise BadRequestError(f"monte_carlo: expected 1..{MAX_MONTE_CARLO} flights, got {n}")
+        raise StudioRequestError(f"monte_carlo: expected 1..{MAX_MONTE_CARLO} flights, got {n}")
     names = {"scenario": scenario.name, "airframe": af.name, "airframe_file": AIRFRAME_SOURCE,
              "params": PARAMS_SOURCE}  # fmt: skip
     mixer = Mixer(params) if n is None else None
@@ -514,9 +501,9 @@ def _scenario(body: Mapping[str, Any]) -> Any:
     duration = body.get("duration_s")
     if duration is not None:
         if isinstance(duration, bool) or not isinstance(duration, int | float):
-            raise BadRequestError("duration_s: expected a number of seconds")
+            raise StudioRequestError("duration_s: expected a number of seconds")
         if not 0.0 < float(duration) <= 600.0:
-            raise BadRequestError(f"duration_s: expected 0 < seconds <= 600, got {duration:g}")
+            raise StudioRequestError(f"duration_s: expected 0 < seconds <= 600, got {duration:g}")
         scenario = scenario.with_duration(float(duration))
     return scenario
 
@@ -524,15 +511,15 @@ def _scenario(body: Mapping[str, Any]) -> Any:
 def _preflight(
     params: Any, af: Any, scenario: Any, mixer: Any, names: Mapping[str, Any]
 ) -> dict[str, Any] | None:
-    """Refuse (:class:`RefusedError`) or ground (the did-not-take-off answer) before flying, as
-    ``flightmix sim`` does; ``None``: fly."""
+    """Refuse (:class:`~flightmix.errors.StudioRequestError` with the findings) or ground (the
+    did-not-take-off answer) before flying, as ``flightmix sim`` does; ``None``: fly."""
     from flightmix.sim import preflight
 
     pre = preflight(params, af, scenario, mixer=mixer)
     if pre.errors:
         n = len(pre.errors)
         first = pre.errors[0]
-        raise RefusedError(
+        raise StudioRequestError(
             f"sim: the preflight check found {n} error{'s' * (n != 1)} in {PARAMS_SOURCE} on "
             f"the airframe {af.name} (first: {first.rule}: {first.text()}): not flown; fix them",
             {"findings": [f.to_json() for f in pre.errors],

@@ -12,8 +12,8 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-from flightmix.errors import BoardLinkError, BoardRefusedError, one_line
-from flightmix.studio._api import PARAMS_SOURCE, BadRequestError, text_field
+from flightmix.errors import BoardLinkError, BoardRefusedError, StudioRequestError, one_line
+from flightmix.studio._api import PARAMS_SOURCE, text_field
 
 
 @dataclass
@@ -129,7 +129,7 @@ class BoardSession:
         for name in ("write", "dry_run", "force"):
             value = body.get(name, False)
             if not isinstance(value, bool):
-                raise BadRequestError(f"{name}: expected true or false")
+                raise StudioRequestError(f"{name}: expected true or false")
             flags[name] = value
         report = check_text(text, PARAMS_SOURCE)
         if report.errors and not flags["force"]:

@@ -1,9 +1,10 @@
 """The studio's files: paths inside the directory it was started in (DIR), and nothing else.
 
-A path the page names is relative to DIR. Refused (:class:`PathRefusedError`, HTTP 403): an
-absolute path, a ``..`` part, a NUL byte, a backslash, and anything whose real path (symlinks
-followed) leaves the real path of DIR. Saving writes atomically (:mod:`flightmix.atomic`) and
-never replaces an existing file unless asked (:class:`FileExistsRefusedError`, HTTP 409).
+A path the page names is relative to DIR. Refused: an absolute path, a ``..`` part, a NUL
+byte, a backslash, and anything whose real path (symlinks followed) leaves the real path of DIR
+(:class:`~flightmix.errors.StudioPathError`, HTTP 403). Saving writes atomically
+(:mod:`flightmix.atomic`) and never replaces an existing file unless asked
+(:class:`~flightmix.errors.OutputExistsError`, HTTP 409).
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ from typing import Literal
 import yaml
 
 from flightmix.atomic import write_text_atomic
-from flightmix.errors import FlightmixError, OutputExistsError, one_line
+from flightmix.errors import OutputExistsError, StudioFileMissingError, StudioPathError, one_line
 from flightmix.textio import MAX_FILE_BYTES
 
 #: What a file in DIR looks like, sniffed cheaply.
@@ -27,18 +28,6 @@ YAML_SUFFIXES = (".yaml", ".yml")
 MAX_LISTED = 200
 #: How many bytes of a file are read to tell its kind.
 SNIFF_BYTES = 4096
-
-
-class PathRefusedError(FlightmixError):
-    """A path that is not inside DIR (HTTP 403)."""
-
-
-class FileExistsRefusedError(FlightmixError):
-    """Saving over an existing file without ``overwrite`` (HTTP 409)."""
-
-
-class FileMissingError(FlightmixError):
-    """A file that is not there (HTTP 404)."""
 
 
 @dataclass(frozen=True)
@@ -63,30 +52,28 @@ class StudioDir:
 
         Raises
         ------
-        PathRefusedError
+        StudioPathError
             Not a relative path inside DIR (absolute, ``..``, NUL, a symlink out), or with
             ``yaml_only`` not a ``.yaml``/``.yml`` name.
         """
         if not isinstance(relative, str) or not relative.strip():
-            raise PathRefusedError("path: expected a file name relative to the studio's folder")
+            raise StudioPathError("path: expected a file name relative to the studio's folder")
         shown = one_line(relative)
         if "\x00" in relative or "\\" in relative:
-            raise PathRefusedError(f"path {shown!r}: not a plain file name")
+            raise StudioPathError(f"path {shown!r}: not a plain file name")
         if relative.startswith("/") or os.path.isabs(relative) or relative.startswith("~"):
-            raise PathRefusedError(
+            raise StudioPathError(
                 f"path {shown!r}: absolute paths are refused; give a name inside the folder"
             )
         parts = Path(relative).parts
         if ".." in parts:
-            raise PathRefusedError(
-                f"path {shown!r}: '..' is refused; give a name inside the folder"
-            )
+            raise StudioPathError(f"path {shown!r}: '..' is refused; give a name inside the folder")
         if yaml_only and not relative.lower().endswith(YAML_SUFFIXES):
-            raise PathRefusedError(f"path {shown!r}: the studio saves .yaml or .yml files only")
+            raise StudioPathError(f"path {shown!r}: the studio saves .yaml or .yml files only")
         real_root = self.real
         target = Path(os.path.realpath(real_root / relative))
         if target != real_root and real_root not in target.parents:
-            raise PathRefusedError(f"path {shown!r}: leaves the studio's folder (a symlink out)")
+            raise StudioPathError(f"path {shown!r}: leaves the studio's folder (a symlink out)")
         return real_root / relative
 
     def read(self, relative: object) -> tuple[str, str, FileKind]:
@@ -94,21 +81,21 @@ class StudioDir:
 
         Raises
         ------
-        PathRefusedError
+        StudioPathError
             See :meth:`resolve`.
-        FileMissingError
+        StudioFileMissingError
             No such file.
         """
         path = self.resolve(relative)
         shown = one_line(str(relative))
         if not path.is_file():
-            raise FileMissingError(f"{shown}: no such file")
+            raise StudioFileMissingError(f"{shown}: no such file")
         if path.stat().st_size > MAX_FILE_BYTES:
-            raise PathRefusedError(f"{shown}: larger than {MAX_FILE_BYTES // 1_000_000} MB")
+            raise StudioPathError(f"{shown}: larger than {MAX_FILE_BYTES // 1_000_000} MB")
         try:
             text = path.read_text(encoding="utf-8")
         except UnicodeDecodeError:
-            raise PathRefusedError(f"{shown}: not UTF-8 text") from None
+            raise StudioPathError(f"{shown}: not UTF-8 text") from None
         return str(relative), text, kind_of_text(text)
 
     def save(self, relative: object, text: str, *, overwrite: bool = False) -> str:
@@ -116,23 +103,21 @@ class StudioDir:
 
         Raises
         ------
-        PathRefusedError
+        StudioPathError
             See :meth:`resolve` (only ``.yaml``/``.yml`` names).
-        FileExistsRefusedError
+        OutputExistsError
             The file exists and ``overwrite`` is false.
         """
         path = self.resolve(relative, yaml_only=True)
         shown = one_line(str(relative))
         if not path.parent.is_dir():
-            raise PathRefusedError(f"path {shown!r}: its folder does not exist")
+            raise StudioPathError(f"path {shown!r}: its folder does not exist")
         if os.path.lexists(path) and not overwrite:
-            raise FileExistsRefusedError(f"{shown}: exists; save with overwrite to replace it")
+            raise OutputExistsError(f"{shown}: exists; save with overwrite to replace it")
         try:
             write_text_atomic(path, text, force=overwrite)
         except OutputExistsError:
-            raise FileExistsRefusedError(
-                f"{shown}: exists; save with overwrite to replace it"
-            ) from None
+            raise OutputExistsError(f"{shown}: exists; save with overwrite to replace it") from None
         return str(relative)
 
     def listing(self) -> list[dict[str, str]]:

@@ -37,14 +37,19 @@ from starlette.requests import Request
 from starlette.responses import HTMLResponse, JSONResponse, Response
 from starlette.routing import Route
 
-from flightmix.errors import EXIT_BAD_INPUT, EXIT_OK, FlightmixError, one_line
-from flightmix.studio import _api
-from flightmix.studio._files import (
-    FileExistsRefusedError,
-    FileMissingError,
-    PathRefusedError,
-    StudioDir,
+from flightmix.errors import (
+    EXIT_BAD_INPUT,
+    EXIT_OK,
+    FlightmixError,
+    OutputExistsError,
+    StudioError,
+    StudioFileMissingError,
+    StudioPathError,
+    StudioRequestError,
+    one_line,
 )
+from flightmix.studio import _api
+from flightmix.studio._files import StudioDir
 
 #: Request bodies larger than this get 413.
 MAX_BODY_BYTES = 4 * 1024 * 1024
@@ -82,11 +87,7 @@ Handler = Callable[[dict[str, Any]], dict[str, Any]]
 NO_BOARD = "no board: start flightmix studio with --udp HOST:PORT or --device DEV"
 
 
-class StudioError(FlightmixError):
-    """The studio cannot start (its address is in use)."""
-
-
-class HttpError(Exception):
+class HttpRefusal(Exception):
     """An answer other than 200, with its JSON body."""
 
     def __init__(self, status: int, body: dict[str, Any]) -> None:
@@ -205,7 +206,7 @@ class Studio:
     def check_host(self, request: Request) -> None:
         """403 unless the request names the studio's own address (DNS rebinding)."""
         if request.headers.get("host", "").lower() not in self.hosts:
-            raise HttpError(
+            raise HttpRefusal(
                 403,
                 {"error": "forbidden: the Host header is not the studio's address "
                  "(open the URL flightmix studio printed)"},
@@ -215,14 +216,14 @@ class Studio:
         """403 unless a POST carries the token and the page's own Origin."""
         given = request.headers.get(TOKEN_HEADER)
         if given is None or not secrets.compare_digest(given.encode(), self.token.encode()):
-            raise HttpError(
+            raise HttpRefusal(
                 403,
                 {"error": "forbidden: missing or wrong X-Flightmix-Token "
                  "(reload the page flightmix studio printed)"},
             )  # fmt: skip
         origin = request.headers.get("origin")
         if origin is None or origin.lower() not in self.origins:
-            raise HttpError(403, {"error": "forbidden: the Origin is not the studio's own page"})
+            raise HttpRefusal(403, {"error": "forbidden: the Origin is not the studio's own page"})
 
     def endpoint(
         self, name: str, *, post: bool, needs_board: bool = False
@@ -239,11 +240,11 @@ class Studio:
                 else:
                     body = dict(request.query_params)
                 if needs_board and self.board is None:
-                    raise HttpError(404, {"error": NO_BOARD})
+                    raise HttpRefusal(404, {"error": NO_BOARD})
                 handler = _handler(name, self.folder, self.board)
                 result = await compute(handler, body, request)
                 return _json(200, _api.finite_object(result))
-            except HttpError as exc:
+            except HttpRefusal as exc:
                 return _json(exc.status, exc.body)
             except FlightmixError as exc:
                 return _json(*_flightmix_error(exc))
@@ -258,7 +259,7 @@ class Studio:
         """``GET /``: the page, with the token."""
         try:
             self.check_host(request)
-        except HttpError as exc:
+        except HttpRefusal as exc:
             return _json(exc.status, exc.body)
         return HTMLResponse(page_html(self.token), headers=HEADERS)
 
@@ -266,7 +267,7 @@ class Studio:
         """``GET /static/NAME``: a file of the page (static/ in the package)."""
         try:
             self.check_host(request)
-        except HttpError as exc:
+        except HttpRefusal as exc:
             return _json(exc.status, exc.body)
         name = request.path_params["name"]
         suffix = Path(name).suffix.lower()
@@ -297,7 +298,7 @@ async def compute(handler: Handler, body: dict[str, Any], request: Request) -> d
     slots = _computing.setdefault(id(loop), asyncio.Semaphore(MAX_COMPUTING))
     async with slots:
         if await request.is_disconnected():
-            raise HttpError(499, {"error": "the page went away"})
+            raise HttpRefusal(499, {"error": "the page went away"})
         done: asyncio.Future[dict[str, Any]] = loop.create_future()
 
         def settle(result: dict[str, Any] | None, error: BaseException | None) -> None:
@@ -349,10 +350,10 @@ async def read_body(request: Request) -> dict[str, Any]:
 
     Raises
     ------
-    HttpError
+    HttpRefusal
         413 over :data:`MAX_BODY_BYTES`; 400 not JSON, or not an object.
     """
-    too_big = HttpError(413, {"error": f"request body over {MAX_BODY_BYTES // 2**20} MB"})
+    too_big = HttpRefusal(413, {"error": f"request body over {MAX_BODY_BYTES // 2**20} MB"})
     length = request.headers.get("content-length")
     if length is not None and length.isdigit() and int(length) > MAX_BODY_BYTES:
         raise too_big
@@ -366,12 +367,12 @@ async def read_body(request: Request) -> dict[str, Any]:
     try:
         data = json.loads(bytes(chunks).decode("utf-8"), parse_constant=_no_constant)
     except (UnicodeDecodeError, ValueError) as exc:
-        raise HttpError(
+        raise HttpRefusal(
             400,
             {"error": f"the body is not JSON: {one_line(str(exc))}", "field": None, "line": None},
         ) from None
     if not isinstance(data, dict):
-        raise HttpError(
+        raise HttpRefusal(
             400, {"error": "the body must be a JSON object", "field": None, "line": None}
         )
     return data
@@ -386,7 +387,7 @@ async def _not_allowed(request: Request, exc: Exception) -> Response:
 
 
 def _no_constant(name: str) -> None:
-    raise ValueError(f"{name} is not a JSON number")
+    raise ValueError(f"{name} is not a JSON number")  # caught below, in read_body
 
 
 def _json(status: int, body: dict[str, Any]) -> Response:
@@ -396,11 +397,11 @@ def _json(status: int, body: dict[str, Any]) -> Response:
 def _flightmix_error(exc: FlightmixError) -> tuple[int, dict[str, Any]]:
     """The status and body of a library error: 403 a path outside DIR, 404 a missing file,
     409 an existing one, else 400 with the field and line."""
-    if isinstance(exc, PathRefusedError):
+    if isinstance(exc, StudioPathError):
         return 403, {"error": one_line(str(exc))}
-    if isinstance(exc, FileMissingError):
+    if isinstance(exc, StudioFileMissingError):
         return 404, {"error": one_line(str(exc))}
-    if isinstance(exc, FileExistsRefusedError):
+    if isinstance(exc, OutputExistsError):
         return 409, {"error": one_line(str(exc)), "exists": True}
     return 400, _api.error_body(exc)
 
@@ -429,7 +430,7 @@ def _save_file(folder: StudioDir, body: dict[str, Any]) -> dict[str, Any]:
     text = _api.text_field(body, "text") or ""
     overwrite = body.get("overwrite", False)
     if not isinstance(overwrite, bool):
-        raise _api.BadRequestError("overwrite: expected true or false")
+        raise StudioRequestError("overwrite: expected true or false")
     path = folder.save(body.get("path"), text, overwrite=overwrite)
     from flightmix.params._loading import load_commands
 
