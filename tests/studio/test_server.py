@@ -134,7 +134,10 @@ def test_save_writes_inside_dir_and_never_overwrites_unasked(
     assert (folder / "mixer.yaml").read_text(encoding="utf-8") == "changed\n"
     assert sorted(p.name for p in folder.iterdir()) == ["a.yaml", "mixer.yaml"]  # no temp left
     not_yaml = post(client, "/api/save", {"path": "run.sh", "text": "x"})
-    assert not_yaml.status_code == 403
+    assert not_yaml.status_code == 403 and not (folder / "run.sh").exists()
+    (folder / "notes.txt").write_text("private", encoding="utf-8")
+    assert client.get("/api/file", params={"path": "notes.txt"}).status_code == 403
+    (folder / "notes.txt").unlink()
     read = client.get("/api/file", params={"path": "mixer.yaml"}).json()
     assert read == {"path": "mixer.yaml", "text": "changed\n", "kind": "other"}
     assert client.get("/api/file", params={"path": "none.yaml"}).status_code == 404

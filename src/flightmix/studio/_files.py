@@ -69,7 +69,9 @@ class StudioDir:
         if ".." in parts:
             raise StudioPathError(f"path {shown!r}: '..' is refused; give a name inside the folder")
         if yaml_only and not relative.lower().endswith(YAML_SUFFIXES):
-            raise StudioPathError(f"path {shown!r}: the studio saves .yaml or .yml files only")
+            raise StudioPathError(
+                f"path {shown!r}: the studio opens and saves .yaml or .yml files only"
+            )
         real_root = self.real
         target = Path(os.path.realpath(real_root / relative))
         if target != real_root and real_root not in target.parents:
@@ -82,11 +84,11 @@ class StudioDir:
         Raises
         ------
         StudioPathError
-            See :meth:`resolve`.
+            See :meth:`resolve` (only ``.yaml``/``.yml`` names).
         StudioFileMissingError
             No such file.
         """
-        path = self.resolve(relative)
+        path = self.resolve(relative, yaml_only=True)
         shown = one_line(str(relative))
         if not path.is_file():
             raise StudioFileMissingError(f"{shown}: no such file")

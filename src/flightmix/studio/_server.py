@@ -272,9 +272,10 @@ class Studio:
         name = request.path_params["name"]
         suffix = Path(name).suffix.lower()
         missing = _json(404, {"error": f"no such file: /static/{one_line(name)}"})
-        if "/" in name or name.startswith(".") or suffix not in CONTENT_TYPES:
+        parts = name.split("/")
+        if any(not p or p.startswith(".") for p in parts) or suffix not in CONTENT_TYPES:
             return missing
-        entry = resources.files("flightmix.studio").joinpath("static", name)
+        entry = resources.files("flightmix.studio").joinpath("static", *parts)
         try:
             data = entry.read_bytes()
         except (FileNotFoundError, NotADirectoryError, IsADirectoryError):
