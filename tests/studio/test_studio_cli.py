@@ -86,6 +86,7 @@ def test_a_port_in_use_is_one_line_exit_2(tmp_path: Path) -> None:
         )  # fmt: skip
     assert done.returncode == 2 and done.stdout == ""
     assert done.stderr.count("\n") == 1 and done.stderr.startswith("flightmix: error: cannot serve")
+    assert "Address already in use" in done.stderr and "another --port" in done.stderr
 
 
 @pytest.mark.parametrize(
@@ -98,6 +99,22 @@ def test_bad_arguments_are_usage_errors(
         main(["studio", *args])
     assert caught.value.code == 2
     assert capsys.readouterr().err.count("\n") == 1
+
+
+@pytest.mark.parametrize(
+    ("args", "words"),
+    [
+        (["--udp", "garbage"], "--udp 'garbage': expected HOST:PORT"),
+        (["--device", "/nonexistent/tty"], "--device /nonexistent/tty: no such serial port"),
+        (["--host", "192.0.2.1"], "cannot serve on 192.0.2.1:0: "),  # not this machine
+    ],
+)
+def test_a_bad_board_or_host_is_one_line_before_serving(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], args: list[str], words: str
+) -> None:
+    assert main(["studio", str(tmp_path), "--port", "0", "--no-browser", *args]) == 2
+    captured = capsys.readouterr()
+    assert captured.out == "" and captured.err.count("\n") == 1 and words in captured.err
 
 
 def test_a_host_beyond_this_machine_is_warned_about(tmp_path: Path) -> None:

@@ -14,13 +14,9 @@ Exit code 2: bad input (no such DIR, the port in use, the studio extra not insta
 from __future__ import annotations
 
 import argparse
-import sys
 from typing import Any
 
 from flightmix.errors import StudioError
-
-#: The hosts that are reachable from this machine only.
-LOCAL_HOSTS = ("127.0.0.1", "localhost", "::1")
 
 
 def _port(text: str) -> int:
@@ -91,22 +87,15 @@ def run(args: argparse.Namespace) -> int:
                 "flightmix studio needs the studio extra: pip install 'flightmix[studio]'"
             ) from None
         raise
-    if args.host.strip("[]").lower() not in LOCAL_HOSTS:
-        _say(
-            f"flightmix: warning: --host {one_line(args.host)}: the studio is reachable from "
-            "the network, by anyone who can reach this address"
-        )
     board = None
+    if args.udp is not None:
+        from flightmix.board import parse_udp_address
+
+        parse_udp_address(args.udp)  # a malformed address before anything is served
+    if args.device is not None and not os.path.exists(args.device):
+        raise StudioError(f"--device {one_line(args.device)}: no such serial port")
     if args.udp is not None or args.device is not None:
         from flightmix.studio import BoardSession
 
         board = BoardSession(udp=args.udp, device=args.device, baud=args.baud)
     return serve(Path(args.dir), args.host.strip("[]"), args.port, not args.no_browser, board)
-
-
-def _say(line: str) -> None:
-    """A line on the real stderr at once (the command line holds stderr until a command ends,
-    and a server does not end)."""
-    stream = sys.__stderr__ or sys.stderr
-    stream.write(line + "\n")
-    stream.flush()

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
+import errno
 import json
 import logging
 import secrets
@@ -83,6 +84,8 @@ HEADERS = {
 }
 #: A handler of the API: the request body (or query) in, the answer out.
 Handler = Callable[[dict[str, Any]], dict[str, Any]]
+#: The hosts reachable from this machine only (any other ``--host`` gets a warning).
+LOCAL_HOSTS = ("127.0.0.1", "localhost", "::1")
 #: The answer of a board endpoint when the studio has no board.
 NO_BOARD = "no board: start flightmix studio with --udp HOST:PORT or --device DEV"
 
@@ -96,12 +99,12 @@ class HttpRefusal(Exception):
         self.body = body
 
 
-def log(line: str) -> None:
-    """One line on the process's real stderr (the command line holds ``sys.stderr`` until a
-    command ends; a server never ends on its own)."""
+def log(line: str, prefix: str = "flightmix studio") -> None:
+    """One line on the process's real stderr, at once (the command line holds ``sys.stderr``
+    until a command ends; a server never ends on its own)."""
     stream = sys.__stderr__ or sys.stderr
     try:
-        stream.write(f"flightmix studio: {one_line(line)}\n")
+        stream.write(f"{prefix}: {one_line(line)}\n")
         stream.flush()
     except (OSError, ValueError):  # pragma: no cover - stderr closed
         pass
@@ -499,10 +502,15 @@ def serve(
     try:
         sock = bind(host, port)
     except OSError as exc:
+        advice = ""
+        if exc.errno == errno.EADDRINUSE:
+            advice = " (another program uses it: give another --port, or --port 0 for a free one)"
         raise StudioError(
-            f"cannot serve on {host}:{port}: {exc.strerror or exc} (another program uses it? "
-            "give another --port, or --port 0 for a free one)"
+            f"cannot serve on {one_line(host)}:{port}: {exc.strerror or exc}{advice}"
         ) from None
+    if host.lower() not in LOCAL_HOSTS:
+        log(f"warning: --host {host}: the studio is reachable from the network, by anyone "
+            "who can reach this address", prefix="flightmix")  # fmt: skip
     real_port = int(sock.getsockname()[1])
     url = url_of(host, real_port)
     token = secrets.token_urlsafe(32)
