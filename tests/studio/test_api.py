@@ -195,7 +195,9 @@ def test_the_airframe_layout_is_the_top_view() -> None:
     answer = _api.airframe({"airframe": EXAMPLES["quadplane"]})
     layout = answer["layout"]
     assert [r["output"] for r in layout["rotors"]] == [0, 1, 2, 3, 8]
-    assert layout["rotors"][0]["name"] == "lift_fr"
+    assert layout["rotors"][0]["name"] == layout["rotors"][0]["label"] == "lift_fr"
+    hex_rotor = _api.airframe({"airframe": HEX_X})["layout"]["rotors"][0]
+    assert (hex_rotor["name"], hex_rotor["label"]) == ("rotor 1", "rotor0")
     assert [s["name"] for s in layout["surfaces"]] == ["aileron", "elevator", "rudder"]
     assert layout["span_m"] > 0.35 and layout["cg"] == [0.0, 0.0]
     assert answer["airframe"]["name"] == "quadplane"

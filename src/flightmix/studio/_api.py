@@ -242,7 +242,8 @@ def airframe(body: Mapping[str, Any]) -> dict[str, Any]:
 
 
 def layout(af: Airframe) -> dict[str, Any]:
-    """What the top view draws: each rotor (output, name, position, radius, spin, axis), each
+    """What the top view draws: each rotor (output, name, position, radius, spin, axis; ``label``
+    is the name the commands give it: the design report, ``sim``'s outputs, ``authority``), each
     surface, the CG, and the half-span (metres: the largest |x| or |y| plus a radius)."""
     rotors = []
     span = 0.0
@@ -255,6 +256,7 @@ def layout(af: Airframe) -> dict[str, Any]:
             {
                 "output": r.output,
                 "name": r.name or f"rotor {i + 1}",
+                "label": r.name or f"rotor{i}",
                 "x_m": x,
                 "y_m": y,
                 "z_m": z,
