@@ -140,3 +140,18 @@ def test_without_the_studio_extra_one_line_says_how_to_install_it(
         "flightmix: error: flightmix studio needs the studio extra: "
         "pip install 'flightmix[studio]'\n"
     )
+
+
+def test_without_a_display_the_studio_says_to_open_the_address(tmp_path: Path) -> None:
+    if not sys.platform.startswith("linux"):
+        pytest.skip("the display check is Linux's")
+    env = {k: v for k, v in ENV.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "flightmix", "studio", str(tmp_path), "--port", "0"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
+    )  # fmt: skip
+    assert proc.stdout is not None
+    url = proc.stdout.readline().removeprefix("flightmix studio: ").strip()
+    code, err = stop(proc, signal.SIGTERM)
+    assert code == 0
+    assert err == f"flightmix: note: no display to open a browser on; open {url} in one\n"

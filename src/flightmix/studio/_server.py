@@ -529,9 +529,7 @@ def serve(
             await super().startup(sockets)
             print(f"flightmix studio: {url}", flush=True)
             if open_browser:
-                import webbrowser
-
-                webbrowser.open(url)
+                open_in_browser(url)
 
     server = StudioServer(config)
     quiet_uvicorn()
@@ -547,6 +545,20 @@ def serve(
         if board_target is not None:
             board_target.close()
     return EXIT_OK if server.started else EXIT_BAD_INPUT
+
+
+def open_in_browser(url: str) -> None:
+    """Open ``url`` in the user's browser, on a thread of its own (a browser that runs in the
+    terminal would otherwise hold the server); on a Linux without a display, say so instead."""
+    import os
+    import webbrowser
+
+    graphical = os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")
+    if sys.platform.startswith("linux") and not graphical:
+        log(f"note: no display to open a browser on; open {url} in one", prefix="flightmix")
+        return
+    threading.Thread(target=webbrowser.open, args=(url,), name="flightmix-browser",
+                     daemon=True).start()  # fmt: skip
 
 
 def _ignore_signal(signum: int, frame: object) -> None:
