@@ -120,6 +120,13 @@ def test_authority_of_hex_x_and_what_each_motor_failure_leaves() -> None:
     assert all(f["controllable"] is False and f["verdict"] for f in failures)
 
 
+def test_authority_of_a_parameter_file(hex_design: dict[str, object]) -> None:
+    answer = _api.authority({"params": hex_design["params"]})
+    assert answer["target"] == "params.yaml" and len(answer["failures"]) == 6
+    with pytest.raises(StudioRequestError, match="airframe: missing"):
+        _api.authority({})
+
+
 def test_hover_on_quad_x_flies_with_a_short_trace(quad_params: str) -> None:
     answer = _api.sim({"params": quad_params, "airframe": QUAD_X, "scenario": "hover",
                        "duration_s": 3})  # fmt: skip

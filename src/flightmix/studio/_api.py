@@ -439,29 +439,21 @@ def authority(body: Mapping[str, Any]) -> dict[str, Any]:
 
 
 def _failures(vehicle: Any, mixer: Any, fz: float) -> list[dict[str, Any]]:
-    """Hover after each motor's failure alone: one entry per motor output."""
+    """Hover after each motor's failure alone: one entry per output the mixer drives as a
+    motor."""
     from flightmix.analysis import analyse
+    from flightmix.firmware import OutputType
 
-    motors = [o for o in _motor_outputs(mixer)]
+    table = mixer.primary
+    motors = [] if table is None else [
+        k for k, kind in enumerate(table.output_types) if kind == OutputType.MOTOR
+    ]  # fmt: skip
     out = []
     for k in motors:
         hover = analyse(vehicle, mixer, fz, failed=[k], strategies=("optimal",)).hover
         out.append({"output": k, "controllable": hover.controllable,
                     "feasible": hover.feasible, "verdict": hover.verdict()})  # fmt: skip
     return out
-
-
-def _motor_outputs(mixer: Any) -> list[int]:
-    """The outputs the primary mixer drives as motors."""
-    table = mixer.primary
-    if table is None:
-        return []
-    return [k for k, kind in enumerate(table.output_types) if _is_motor(kind)]
-
-
-def _is_motor(kind: object) -> bool:
-    name = getattr(kind, "name", kind)
-    return str(name).lower() in ("m", "motor", "2")
 
 
 # -- sim ---------------------------------------------------------------------------------------
