@@ -226,3 +226,23 @@ def test_the_board_panel_pulls_diffs_and_pushes_with_read_back(folder: Path) -> 
         refused = post(client, "/api/board/push", {"params": wrong})
         assert refused.status_code == 400 and "flightmix check finds" in refused.json()["error"]
         assert emu.get("PRIMARY_MIXER") == 11
+
+
+def test_the_files_of_dir_are_listed_with_their_kind(client: TestClient, folder: Path) -> None:
+    (folder / "p.yaml").write_text("- {name: PRIMARY_MIXER, type: 6, value: 2}\n", encoding="utf-8")
+    (folder / "s.yml").write_text("# a flight\nduration_s: 5\nevents: []\n", encoding="utf-8")
+    (folder / "o.yaml").write_text("hello: 1\n", encoding="utf-8")
+    (folder / ".hidden.yaml").write_text("x: 1\n", encoding="utf-8")
+    (folder / "notes.txt").write_text("x", encoding="utf-8")
+    (folder / "sub").mkdir()
+    (folder / "sub" / "q.yaml").write_text("flightmix_airframe: 1\n", encoding="utf-8")
+    files = client.get("/api/examples").json()["files"]
+    assert files == [
+        {"path": "a.yaml", "kind": "airframe"},
+        {"path": "o.yaml", "kind": "other"},
+        {"path": "p.yaml", "kind": "params"},
+        {"path": "s.yml", "kind": "scenario"},
+        {"path": "sub/q.yaml", "kind": "airframe"},
+    ]
+    opened = client.get("/api/file", params={"path": "sub/q.yaml"}).json()
+    assert opened == {"path": "sub/q.yaml", "text": "flightmix_airframe: 1\n", "kind": "airframe"}
