@@ -52,6 +52,7 @@ def test_the_page_carries_the_token_and_the_api_answers(client: TestClient) -> N
     assert f'<meta name="flightmix-token" content="{TOKEN}">' in page.text
     assert "__FLIGHTMIX_TOKEN__" not in page.text
     assert page.headers["x-frame-options"] == "DENY"
+    assert "script-src 'self'" in page.headers["content-security-policy"]
     examples = client.get("/api/examples").json()
     assert "hex_x" in [a["name"] for a in examples["airframes"]]
     assert examples["files"] == [{"path": "a.yaml", "kind": "airframe"}]

@@ -82,6 +82,13 @@ HEADERS = {
     "Referrer-Policy": "no-referrer",
     "Cache-Control": "no-store",
 }
+#: The page's own headers: it loads nothing but /static/* and talks only to /api/*.
+PAGE_HEADERS = {
+    "Content-Security-Policy": (
+        "default-src 'self'; img-src 'self' data:; style-src 'self'; script-src 'self'; "
+        "connect-src 'self'; frame-ancestors 'none'; base-uri 'none'; form-action 'self'"
+    ),
+}
 #: A handler of the API: the request body (or query) in, the answer out.
 Handler = Callable[[dict[str, Any]], dict[str, Any]]
 #: The hosts reachable from this machine only (any other ``--host`` gets a warning).
@@ -264,7 +271,7 @@ class Studio:
             self.check_host(request)
         except HttpRefusal as exc:
             return _json(exc.status, exc.body)
-        return HTMLResponse(page_html(self.token), headers=HEADERS)
+        return HTMLResponse(page_html(self.token), headers={**HEADERS, **PAGE_HEADERS})
 
     async def static(self, request: Request) -> Response:
         """``GET /static/NAME``: a file of the page (static/ in the package)."""
