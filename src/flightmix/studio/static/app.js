@@ -1,0 +1,1171 @@
+// flightmix studio: the page. Vanilla JavaScript (ES2020), no build step, no network but the
+// studio's own server (docs/studio.md). The page keeps two things: the airframe being edited (a
+// plain object, sent as JSON text, which is YAML) and the parameter file of the Mixer panel (the
+// mixer the user would load on the board). Editing the airframe re-draws the top view and re-runs
+// check and authority (debounced, stale requests aborted); only "Design mixer" changes the mixer.
+"use strict";
+
+(() => {
+  const TOKEN = document.querySelector('meta[name="flightmix-token"]').content;
+  const LIVE_DELAY_MS = 300;
+  const INPUTS = ["Fx", "Fy", "Fz", "Qx", "Qy", "Qz"];
+  const SVG_NS = "http://www.w3.org/2000/svg";
+  const TYPE_LETTERS = { motor: "M", servo: "S", aux: "A", gpio: "G" };
+
+  /** Everything the page holds. */
+  const state = {
+    airframe: null, // the airframe object being edited
+    params: null, // the Mixer panel's parameter file text
+    paramsName: "params", // a stem for the save path
+    examples: null, // the /api/examples answer
+    liveTimer: 0,
+    liveControllers: [], // AbortControllers of the running live requests
+    liveSeq: 0, // the newest live round; older answers are dropped
+    designController: null,
+    flyController: null,
+  };
+
+  const $ = (id) => document.getElementById(id);
+
+  // ---------------------------------------------------------------- HTTP
+
+  /** A JSON request to the studio; resolves to {ok, status, data}, rejects only when aborted
+   * or on a network failure. */
+  async function api(path, body, signal) {
+    const init = { method: body === undefined ? "GET" : "POST", signal, headers: {} };
+    if (body !== undefined) {
+      init.headers["Content-Type"] = "application/json";
+      init.headers["X-Flightmix-Token"] = TOKEN;
+      init.body = JSON.stringify(body);
+    }
+    const res = await fetch(path, init);
+    let data = null;
+    try {
+      data = await res.json();
+    } catch (_) {
+      data = { error: `HTTP ${res.status}: not a JSON answer` };
+    }
+    return { ok: res.ok, status: res.status, data: data || {} };
+  }
+
+  const isAbort = (e) => e && e.name === "AbortError";
+
+  function setStatus(text, kind) {
+    const el = $("status");
+    el.textContent = text;
+    el.className = kind || "";
+  }
+
+  function busy(panelId, on) {
+    const el = $(panelId);
+    el.setAttribute("aria-busy", on ? "true" : "false");
+    el.classList.toggle("busy", on);
+  }
+
+  function errorText(data) {
+    const where = data.line ? `line ${data.line}: ` : "";
+    return where + (data.error || "unknown error");
+  }
+
+  // ---------------------------------------------------------------- small DOM helpers
+
+  function el(tag, attrs, ...children) {
+    const node = document.createElement(tag);
+    for (const [k, v] of Object.entries(attrs || {})) {
+      if (v === null || v === undefined || v === false) continue;
+      if (k === "text") node.textContent = v;
+      else if (k === "class") node.className = v;
+      else node.setAttribute(k, v === true ? "" : String(v));
+    }
+    for (const child of children) {
+      if (child !== null && child !== undefined) node.append(child);
+    }
+    return node;
+  }
+
+  function svg(tag, attrs, text) {
+    const node = document.createElementNS(SVG_NS, tag);
+    for (const [k, v] of Object.entries(attrs || {})) node.setAttribute(k, String(v));
+    if (text !== undefined) node.textContent = text;
+    return node;
+  }
+
+  /** A number for a table: 5 significant digits, the full value in the tooltip. */
+  function fmt(v, digits = 5) {
+    if (v === null || v === undefined) return "–";
+    if (typeof v !== "number") return String(v);
+    if (v === 0) return "0";
+    const a = Math.abs(v);
+    if (a >= 1e-3 && a < 1e7) return String(Number(v.toPrecision(digits)));
+    return v.toExponential(digits - 1);
+  }
+
+  function numCell(v, digits) {
+    return el("td", { class: "num", title: v === null || v === undefined ? null : String(v), text: fmt(v, digits) });
+  }
+
+  // ---------------------------------------------------------------- the airframe object
+
+  const clone = (o) => JSON.parse(JSON.stringify(o));
+  const airframeText = () => JSON.stringify(state.airframe, null, 1);
+
+  /** The keys the form edits; the rest are edited as JSON in "other fields". */
+  const FORM_KEYS = ["name", "mass_kg", "battery_max_v", "air_density", "propeller", "motor", "rotors", "surfaces"];
+
+  function getPath(obj, dotted) {
+    return dotted.split(".").reduce((o, k) => (o && typeof o === "object" ? o[k] : undefined), obj);
+  }
+
+  function setPath(obj, dotted, value) {
+    const keys = dotted.split(".");
+    let o = obj;
+    for (const k of keys.slice(0, -1)) {
+      if (!o[k] || typeof o[k] !== "object") o[k] = {};
+      o = o[k];
+    }
+    const last = keys[keys.length - 1];
+    if (value === undefined) delete o[last];
+    else o[last] = value;
+  }
+
+  /** A number input's value: a number, or undefined when empty (the key is then left out, and
+   * the server names a required one). */
+  function readNumber(input) {
+    if (input.value.trim() === "") return undefined;
+    const v = Number(input.value);
+    return Number.isFinite(v) ? v : input.value;
+  }
+
+  function emptyFrame() {
+    return {
+      flightmix_airframe: 1,
+      name: "new-frame",
+      mass_kg: 1.5,
+      battery_max_v: 16.8,
+      propeller: { diameter_in: 10, ct: 0.11, cq: 0.0072 },
+      motor: { resistance_ohm: 0.12, kv_rpm_per_v: 920, no_load_current_a: 0.5 },
+      rotors: [],
+      inertia_kg_m2: [0.02, 0.02, 0.04],
+      motor_time_constant_s: 0.03,
+    };
+  }
+
+  // ---------------------------------------------------------------- the airframe form
+
+  function renderForm() {
+    const a = state.airframe || {};
+    const form = $("airframe-form");
+    // propeller and motor: the alternative spellings of the format, when the file uses them
+    swapKey(form, "propeller.diameter_in", "propeller.diameter_m", getPath(a, "propeller.diameter_m") !== undefined, "diameter (m)", "diameter (in)");
+    swapKey(form, "motor.kv_rpm_per_v", "motor.kv_v_s_per_rad", getPath(a, "motor.kv_v_s_per_rad") !== undefined, "K<sub>V</sub> (V s/rad)", "K<sub>V</sub> (rpm/V)");
+    for (const input of form.querySelectorAll("fieldset.grid input[data-key]")) {
+      const v = getPath(a, input.dataset.key);
+      input.value = v === undefined || v === null ? "" : String(v);
+    }
+    renderRotors();
+    renderSurfaces();
+    const other = {};
+    for (const [k, v] of Object.entries(a)) if (!FORM_KEYS.includes(k)) other[k] = v;
+    $("other-fields").value = JSON.stringify(other, null, 1);
+    clearFieldErrors();
+  }
+
+  function swapKey(form, keyA, keyB, useB, labelB, labelA) {
+    const input = form.querySelector(`input[data-key="${keyA}"], input[data-key="${keyB}"]`);
+    const key = useB ? keyB : keyA;
+    if (input.dataset.key === key) return;
+    input.dataset.key = key;
+    input.dataset.field = key;
+    input.parentElement.querySelector("span").innerHTML = useB ? labelB : labelA;
+  }
+
+  function rotorPositionMode(r) {
+    return Array.isArray(r.position_m) ? "xyz" : "arm";
+  }
+
+  function tiltDeg(axis) {
+    if (!Array.isArray(axis) || axis.length !== 3) return 0;
+    const n = Math.hypot(axis[0], axis[1], axis[2]);
+    if (!(n > 0)) return null;
+    return (Math.acos(Math.max(-1, Math.min(1, -axis[2] / n))) * 180) / Math.PI;
+  }
+
+  function numberInput(field, value, label, onInput, extra) {
+    const input = el("input", Object.assign({ type: "number", step: "any", "data-field": field, "aria-label": label }, extra || {}));
+    input.value = value === undefined || value === null ? "" : String(value);
+    input.addEventListener("input", () => onInput(readNumber(input)));
+    return input;
+  }
+
+  function renderRotors() {
+    const body = $("rotor-rows");
+    body.replaceChildren();
+    const rotors = state.airframe.rotors || [];
+    rotors.forEach((r, i) => body.append(rotorRow(r, i)));
+  }
+
+  function rotorRow(r, i) {
+    const f = `rotors[${i}]`;
+    const who = () => `rotor ${i + 1} (output ${r.output})`;
+    const row = el("tr", { "data-field": f });
+    const changed = () => {
+      scheduleLive();
+    };
+
+    const out = numberInput(`${f}.output`, r.output, `output of rotor ${i + 1}`, (v) => {
+      r.output = v;
+      spin.setAttribute("data-testid", `rotor-spin-${v}`);
+      changed();
+    }, { min: 0, max: 9, step: 1 });
+
+    const mode = el("select", { "data-field": `${f}.position`, "aria-label": `position form of ${who()}` },
+      el("option", { value: "arm", text: "arm / angle" }), el("option", { value: "xyz", text: "x / y / z" }));
+    mode.value = rotorPositionMode(r);
+    mode.addEventListener("change", () => {
+      convertPosition(r, mode.value);
+      row.replaceWith(rotorRow(r, i));
+      changed();
+    });
+
+    const cells = [];
+    if (mode.value === "arm") {
+      cells.push(numberInput(`${f}.arm_m`, r.arm_m, `arm (m) of ${who()}`, (v) => { setOrDelete(r, "arm_m", v); changed(); }));
+      cells.push(numberInput(`${f}.angle_deg`, r.angle_deg, `angle (degrees from the nose) of ${who()}`, (v) => { setOrDelete(r, "angle_deg", v); changed(); }));
+      cells.push(numberInput(`${f}.z_m`, r.z_m, `z (m, down) of ${who()}`, (v) => { setOrDelete(r, "z_m", v); changed(); }, { placeholder: "0" }));
+    } else {
+      const names = ["x (m, forward)", "y (m, right)", "z (m, down)"];
+      for (let k = 0; k < 3; k++) {
+        cells.push(numberInput(`${f}.position_m`, r.position_m[k], `${names[k]} of ${who()}`, (v) => { r.position_m[k] = v === undefined ? 0 : v; changed(); }));
+      }
+    }
+
+    const tilt = el("td", { class: "num tilt" });
+    const showTilt = () => {
+      const t = tiltDeg(r.axis);
+      tilt.textContent = t === null ? "–" : `${fmt(t, 3)}°`;
+    };
+    const axisInputs = [];
+    const axisDefault = [0, 0, -1];
+    for (let k = 0; k < 3; k++) {
+      const value = Array.isArray(r.axis) ? r.axis[k] : undefined;
+      axisInputs.push(numberInput(`${f}.axis`, value, `thrust axis ${"xyz"[k]} of ${who()}`, () => {
+        const vals = axisInputs.map((inp) => readNumber(inp));
+        if (vals.every((v) => v === undefined)) delete r.axis;
+        else r.axis = vals.map((v, j) => (v === undefined ? axisDefault[j] : v));
+        showTilt();
+        changed();
+      }, { placeholder: String(axisDefault[k]) }));
+    }
+    showTilt();
+
+    const spin = el("select", { "data-testid": `rotor-spin-${r.output}`, "data-field": `${f}.spin`, "aria-label": `spin of ${who()}, seen from above` },
+      el("option", { value: "CCW", text: "CCW" }), el("option", { value: "CW", text: "CW" }));
+    spin.value = String(r.spin || "CCW").toUpperCase();
+    spin.addEventListener("change", () => {
+      r.spin = spin.value;
+      changed();
+    });
+
+    const name = el("input", { type: "text", "data-field": `${f}.name`, "aria-label": `name of ${who()}`, placeholder: `rotor${r.output}` });
+    name.value = r.name || "";
+    name.addEventListener("input", () => { setOrDelete(r, "name", name.value || undefined); changed(); });
+
+    const remove = el("button", { type: "button", class: "remove", "aria-label": `remove ${who()}`, text: "✕" });
+    remove.addEventListener("click", () => {
+      state.airframe.rotors.splice(i, 1);
+      renderRotors();
+      changed();
+    });
+
+    row.append(
+      el("td", {}, out), el("td", {}, mode),
+      ...cells.map((c) => el("td", {}, c)),
+      ...axisInputs.map((c) => el("td", {}, c)),
+      tilt, el("td", {}, spin), el("td", {}, name), el("td", {}, remove),
+    );
+    return row;
+  }
+
+  function setOrDelete(obj, key, value) {
+    if (value === undefined) delete obj[key];
+    else obj[key] = value;
+  }
+
+  /** Switch a rotor between arm/angle and x/y/z, keeping where it is. */
+  function convertPosition(r, mode) {
+    if (mode === "xyz" && !Array.isArray(r.position_m)) {
+      const arm = Number(r.arm_m) || 0;
+      const ang = ((Number(r.angle_deg) || 0) * Math.PI) / 180;
+      r.position_m = [round6(arm * Math.cos(ang)), round6(arm * Math.sin(ang)), Number(r.z_m) || 0];
+      delete r.arm_m; delete r.angle_deg; delete r.z_m;
+    } else if (mode === "arm" && Array.isArray(r.position_m)) {
+      const [x, y, z] = r.position_m.map((v) => Number(v) || 0);
+      r.arm_m = round6(Math.hypot(x, y));
+      let ang = (Math.atan2(y, x) * 180) / Math.PI;
+      if (ang < 0) ang += 360;
+      r.angle_deg = round6(ang);
+      if (z) r.z_m = z;
+      delete r.position_m;
+    }
+  }
+
+  const round6 = (v) => Math.round(v * 1e6) / 1e6;
+
+  function usedOutputs() {
+    const used = new Set();
+    for (const r of state.airframe.rotors || []) used.add(Number(r.output));
+    for (const s of state.airframe.surfaces || []) used.add(Number(s.output));
+    return used;
+  }
+
+  function freeOutput() {
+    const used = usedOutputs();
+    for (let k = 0; k < 10; k++) if (!used.has(k)) return k;
+    return 9;
+  }
+
+  function addRotor() {
+    const rotors = (state.airframe.rotors = state.airframe.rotors || []);
+    const last = rotors[rotors.length - 1];
+    const arm = last && last.arm_m !== undefined ? last.arm_m : 0.25;
+    const angle = last && last.angle_deg !== undefined ? (Number(last.angle_deg) + 90) % 360 : 45;
+    const spin = last && String(last.spin).toUpperCase() === "CCW" ? "CW" : "CCW";
+    rotors.push({ output: freeOutput(), arm_m: arm, angle_deg: angle, spin });
+    renderRotors();
+    scheduleLive();
+    const rows = $("rotor-rows").rows;
+    rows[rows.length - 1].querySelector("input").focus();
+  }
+
+  function renderSurfaces() {
+    const body = $("surface-rows");
+    body.replaceChildren();
+    (state.airframe.surfaces || []).forEach((s, i) => body.append(surfaceRow(s, i)));
+  }
+
+  function surfaceRow(s, i) {
+    const f = `surfaces[${i}]`;
+    const who = () => `surface ${i + 1} (output ${s.output})`;
+    const row = el("tr", { "data-field": f });
+    const out = numberInput(`${f}.output`, s.output, `output of surface ${i + 1}`, (v) => { s.output = v; scheduleLive(); }, { min: 0, max: 9, step: 1 });
+    const name = el("input", { type: "text", "data-field": `${f}.name`, "aria-label": `name of ${who()}` });
+    name.value = s.name || "";
+    name.addEventListener("input", () => { s.name = name.value; scheduleLive(); });
+    const vec = (key, names) => names.map((n, k) => numberInput(`${f}.${key}`, Array.isArray(s[key]) ? s[key][k] : undefined, `${n} per unit of ${who()}`, (v) => {
+      const cur = Array.isArray(s[key]) ? s[key] : [0, 0, 0];
+      cur[k] = v === undefined ? 0 : v;
+      s[key] = cur;
+      scheduleLive();
+    }, { placeholder: "0" }));
+    const remove = el("button", { type: "button", class: "remove", "aria-label": `remove ${who()}`, text: "✕" });
+    remove.addEventListener("click", () => {
+      state.airframe.surfaces.splice(i, 1);
+      if (!state.airframe.surfaces.length) delete state.airframe.surfaces;
+      renderSurfaces();
+      scheduleLive();
+    });
+    row.append(el("td", {}, out), el("td", {}, name),
+      ...vec("torque_per_unit", ["Qx (N m)", "Qy (N m)", "Qz (N m)"]).map((c) => el("td", {}, c)),
+      ...vec("force_per_unit", ["Fx (N)", "Fy (N)", "Fz (N)"]).map((c) => el("td", {}, c)),
+      el("td", {}, remove));
+    return row;
+  }
+
+  function addSurface() {
+    const surfaces = (state.airframe.surfaces = state.airframe.surfaces || []);
+    surfaces.push({ name: `surface${surfaces.length + 1}`, output: freeOutput(), torque_per_unit: [0, 0, 0] });
+    renderSurfaces();
+    scheduleLive();
+    const rows = $("surface-rows").rows;
+    rows[rows.length - 1].querySelector("input").focus();
+  }
+
+  function wireForm() {
+    for (const input of $("airframe-form").querySelectorAll("fieldset.grid input[data-key]")) {
+      input.addEventListener("input", () => {
+        if (!state.airframe) return;
+        const v = input.type === "number" ? readNumber(input) : input.value || undefined;
+        setPath(state.airframe, input.dataset.key, v);
+        scheduleLive();
+      });
+    }
+    $("other-fields").addEventListener("input", () => {
+      if (!state.airframe) return;
+      let other;
+      try {
+        other = JSON.parse($("other-fields").value || "{}");
+        if (!other || typeof other !== "object" || Array.isArray(other)) throw new Error("not an object");
+      } catch (e) {
+        showFieldError({ error: `other fields: not a JSON object (${e.message})`, field: "other" });
+        return;
+      }
+      for (const k of Object.keys(state.airframe)) if (!FORM_KEYS.includes(k)) delete state.airframe[k];
+      for (const [k, v] of Object.entries(other)) if (!FORM_KEYS.includes(k)) state.airframe[k] = v;
+      scheduleLive();
+    });
+    $("add-rotor").addEventListener("click", () => state.airframe && addRotor());
+    $("add-surface").addEventListener("click", () => state.airframe && addSurface());
+  }
+
+  // ---------------------------------------------------------------- field errors
+
+  function clearFieldErrors() {
+    for (const node of document.querySelectorAll("[aria-invalid='true']")) {
+      node.removeAttribute("aria-invalid");
+      node.removeAttribute("title");
+    }
+    for (const node of document.querySelectorAll(".at-field")) node.remove();
+    $("airframe-error").hidden = true;
+    $("airframe-error").textContent = "";
+  }
+
+  /** Mark the form element the error's "field" names (rotors[2].spin, mass_kg, ...); a field
+   * the form has no element for is tried without its last part (rotors[2].spin -> rotors[2]). */
+  function showFieldError(data) {
+    clearFieldErrors();
+    const message = errorText(data);
+    let field = data.field || "";
+    let targets = [];
+    while (field) {
+      targets = [...document.querySelectorAll(`#airframe-form [data-field="${CSS.escape(field)}"]`)];
+      if (targets.length) break;
+      const cut = Math.max(field.lastIndexOf("."), field.lastIndexOf("["));
+      field = cut > 0 ? field.slice(0, cut) : "";
+    }
+    const box = $("airframe-error");
+    box.hidden = false;
+    if (targets.length) {
+      for (const t of targets) {
+        t.setAttribute("aria-invalid", "true");
+        t.setAttribute("title", message);
+      }
+      const first = targets[0];
+      const note = el("span", { class: "at-field field-error", "data-testid": "field-error", role: "alert", text: message });
+      if (first.tagName === "TR") {
+        const cell = el("td", { colspan: first.cells.length, class: "at-field" }, note);
+        first.after(el("tr", { class: "at-field" }, cell));
+      } else if (first.tagName === "TABLE" || first.tagName === "TEXTAREA") {
+        first.after(note);
+      } else {
+        (first.closest("td") || first.parentElement).append(note);
+      }
+      box.textContent = `airframe: ${message} (marked at the field)`;
+    } else {
+      box.textContent = `airframe: ${message}`;
+    }
+    setStatus(`airframe error: ${message}`, "error");
+  }
+
+  // ---------------------------------------------------------------- live: layout, check, authority
+
+  function scheduleLive() {
+    clearTimeout(state.liveTimer);
+    for (const c of state.liveControllers) c.abort();
+    state.liveControllers = [];
+    state.liveTimer = setTimeout(runLive, LIVE_DELAY_MS);
+  }
+
+  function liveController() {
+    const c = new AbortController();
+    state.liveControllers.push(c);
+    return c;
+  }
+
+  async function runLive() {
+    if (!state.airframe) return;
+    const seq = ++state.liveSeq;
+    const stale = () => seq !== state.liveSeq;
+    const text = airframeText();
+    busy("layout-panel", true);
+    let res;
+    try {
+      res = await api("/api/airframe", { airframe: text }, liveController().signal);
+    } catch (e) {
+      if (!isAbort(e)) setStatus(`the studio does not answer: ${e.message}`, "error");
+      return;
+    } finally {
+      if (!stale()) busy("layout-panel", false);
+    }
+    if (stale()) return;
+    if (!res.ok) {
+      showFieldError(res.data);
+      $("findings").replaceChildren();
+      $("check-summary").textContent = "the airframe has an error: fix it first (see the Airframe panel)";
+      return;
+    }
+    clearFieldErrors();
+    setStatus("airframe ok", "ok");
+    drawLayout(res.data.layout, res.data.warnings || []);
+    runCheck(seq, text);
+    runAuthority(seq, text);
+  }
+
+  async function runCheck(seq, text) {
+    if (state.params === null) {
+      $("findings").replaceChildren();
+      $("check-summary").textContent = "no mixer yet: press Design mixer (or pick an example)";
+      return;
+    }
+    busy("check-panel", true);
+    try {
+      const res = await api("/api/check", { params: state.params, airframe: text }, liveController().signal);
+      if (seq !== state.liveSeq) return;
+      if (res.ok) showFindings(res.data);
+      else $("check-summary").textContent = `check: ${errorText(res.data)}`;
+    } catch (e) {
+      if (!isAbort(e)) $("check-summary").textContent = `check: ${e.message}`;
+    } finally {
+      if (seq === state.liveSeq) busy("check-panel", false);
+    }
+  }
+
+  async function runAuthority(seq, text) {
+    busy("authority-panel", true);
+    try {
+      const res = await api("/api/authority", { airframe: text }, liveController().signal);
+      if (seq !== state.liveSeq) return;
+      if (res.ok) showAuthority(res.data);
+      else $("authority-view").replaceChildren(el("p", { class: "error", text: `authority: ${errorText(res.data)}` }));
+    } catch (e) {
+      if (!isAbort(e)) $("authority-view").replaceChildren(el("p", { class: "error", text: `authority: ${e.message}` }));
+    } finally {
+      if (seq === state.liveSeq) busy("authority-panel", false);
+    }
+  }
+
+  // ---------------------------------------------------------------- top view
+
+  /** The top view: nose up (x forward = up), y right = right, seen from above. */
+  function drawLayout(layout, warnings) {
+    const view = $("layout-view");
+    const title = view.querySelector("title");
+    view.replaceChildren(title);
+    const rotors = layout.rotors || [];
+    const span = Math.max(Number(layout.span_m) || 0, 0.05);
+    const half = span * 1.25;
+    view.setAttribute("viewBox", `${-half} ${-half * 1.12} ${2 * half} ${2 * half * 1.12}`);
+    const px = (ym) => ym; // screen x = body y (right)
+    const py = (xm) => -xm; // screen y = -body x (nose up)
+    const stroke = half / 150;
+    const fontSize = half / 14;
+    // axes: the centre lines, the nose arrow, the y arrow
+    view.append(svg("line", { x1: 0, y1: half * 0.95, x2: 0, y2: -half * 0.9, class: "axis", "stroke-width": stroke }));
+    view.append(svg("line", { x1: -half * 0.95, y1: 0, x2: half * 0.9, y2: 0, class: "axis", "stroke-width": stroke }));
+    view.append(svg("path", { d: arrowHead(0, -half * 1.02, 0, -1, half / 25), class: "axis-head" }));
+    view.append(svg("path", { d: arrowHead(half * 0.98, 0, 1, 0, half / 25), class: "axis-head" }));
+    view.append(svg("text", { x: half / 40, y: -half * 0.98, "font-size": fontSize, class: "axis-label" }, "x: nose"));
+    view.append(svg("text", { x: half * 0.98, y: half * 1.05, "font-size": fontSize, class: "axis-label", "text-anchor": "end", "dominant-baseline": "central" }, "y: right →"));
+    // arms
+    for (const r of rotors) {
+      view.append(svg("line", { x1: px(layout.cg ? layout.cg[1] : 0), y1: py(layout.cg ? layout.cg[0] : 0), x2: px(r.y_m), y2: py(r.x_m), class: "arm", "stroke-width": stroke * 3 }));
+    }
+    // rotors
+    for (const r of rotors) {
+      const cx = px(r.x_m === undefined ? 0 : r.y_m);
+      const cy = py(r.x_m);
+      const rad = Math.max(Number(r.radius_m) || 0.05, span / 60);
+      const spin = String(r.spin || "").toUpperCase();
+      const g = svg("g", { class: `rotor ${spin.toLowerCase()}`, "data-output": r.output, "data-spin": spin });
+      const axis = Array.isArray(r.axis) ? r.axis : [0, 0, -1];
+      const edgeOn = Math.abs(axis[2]) < 0.5;
+      g.append(svg("title", {}, `${r.name || "rotor"}: output ${r.output}, ${spin} seen from above, at x ${fmt(r.x_m, 3)} m, y ${fmt(r.y_m, 3)} m`));
+      g.append(svg("circle", { cx, cy, r: rad, class: edgeOn ? "disc edge-on" : "disc", "stroke-width": stroke * 1.5 }));
+      if (spin === "CCW" || spin === "CW") {
+        // an arc of 3/4 turn with its head: counter-clockwise on the screen is CCW from above
+        const ar = rad * 0.72;
+        const ccw = spin === "CCW";
+        const a0 = ccw ? -Math.PI / 4 : Math.PI + Math.PI / 4; // screen angles
+        const a1 = ccw ? a0 - 1.5 * Math.PI : a0 + 1.5 * Math.PI;
+        const p0 = [cx + ar * Math.cos(a0), cy + ar * Math.sin(a0)];
+        const p1 = [cx + ar * Math.cos(a1), cy + ar * Math.sin(a1)];
+        const sweep = ccw ? 0 : 1;
+        g.append(svg("path", { d: `M ${p0[0]} ${p0[1]} A ${ar} ${ar} 0 1 ${sweep} ${p1[0]} ${p1[1]}`, class: "spin-arc", "stroke-width": stroke * 2, fill: "none" }));
+        const tx = ccw ? Math.sin(a1) : -Math.sin(a1); // the tangent at the end, in the sense of travel
+        const ty = ccw ? -Math.cos(a1) : Math.cos(a1);
+        g.append(svg("path", { d: arrowHead(p1[0], p1[1], tx, ty, rad * 0.28), class: "spin-head" }));
+      }
+      // a tilted thrust: its horizontal part as an arrow
+      const horiz = Math.hypot(axis[0], axis[1]);
+      if (horiz > 0.02) {
+        const len = edgeOn ? rad * 1.3 : rad * (0.4 + horiz);
+        const ux = axis[1] / horiz;
+        const uy = -axis[0] / horiz;
+        g.append(svg("line", { x1: cx, y1: cy, x2: cx + ux * len, y2: cy + uy * len, class: "thrust", "stroke-width": stroke * 2 }));
+        g.append(svg("path", { d: arrowHead(cx + ux * len, cy + uy * len, ux, uy, rad * 0.25), class: "thrust-head" }));
+      }
+      g.append(svg("text", { x: cx, y: cy, "font-size": Math.min(rad * 0.8, fontSize * 1.4), class: "out-label", "text-anchor": "middle", "dominant-baseline": "central" }, String(r.output)));
+      g.append(svg("text", { x: cx, y: cy + rad + fontSize * 1.05, "font-size": fontSize * 0.85, class: "name-label", "text-anchor": "middle" }, `${(r.name || "").slice(0, 24)} ${spin}`.trim()));
+      view.append(g);
+    }
+    // the CG
+    const cg = layout.cg || [0, 0];
+    const c = span / 25;
+    const cgx = px(cg[1]);
+    const cgy = py(cg[0]);
+    view.append(svg("path", { d: `M ${cgx - c} ${cgy} L ${cgx + c} ${cgy} M ${cgx} ${cgy - c} L ${cgx} ${cgy + c}`, class: "cg", "stroke-width": stroke * 2.5 }));
+    // the scale bar: a round length near a quarter of the span
+    const bar = niceLength(span / 2);
+    const bx = -half * 0.95;
+    const by = half * 1.05;
+    view.append(svg("path", { d: `M ${bx} ${by} L ${bx + bar} ${by} M ${bx} ${by - c / 2} L ${bx} ${by + c / 2} M ${bx + bar} ${by - c / 2} L ${bx + bar} ${by + c / 2}`, class: "scale", "stroke-width": stroke * 2 }));
+    view.append(svg("text", { x: bx + bar + half / 40, y: by, "font-size": fontSize, "dominant-baseline": "central", class: "axis-label" }, `${fmt(bar, 3)} m`));
+
+    const list = $("surface-list");
+    list.replaceChildren();
+    for (const s of layout.surfaces || []) list.append(el("li", { text: `output ${s.output}: ${s.name} (surface)` }));
+    const warn = $("layout-warnings");
+    warn.replaceChildren(...warnings.map((w) => el("li", { text: String(w) })));
+  }
+
+  function arrowHead(x, y, ux, uy, size) {
+    const n = Math.hypot(ux, uy) || 1;
+    ux /= n; uy /= n;
+    const bx = x - ux * size;
+    const by = y - uy * size;
+    const w = size * 0.5;
+    return `M ${x} ${y} L ${bx - uy * w} ${by + ux * w} L ${bx + uy * w} ${by - ux * w} Z`;
+  }
+
+  function niceLength(target) {
+    const p = 10 ** Math.floor(Math.log10(target));
+    for (const m of [5, 2, 1]) if (m * p <= target) return m * p;
+    return p;
+  }
+
+  // ---------------------------------------------------------------- mixer
+
+  async function design(extra) {
+    if (!state.airframe) return;
+    if (state.designController) state.designController.abort();
+    const c = (state.designController = new AbortController());
+    busy("mixer-panel", true);
+    setStatus("designing the mixer…");
+    try {
+      const res = await api("/api/design", Object.assign({ airframe: airframeText() }, extra || {}), c.signal);
+      if (c !== state.designController) return;
+      if (!res.ok) {
+        showFieldError(res.data);
+        return;
+      }
+      const d = res.data;
+      if (d.refused || d.params === null) {
+        setStatus(`design refused: ${d.refused}`, "error");
+        return;
+      }
+      setMixer(d.params, d, `designed from ${state.airframe.name || "the airframe"} at ${new Date().toLocaleTimeString()}`);
+      showFindings({ findings: d.findings || [], summary: summaryOf(d.findings || []) });
+      setStatus("mixer designed", "ok");
+    } catch (e) {
+      if (!isAbort(e)) setStatus(`design: ${e.message}`, "error");
+    } finally {
+      if (c === state.designController) {
+        state.designController = null;
+        busy("mixer-panel", false);
+      }
+    }
+  }
+
+  function summaryOf(findings) {
+    const n = { error: 0, warning: 0, info: 0 };
+    for (const f of findings) n[f.severity] = (n[f.severity] || 0) + 1;
+    return `${n.error} errors, ${n.warning} warnings, ${n.info} info`;
+  }
+
+  /** Put a parameter file in the Mixer panel (with its matrix when known). */
+  function setMixer(params, designAnswer, source) {
+    state.params = params;
+    $("params-text").textContent = params;
+    $("mixer-source").textContent = source;
+    $("report-text").textContent = designAnswer && designAnswer.report_text ? designAnswer.report_text : "";
+    const matrix = designAnswer && designAnswer.matrix ? designAnswer.matrix : matrixFromParams(params);
+    drawMatrix(matrix, designAnswer ? designAnswer.hover_throttle : null);
+    $("save-path").value = `${state.paramsName}-params.yaml`;
+    $("save-result").replaceChildren();
+  }
+
+  /** The custom matrix of a parameter file's text (PRI_MIXER_a_b), or null for a canned one. */
+  function matrixFromParams(text) {
+    const values = {};
+    for (const m of text.matchAll(/name:\s*([A-Z0-9_]+)\s*,\s*type:\s*\d+\s*,\s*value:\s*([-+0-9.eE]+|nan|inf)/g)) values[m[1]] = Number(m[2]);
+    if (values.PRIMARY_MIXER !== 11) return null;
+    const outputs = [];
+    const types = [];
+    const rates = [];
+    const typeNames = ["aux", "servo", "motor", "gpio"];
+    for (let b = 0; b < 10; b++) {
+      const t = values[`PRI_MIXER_OUT_${b}`];
+      if (t === 1 || t === 2) {
+        outputs.push(b);
+        types.push(typeNames[t]);
+        rates.push(values[`PRI_MIXER_PWM_${b}`] === undefined ? null : values[`PRI_MIXER_PWM_${b}`]);
+      }
+    }
+    const rows = INPUTS.map((_, a) => outputs.map((b) => values[`PRI_MIXER_${a}_${b}`] || 0));
+    return { inputs: INPUTS, outputs, values: rows, types, pwm_rates_hz: rates };
+  }
+
+  function drawMatrix(matrix, hover) {
+    const table = $("mixer-matrix");
+    table.replaceChildren();
+    if (!matrix) {
+      table.append(el("caption", { text: "a canned mixer: its matrix is the firmware's table (docs/firmware-canned.md)" }));
+      return;
+    }
+    table.append(el("caption", { text: "mixer matrix PRI_MIXER_a_b: rows are inputs, columns outputs" }));
+    const outs = matrix.outputs;
+    const typeName = (t) => String(t);
+    const letter = (t) => TYPE_LETTERS[t] || String(t);
+    const head = el("thead");
+    head.append(el("tr", {}, el("td", { class: "corner", text: "input \\ output" }),
+      ...outs.map((o, j) => el("th", { scope: "col", text: `out ${o} (${letter(matrix.types[j])})` }))));
+    head.append(el("tr", { class: "header-row" }, el("th", { scope: "row", text: "type" }), ...outs.map((_, j) => el("td", { text: typeName(matrix.types[j]) }))));
+    head.append(el("tr", { class: "header-row" }, el("th", { scope: "row", text: "PWM rate (Hz)" }), ...outs.map((_, j) => numCell(matrix.pwm_rates_hz ? matrix.pwm_rates_hz[j] : null))));
+    table.append(head);
+    const body = el("tbody");
+    matrix.inputs.forEach((name, a) => {
+      body.append(el("tr", {}, el("th", { scope: "row", text: name }), ...outs.map((_, j) => numCell(matrix.values[a][j], 6))));
+    });
+    table.append(body);
+    if (Array.isArray(hover)) {
+      table.append(el("tfoot", {}, el("tr", {}, el("th", { scope: "row", text: "hover throttle" }),
+        ...outs.map((o, j) => numCell(hover.length === outs.length ? hover[j] : hover[o], 4)))));
+    }
+  }
+
+  async function saveParams() {
+    if (state.params === null) {
+      setStatus("nothing to save: design a mixer first", "error");
+      return;
+    }
+    const path = $("save-path").value.trim();
+    if (!path) {
+      setStatus("give the file a name", "error");
+      $("save-path").focus();
+      return;
+    }
+    busy("mixer-panel", true);
+    try {
+      let res = await api("/api/save", { path, text: state.params, overwrite: false });
+      if (res.status === 409) {
+        if (!window.confirm(`${path} exists in the studio's folder. Overwrite it?`)) {
+          setStatus(`not saved: ${path} exists`);
+          return;
+        }
+        res = await api("/api/save", { path, text: state.params, overwrite: true });
+      }
+      if (!res.ok) {
+        setStatus(`save: ${errorText(res.data)}`, "error");
+        return;
+      }
+      showSaved(res.data);
+      refreshFiles();
+    } catch (e) {
+      setStatus(`save: ${e.message}`, "error");
+    } finally {
+      busy("mixer-panel", false);
+    }
+  }
+
+  function showSaved(d) {
+    const lines = Array.isArray(d.load_commands) ? d.load_commands : [
+      `ros2 service call /param_load_from_file rosflight_msgs/srv/ParamFile "{filename: ${d.absolute_path || d.path}}"`,
+      "ros2 service call /param_write std_srvs/srv/Trigger",
+    ];
+    $("save-result").replaceChildren(
+      el("p", { text: `saved ${d.path}. To load it onto the board (rosflight_io running), then store it in flash:` }),
+      el("pre", { "data-testid": "load-commands", text: lines.join("\n") }),
+    );
+    setStatus(`saved ${d.path}`, "ok");
+  }
+
+  // ---------------------------------------------------------------- check
+
+  function showFindings(d) {
+    const list = $("findings");
+    list.replaceChildren();
+    for (const f of d.findings || []) {
+      const li = el("li", { "data-severity": f.severity, "data-rule": f.rule, class: `finding ${f.severity}` },
+        el("span", { class: "severity", text: f.severity }), " ",
+        el("code", { class: "rule", text: f.rule }),
+        f.line ? el("span", { class: "line", text: ` (line ${f.line})` }) : null,
+        el("span", { class: "message", text: `: ${f.message}` }),
+        f.fix ? el("div", { class: "fix", text: `fix: ${f.fix}` }) : null);
+      list.append(li);
+    }
+    $("check-summary").textContent = (d.findings || []).length ? d.summary || summaryOf(d.findings) : `no findings. ${d.summary || ""}`.trim();
+  }
+
+  // ---------------------------------------------------------------- authority
+
+  function showAuthority(d) {
+    const view = $("authority-view");
+    view.replaceChildren();
+    const hover = d.hover || {};
+    view.append(el("p", { class: hover.controllable ? "ok" : "error", text: `hover at ${fmt(d.thrust_n, 4)} N: ${hover.verdict || (hover.controllable ? "controllable" : "not controllable")}` }));
+    const limits = (d.authority && d.authority.axis_limits) || {};
+    const attain = (d.attainable && d.attainable.axis_limits) || {};
+    const axes = [...new Set([...Object.keys(limits), ...Object.keys(attain)])];
+    if (axes.length) {
+      const t = el("table", { class: "authority" }, el("caption", { text: "torque at hover (N m)" }),
+        el("thead", {}, el("tr", {}, el("th", { scope: "col", text: "axis" }), el("th", { scope: "col", text: "firmware mixer" }), el("th", { scope: "col", text: "attainable (any allocation)" }))));
+      const body = el("tbody");
+      const range = (r) => (Array.isArray(r) ? `${fmt(r[0], 4)} .. ${fmt(r[1], 4)}` : "–");
+      for (const ax of axes) body.append(el("tr", {}, el("th", { scope: "row", text: ax }), el("td", { text: range(limits[ax]) }), el("td", { text: range(attain[ax]) })));
+      t.append(body);
+      view.append(t);
+    }
+    const strategies = d.strategies || {};
+    if (Object.keys(strategies).length) {
+      const t = el("table", { class: "authority" }, el("caption", { text: "the strategies: fraction of the attainable torques each reaches" }),
+        el("thead", {}, el("tr", {}, el("th", { scope: "col", text: "strategy" }), el("th", { scope: "col", text: "fraction" }))));
+      const body = el("tbody");
+      for (const [name, s] of Object.entries(strategies)) {
+        const frac = s && typeof s === "object" ? s.fraction : s;
+        body.append(el("tr", {}, el("th", { scope: "row", text: name }), el("td", { class: "num", text: frac === null || frac === undefined ? "–" : `${(100 * frac).toFixed(1)} %` })));
+      }
+      t.append(body);
+      view.append(t);
+    }
+    const failures = d.failures || [];
+    if (failures.length) {
+      const ul = el("ul", { class: "failures", "data-testid": "failures" });
+      for (const f of failures) {
+        const button = el("button", { type: "button", "data-testid": `degraded-button-${f.output}`, text: `Design without output ${f.output}` });
+        button.addEventListener("click", () => degradedDesign(f.output));
+        ul.append(el("li", { class: f.controllable ? "ok" : "error" },
+          el("span", { text: `output ${f.output} fails: ${f.controllable ? "controllable" : "not controllable"}${f.verdict ? ` (${f.verdict})` : ""} ` }), button));
+      }
+      view.append(el("h3", { text: "one motor failed" }), ul);
+    }
+    for (const w of d.warnings || []) view.append(el("p", { class: "warning", text: String(w) }));
+  }
+
+  async function degradedDesign(output) {
+    const view = $("degraded-view");
+    busy("authority-panel", true);
+    view.replaceChildren(el("p", { text: `designing without output ${output}…` }));
+    try {
+      const res = await api("/api/design", { airframe: airframeText(), failed: [output] });
+      if (!res.ok) {
+        view.replaceChildren(el("p", { class: "error", text: `design without output ${output}: ${errorText(res.data)}` }));
+        return;
+      }
+      const d = res.data;
+      if (d.refused || d.params === null) {
+        view.replaceChildren(el("p", { class: "error", "data-testid": "degraded-refused", text: `no design without output ${output}: ${d.refused}` }));
+        return;
+      }
+      const use = el("button", { type: "button", "data-testid": "use-degraded", text: "Use this mixer in the Mixer panel" });
+      use.addEventListener("click", () => {
+        setMixer(d.params, d, `degraded design without output ${output}`);
+        scheduleLive();
+      });
+      const pre = el("pre", { text: d.report_text || "" });
+      view.replaceChildren(el("h3", { text: `the design without output ${output}` }),
+        el("p", { text: summaryOf(d.findings || []) }), use,
+        el("details", {}, el("summary", { text: "its design report" }), pre));
+    } catch (e) {
+      view.replaceChildren(el("p", { class: "error", text: e.message }));
+    } finally {
+      busy("authority-panel", false);
+    }
+  }
+
+  // ---------------------------------------------------------------- fly
+
+  async function fly() {
+    if (!state.airframe || state.params === null) {
+      $("sim-verdict").textContent = "design a mixer first (pick an example or press Design mixer)";
+      return;
+    }
+    if (state.flyController) state.flyController.abort();
+    const c = (state.flyController = new AbortController());
+    busy("fly-panel", true);
+    $("sim-verdict").textContent = "flying…";
+    $("criteria").replaceChildren();
+    $("plots").replaceChildren();
+    try {
+      const res = await api("/api/sim", { params: state.params, airframe: airframeText(), scenario: $("scenario-select").value || "hover", monte_carlo: null, seed: 0 }, c.signal);
+      if (c !== state.flyController) return;
+      if (!res.ok) {
+        $("sim-verdict").textContent = `not flown: ${errorText(res.data)}`;
+        return;
+      }
+      const d = res.data;
+      const verdict = el("strong", { class: `verdict ${d.verdict}`, text: d.verdict });
+      $("sim-verdict").replaceChildren(verdict, document.createTextNode(`${d.reason ? `: ${d.reason}` : ""} (${d.scenario || ""}${d.t_end_s ? `, ${fmt(d.t_end_s, 4)} s` : ""})`));
+      drawCriteria($("criteria"), d.criteria || [], false);
+      drawPlots(d.trace);
+    } catch (e) {
+      if (!isAbort(e)) $("sim-verdict").textContent = `not flown: ${e.message}`;
+    } finally {
+      if (c === state.flyController) {
+        state.flyController = null;
+        busy("fly-panel", false);
+      }
+    }
+  }
+
+  function drawCriteria(table, criteria, withVariant) {
+    table.replaceChildren();
+    if (!criteria.length) return;
+    table.append(el("caption", { text: withVariant ? "the worst value of each criterion over the variants" : "the criteria of the verdict" }));
+    table.append(el("thead", {}, el("tr", {}, ...["criterion", "value", "limit", "unit", "pass", ...(withVariant ? ["variant"] : [])].map((h) => el("th", { scope: "col", text: h })))));
+    const body = el("tbody");
+    for (const c of criteria) {
+      const pass = c.judged === false ? "not judged" : c.passed ? "pass" : "FAIL";
+      body.append(el("tr", { class: c.passed || c.judged === false ? "" : "failed" },
+        el("th", { scope: "row", text: c.name }), numCell(c.value, 4), numCell(c.limit, 4),
+        el("td", { text: c.unit || "" }), el("td", { text: pass }),
+        withVariant ? el("td", { class: "num", text: c.variant === undefined ? "" : String(c.variant) }) : null));
+    }
+    table.append(body);
+  }
+
+  function drawPlots(trace) {
+    const box = $("plots");
+    box.replaceChildren();
+    if (!trace || !Array.isArray(trace.t_s) || !trace.t_s.length) return;
+    const t = trace.t_s;
+    const column = (rows, k) => rows.map((r) => (Array.isArray(r) ? r[k] : null));
+    if (trace.attitude_deg) box.append(linePlot("attitude (deg)", t, ["roll", "pitch", "yaw"].map((n, k) => [n, column(trace.attitude_deg, k)])));
+    if (trace.position_ned_m) box.append(linePlot("position (m, NED)", t, ["north", "east", "down"].map((n, k) => [n, column(trace.position_ned_m, k)])));
+    if (trace.outputs && trace.outputs.length) {
+      const names = trace.output_names || trace.outputs[0].map((_, k) => `out ${k}`);
+      box.append(linePlot("outputs", t, names.map((n, k) => [String(n), column(trace.outputs, k)])));
+    }
+  }
+
+  const PLOT_COLOURS = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"];
+
+  /** A small line plot: time on x, each series a polyline. */
+  function linePlot(title, t, series) {
+    const W = 320;
+    const H = 150;
+    const L = 44;
+    const R = 8;
+    const T = 18;
+    const B = 22;
+    const values = series.flatMap(([, ys]) => ys.filter((v) => typeof v === "number" && Number.isFinite(v)));
+    let lo = Math.min(...values, 0);
+    let hi = Math.max(...values, 0);
+    if (!(hi > lo)) { lo -= 1; hi += 1; }
+    const pad = (hi - lo) * 0.05;
+    lo -= pad; hi += pad;
+    const t0 = t[0];
+    const t1 = t[t.length - 1] > t0 ? t[t.length - 1] : t0 + 1;
+    const X = (v) => L + ((v - t0) / (t1 - t0)) * (W - L - R);
+    const Y = (v) => T + ((hi - v) / (hi - lo)) * (H - T - B);
+    const plot = svg("svg", { viewBox: `0 0 ${W} ${H}`, class: "plot", role: "img", "aria-label": `${title} against time` });
+    plot.append(svg("title", {}, `${title} against time (s)`));
+    plot.append(svg("text", { x: L, y: 12, class: "plot-title" }, title));
+    plot.append(svg("rect", { x: L, y: T, width: W - L - R, height: H - T - B, class: "plot-frame" }));
+    if (lo < 0 && hi > 0) plot.append(svg("line", { x1: L, x2: W - R, y1: Y(0), y2: Y(0), class: "plot-zero" }));
+    for (const v of [lo + pad, hi - pad]) plot.append(svg("text", { x: L - 3, y: Y(v), class: "plot-tick", "text-anchor": "end", "dominant-baseline": "central" }, fmt(v, 3)));
+    plot.append(svg("text", { x: L, y: H - 6, class: "plot-tick" }, `${fmt(t0, 3)} s`));
+    plot.append(svg("text", { x: W - R, y: H - 6, class: "plot-tick", "text-anchor": "end" }, `${fmt(t1, 3)} s`));
+    series.forEach(([name, ys], k) => {
+      const pts = [];
+      ys.forEach((v, i) => {
+        if (typeof v === "number" && Number.isFinite(v)) pts.push(`${X(t[i]).toFixed(1)},${Y(v).toFixed(1)}`);
+      });
+      const colour = PLOT_COLOURS[k % PLOT_COLOURS.length];
+      plot.append(svg("polyline", { points: pts.join(" "), fill: "none", stroke: colour, "stroke-width": 1.2 }));
+      plot.append(svg("text", { x: L + 4 + k * 48, y: T + 10, fill: colour, class: "plot-legend" }, name.slice(0, 8)));
+    });
+    return plot;
+  }
+
+  async function monteCarlo() {
+    if (!state.airframe || state.params === null) {
+      $("mc-summary").textContent = "design a mixer first";
+      return;
+    }
+    const n = Math.round(Number($("mc-count").value));
+    if (!(n >= 1 && n <= 500)) {
+      $("mc-summary").textContent = "Monte-Carlo: between 1 and 500 variants";
+      $("mc-count").setAttribute("aria-invalid", "true");
+      return;
+    }
+    $("mc-count").removeAttribute("aria-invalid");
+    busy("fly-panel", true);
+    $("mc-summary").textContent = `flying ${n} variants…`;
+    try {
+      const res = await api("/api/sim", { params: state.params, airframe: airframeText(), scenario: $("scenario-select").value || "hover", monte_carlo: n, seed: 0 });
+      if (!res.ok) {
+        $("mc-summary").textContent = `not flown: ${errorText(res.data)}`;
+        return;
+      }
+      const d = res.data;
+      const counts = Object.entries(d.verdicts || {}).map(([k, v]) => `${k} ${v}`).join(", ");
+      const box = $("mc-summary");
+      box.replaceChildren(el("p", { "data-testid": "mc-verdicts", text: `${d.flown === undefined ? d.n : d.flown} of ${d.n} variants flown (seed ${d.seed}): ${counts}` }));
+      const worst = el("table", { class: "criteria" });
+      drawCriteria(worst, d.worst || [], true);
+      box.append(el("div", { class: "scroll" }, worst));
+      const failures = d.failures || [];
+      if (failures.length) {
+        box.append(el("p", { text: "failed variants:" }), el("ul", {}, ...failures.slice(0, 20).map((f) => el("li", { text: typeof f === "object" ? `variant ${f.variant}: ${f.verdict || ""} ${f.reason || ""}` : String(f) }))));
+      }
+    } catch (e) {
+      $("mc-summary").textContent = `not flown: ${e.message}`;
+    } finally {
+      busy("fly-panel", false);
+    }
+  }
+
+  // ---------------------------------------------------------------- board
+
+  async function boardCall(what) {
+    const out = $("board-result");
+    const body = what === "pull" ? {} : { params: state.params };
+    if (what !== "pull" && state.params === null) {
+      out.textContent = "the page has no parameter file yet";
+      return;
+    }
+    if (what === "push" && !window.confirm("Push the page's parameter file to the board (only the values that differ, each read back)?")) return;
+    busy("board-panel", true);
+    out.textContent = `${what}…`;
+    try {
+      const res = await api(`/api/board/${what}`, body);
+      if (!res.ok) {
+        out.textContent = `${what}: ${errorText(res.data)}`;
+        return;
+      }
+      const d = res.data;
+      if (what === "pull") {
+        const use = el("button", { type: "button", text: "Use the board's file in the Mixer panel" });
+        use.addEventListener("click", () => { setMixer(d.params, null, "pulled from the board"); scheduleLive(); });
+        out.replaceChildren(use, el("pre", { text: d.params }));
+      } else if (what === "diff") {
+        out.replaceChildren(el("pre", { text: d.text || JSON.stringify(d.diff, null, 1) }));
+      } else {
+        out.replaceChildren(el("pre", { text: d.text || JSON.stringify(d, null, 1) }));
+      }
+    } catch (e) {
+      out.textContent = `${what}: ${e.message}`;
+    } finally {
+      busy("board-panel", false);
+    }
+  }
+
+  // ---------------------------------------------------------------- starting points
+
+  function loadAirframe(obj, stem) {
+    state.airframe = clone(obj);
+    state.paramsName = stem || "airframe";
+    renderForm();
+    scheduleLive();
+  }
+
+  async function pickExample() {
+    const name = $("example-select").value;
+    if (!name) return;
+    const ex = state.examples.airframes.find((a) => a.name === name);
+    if (!ex) return;
+    loadAirframe(ex.airframe, ex.name);
+    setStatus(`example ${ex.name} loaded`);
+    await design();
+  }
+
+  async function pickCanned() {
+    const name = $("canned-select").value;
+    if (!name) return;
+    const canned = state.examples.canned.find((c) => c.name === name);
+    const ex = canned.airframe ? state.examples.airframes.find((a) => a.name === canned.airframe) : null;
+    if (ex) loadAirframe(ex.airframe, canned.name.toLowerCase());
+    const params = canned.params || `- {name: PRIMARY_MIXER, type: 6, value: ${canned.id}}\n`;
+    state.paramsName = canned.name.toLowerCase();
+    setMixer(params, null, `canned mixer ${canned.name} (PRIMARY_MIXER = ${canned.id})${ex ? `, airframe ${ex.name}` : ""}`);
+    setStatus(`canned mixer ${canned.name}${ex ? "" : ": no example airframe matches it, edit one or load a file"}`);
+    scheduleLive();
+  }
+
+  async function pickFile() {
+    const path = $("file-select").value;
+    if (!path) return;
+    setStatus(`loading ${path}…`);
+    try {
+      const res = await api(`/api/file?path=${encodeURIComponent(path)}`);
+      if (!res.ok) {
+        setStatus(`${path}: ${errorText(res.data)}`, "error");
+        return;
+      }
+      const stem = path.replace(/^.*\//, "").replace(/\.[^.]*$/, "");
+      if (res.data.kind === "params") {
+        state.paramsName = stem.replace(/-params$/, "");
+        setMixer(res.data.text, null, `loaded from ${path}`);
+        setStatus(`parameter file ${path} loaded into the Mixer panel`, "ok");
+        scheduleLive();
+        return;
+      }
+      // an airframe file: the server parses the YAML for the form
+      const parsed = await api("/api/airframe", { airframe: res.data.text });
+      if (!parsed.ok) {
+        setStatus(`${path}: ${errorText(parsed.data)}`, "error");
+        return;
+      }
+      loadAirframe(parsed.data.airframe, stem);
+      setStatus(`airframe ${path} loaded; press Design mixer for its mixer`, "ok");
+    } catch (e) {
+      setStatus(`${path}: ${e.message}`, "error");
+    }
+  }
+
+  function fillFiles(files) {
+    const select = $("file-select");
+    const keep = select.value;
+    select.replaceChildren(el("option", { value: "", text: "choose a file…" }));
+    for (const f of files) if (f.kind === "airframe" || f.kind === "params") select.append(el("option", { value: f.path, text: `${f.path} (${f.kind})` }));
+    select.value = keep;
+  }
+
+  async function refreshFiles() {
+    try {
+      const res = await api("/api/examples");
+      if (res.ok) fillFiles(res.data.files || []);
+    } catch (_) {
+      // the list of files is a convenience: keep the old one
+    }
+  }
+
+  async function start() {
+    wireForm();
+    $("example-select").addEventListener("change", pickExample);
+    $("canned-select").addEventListener("change", pickCanned);
+    $("file-select").addEventListener("change", pickFile);
+    $("empty-button").addEventListener("click", () => {
+      loadAirframe(emptyFrame(), "new-frame");
+      setStatus("an empty frame: add rotors, then press Design mixer");
+    });
+    $("design-button").addEventListener("click", () => design());
+    $("save-params-button").addEventListener("click", saveParams);
+    $("fly-button").addEventListener("click", fly);
+    $("mc-button").addEventListener("click", monteCarlo);
+    for (const what of ["pull", "diff", "push"]) $(`board-${what}`).addEventListener("click", () => boardCall(what));
+
+    let res;
+    try {
+      res = await api("/api/examples");
+    } catch (e) {
+      setStatus(`the studio does not answer: ${e.message}`, "error");
+      return;
+    }
+    if (!res.ok) {
+      setStatus(`examples: ${errorText(res.data)}`, "error");
+      return;
+    }
+    const d = (state.examples = res.data);
+    for (const a of d.airframes || []) $("example-select").append(el("option", { value: a.name, title: a.description || null, text: `${a.name} (${a.title || a.name})` }));
+    for (const c of d.canned || []) $("canned-select").append(el("option", { value: c.name, text: `${c.name} (${c.id})` }));
+    for (const s of d.scenarios || []) $("scenario-select").append(el("option", { value: s.name, title: s.description || null, text: s.name }));
+    fillFiles(d.files || []);
+    if (d.board) {
+      $("board-panel").hidden = false;
+      $("board-target").textContent = `board at ${d.board.target}`;
+    }
+    setStatus("ready: pick an example airframe, a canned mixer, a file, or start an empty frame");
+  }
+
+  document.addEventListener("DOMContentLoaded", start);
+})();
