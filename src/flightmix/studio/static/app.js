@@ -424,7 +424,8 @@
   function showFieldError(data) {
     clearFieldErrors();
     const message = errorText(data);
-    let field = data.field || "";
+    const named = data.field && data.field !== "airframe" ? data.field : fieldOfMessage(data.error);
+    let field = named;
     let targets = [];
     while (field) {
       targets = [...document.querySelectorAll(`#airframe-form [data-field="${CSS.escape(field)}"]`)];
@@ -432,6 +433,7 @@
       const cut = Math.max(field.lastIndexOf("."), field.lastIndexOf("["));
       field = cut > 0 ? field.slice(0, cut) : "";
     }
+    if (!targets.length && named && !FORM_KEYS.includes(named.split(/[.[]/)[0])) targets = [$("other-fields")];
     const box = $("airframe-error");
     box.hidden = false;
     if (targets.length) {
@@ -454,6 +456,13 @@
       box.textContent = `airframe: ${message}`;
     }
     setStatus(`airframe error: ${message}`, "error");
+  }
+
+  /** The field an error message names after its file and line ("airframe:34: rotors[2].spin:
+   * expected ..." -> "rotors[2].spin"), or "". */
+  function fieldOfMessage(message) {
+    const m = /^[^:]*(?::\d+)?: ([A-Za-z_][\w.[\]]*): /.exec(message || "");
+    return m ? m[1] : "";
   }
 
   // ---------------------------------------------------------------- live: layout, check, authority

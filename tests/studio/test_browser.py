@@ -1,0 +1,253 @@
+"""The studio in a real browser: headless Debian chromium driven by Playwright.
+
+Each test opens a fresh page on one live studio (tests/studio/conftest.py) and uses the page's
+stable handles (``data-testid``, docs/studio.md); the page fixture fails a test whose page logged
+a console error. The security tests talk HTTP to the same live server directly.
+"""
+
+from __future__ import annotations
+
+import http.client
+import json
+import re
+import subprocess
+import sys
+from typing import Any
+
+import pytest
+from live_studio import LiveStudio
+
+#: Generous: the first flight of a fresh install compiles the simulator (about 15 s, longer on
+#: a busy machine); a design or a check takes well under a second.
+FLY_TIMEOUT_MS = 180_000
+DESIGN_TIMEOUT_MS = 60_000
+
+
+def _expect() -> Any:
+    from playwright.sync_api import expect
+
+    return expect
+
+
+def _pick_hex_x(page: Any) -> None:
+    page.get_by_test_id("example-select").select_option("hex_x")
+    columns = page.get_by_test_id("mixer-matrix").locator("th[scope=col]")
+    _expect()(columns).to_have_count(6, timeout=DESIGN_TIMEOUT_MS)
+
+
+def test_picking_hex_x_designs_six_outputs(page: Any) -> None:
+    expect = _expect()
+    _pick_hex_x(page)
+    matrix = page.get_by_test_id("mixer-matrix")
+    expect(matrix.locator("th[scope=col]").first).to_have_text("out 0 (M)")
+    rows = [matrix.locator("th[scope=row]").nth(k).inner_text() for k in range(2, 8)]
+    assert rows == ["Fx", "Fy", "Fz", "Qx", "Qy", "Qz"]
+    # the top view draws the six rotors, and the example's own mixer checks clean
+    expect(page.get_by_test_id("layout-view").locator("g.rotor")).to_have_count(6)
+    expect(page.get_by_test_id("rotor-spin-0")).to_have_value("CCW")
+    expect(page.get_by_test_id("check-summary")).to_contain_text("0 errors")
+    expect(page.get_by_test_id("findings").locator("[data-severity=error]")).to_have_count(0)
+
+
+def test_flying_hover_flies(page: Any) -> None:
+    expect = _expect()
+    _pick_hex_x(page)
+    page.get_by_test_id("scenario-select").select_option("hover")
+    page.get_by_test_id("fly-button").click()
+    verdict = page.get_by_test_id("sim-verdict")
+    expect(verdict).to_contain_text("flew", timeout=FLY_TIMEOUT_MS)
+    expect(page.get_by_test_id("criteria").locator("tbody tr").first).to_be_visible()
+    expect(page.get_by_test_id("plots").locator("svg")).to_have_count(3)
+
+
+def test_reversing_a_spin_is_an_error_without_a_redesign(page: Any) -> None:
+    expect = _expect()
+    _pick_hex_x(page)
+    params_before = page.get_by_test_id("params-text").text_content()
+    page.get_by_test_id("rotor-spin-0").select_option("CW")
+    finding = page.get_by_test_id("findings").locator("[data-severity=error]")
+    expect(finding.first).to_be_visible(timeout=DESIGN_TIMEOUT_MS)
+    expect(finding.first).to_contain_text("airframe-spin-reversed")
+    # the top view follows the edit; the Mixer panel keeps the mixer as designed
+    expect(page.locator("#layout-view g.rotor[data-output='0']")).to_have_attribute(
+        "data-spin", "CW"
+    )
+    assert page.get_by_test_id("params-text").text_content() == params_before
+    # "Design mixer" redesigns for the edited airframe: the error goes away
+    page.get_by_test_id("design-button").click()
+    expect(finding).to_have_count(0, timeout=DESIGN_TIMEOUT_MS)
+
+
+def _forgive(console_errors: list[str], status: int, path: str) -> None:
+    """Drop chromium's note of the HTTP error the test provoked on purpose."""
+    noted = [e for e in console_errors if f"status of {status}" in e and e.endswith(f"{path})")]
+    assert noted, f"no HTTP {status} answer from {path} was noted: {console_errors}"
+    for e in noted:
+        console_errors.remove(e)
+
+
+def test_an_airframe_error_is_shown_at_its_field(page: Any, console_errors: list[str]) -> None:
+    expect = _expect()
+    _pick_hex_x(page)
+    mass = page.locator("#airframe-form input[data-field='mass_kg']")
+    mass.fill("")
+    expect(mass).to_have_attribute("aria-invalid", "true", timeout=DESIGN_TIMEOUT_MS)
+    expect(page.get_by_test_id("field-error")).to_contain_text("mass_kg")
+    expect(page.get_by_test_id("status")).to_contain_text("mass_kg")
+    mass.fill("2.6")
+    expect(mass).not_to_have_attribute("aria-invalid", "true", timeout=DESIGN_TIMEOUT_MS)
+    expect(page.get_by_test_id("field-error")).to_have_count(0)
+    _forgive(console_errors, 400, "/api/airframe")
+
+
+def test_saved_file_checks_clean(page: Any, studio: LiveStudio) -> None:
+    expect = _expect()
+    _pick_hex_x(page)
+    page.get_by_test_id("save-path").fill("hex-studio.yaml")
+    page.get_by_test_id("save-params-button").click()
+    commands = page.get_by_test_id("load-commands")
+    expect(commands).to_contain_text("ros2 service call /param_load_from_file", timeout=30_000)
+    expect(commands).to_contain_text("hex-studio.yaml")
+    expect(commands).to_contain_text("ros2 service call /param_write std_srvs/srv/Trigger")
+    saved = studio.root / "hex-studio.yaml"
+    assert saved.is_file()
+    res = subprocess.run(
+        [sys.executable, "-m", "flightmix", "check", str(saved)],
+        capture_output=True,
+        text=True,
+        check=False,
+        timeout=120,
+    )
+    assert res.returncode == 0, res.stdout + res.stderr
+    last = res.stdout.strip().splitlines()[-1]
+    assert re.match(r"0 errors, 0 warnings", last), res.stdout
+
+
+def test_keyboard_only(page: Any) -> None:
+    expect = _expect()
+
+    def tab_to(testid: str, limit: int) -> None:
+        for _ in range(limit):
+            page.keyboard.press("Tab")
+            if page.evaluate("document.activeElement.dataset.testid") == testid:
+                return
+        pytest.fail(f"{testid} is not reachable with Tab")
+
+    tab_to("example-select", 20)
+    for _ in range(30):  # choose with the arrow keys, as a keyboard user does
+        if page.get_by_test_id("example-select").input_value() == "hex_x":
+            break
+        page.keyboard.press("ArrowDown")
+    assert page.get_by_test_id("example-select").input_value() == "hex_x"
+    columns = page.get_by_test_id("mixer-matrix").locator("th[scope=col]")
+    expect(columns).to_have_count(6, timeout=DESIGN_TIMEOUT_MS)
+    tab_to("fly-button", 400)
+    page.keyboard.press("Enter")
+    expect(page.get_by_test_id("sim-verdict")).to_contain_text("flew", timeout=FLY_TIMEOUT_MS)
+
+
+def test_every_button_is_a_button_and_every_control_is_named(page: Any) -> None:
+    _pick_hex_x(page)
+    unnamed = page.evaluate(
+        """() => [...document.querySelectorAll('input, select, textarea, button')]
+            .filter((e) => !e.closest('[hidden]'))
+            .filter((e) => !(e.labels && e.labels.length) && !e.getAttribute('aria-label')
+                           && !(e.tagName === 'BUTTON' && e.textContent.trim()))
+            .map((e) => e.outerHTML.slice(0, 80))"""
+    )
+    assert unnamed == []
+    clickable = page.evaluate(
+        "() => [...document.querySelectorAll('[onclick], a:not([href])')].length"
+    )
+    assert clickable == 0
+
+
+# ---------------------------------------------------------------- security, over plain HTTP
+
+
+def _request(
+    studio: LiveStudio,
+    method: str,
+    path: str,
+    body: dict[str, Any] | None = None,
+    headers: dict[str, str] | None = None,
+) -> tuple[int, dict[str, Any] | str]:
+    conn = http.client.HTTPConnection(studio.host, studio.port, timeout=60)
+    try:
+        sent = {"Host": f"{studio.host}:{studio.port}", **(headers or {})}
+        data = None
+        if body is not None:
+            data = json.dumps(body).encode()
+            sent.setdefault("Content-Type", "application/json")
+        conn.request(method, path, body=data, headers=sent)
+        res = conn.getresponse()
+        text = res.read().decode("utf-8", errors="replace")
+        try:
+            return res.status, json.loads(text)
+        except json.JSONDecodeError:
+            return res.status, text
+    finally:
+        conn.close()
+
+
+def _token(studio: LiveStudio) -> str:
+    status, html = _request(studio, "GET", "/")
+    assert status == 200
+    match = re.search(r'<meta name="flightmix-token" content="([^"]+)"', str(html))
+    assert match and match.group(1) != "__FLIGHTMIX_TOKEN__"
+    return match.group(1)
+
+
+CHECK_BODY = {"params": "- {name: PRIMARY_MIXER, type: 6, value: 2}\n", "airframe": None}
+
+
+def test_the_page_own_requests_pass(studio: LiveStudio) -> None:
+    headers = {"X-Flightmix-Token": _token(studio), "Origin": studio.origin}
+    status, answer = _request(studio, "POST", "/api/check", CHECK_BODY, headers)
+    assert status == 200, answer
+
+
+def test_a_foreign_host_is_refused(studio: LiveStudio) -> None:
+    status, answer = _request(studio, "GET", "/", headers={"Host": f"evil.example:{studio.port}"})
+    assert status == 403
+    status, answer = _request(
+        studio, "GET", "/api/examples", headers={"Host": f"evil.example:{studio.port}"}
+    )
+    assert status == 403
+    assert isinstance(answer, dict) and answer.get("error")
+
+
+def test_a_post_without_the_token_is_refused(studio: LiveStudio) -> None:
+    status, answer = _request(studio, "POST", "/api/check", CHECK_BODY, {"Origin": studio.origin})
+    assert status == 403
+    assert isinstance(answer, dict) and answer.get("error")
+    status, _ = _request(
+        studio,
+        "POST",
+        "/api/check",
+        CHECK_BODY,
+        {"Origin": studio.origin, "X-Flightmix-Token": "x"},
+    )
+    assert status == 403
+
+
+def test_a_foreign_origin_is_refused(studio: LiveStudio) -> None:
+    headers = {"X-Flightmix-Token": _token(studio), "Origin": "http://evil.example"}
+    status, answer = _request(studio, "POST", "/api/check", CHECK_BODY, headers)
+    assert status == 403
+    assert isinstance(answer, dict) and answer.get("error")
+    status, _ = _request(
+        studio, "POST", "/api/check", CHECK_BODY, {"X-Flightmix-Token": _token(studio)}
+    )
+    assert status == 403, "a POST without an Origin"
+
+
+def test_a_path_outside_the_folder_is_refused(studio: LiveStudio) -> None:
+    for path in ("../x", "%2e%2e/x", "/etc/passwd"):
+        status, answer = _request(studio, "GET", f"/api/file?path={path}")
+        assert status == 403, (path, answer)
+    headers = {"X-Flightmix-Token": _token(studio), "Origin": studio.origin}
+    body = {"path": "../escape.yaml", "text": "x: 1\n", "overwrite": False}
+    status, _ = _request(studio, "POST", "/api/save", body, headers)
+    assert status == 403
+    assert not (studio.root.parent / "escape.yaml").exists()
