@@ -216,7 +216,7 @@
       r.output = v;
       spin.setAttribute("data-testid", `rotor-spin-${v}`);
       changed();
-    }, { min: 0, max: 9, step: 1 });
+    }, { min: 0, max: 9, step: 1, class: "output" });
 
     const mode = el("select", { "data-field": `${f}.position`, "aria-label": `position form of ${who()}` },
       el("option", { value: "arm", text: "arm / angle" }), el("option", { value: "xyz", text: "x / y / z" }));
@@ -347,7 +347,7 @@
     const f = `surfaces[${i}]`;
     const who = () => `surface ${i + 1} (output ${s.output})`;
     const row = el("tr", { "data-field": f });
-    const out = numberInput(`${f}.output`, s.output, `output of surface ${i + 1}`, (v) => { s.output = v; scheduleLive(); }, { min: 0, max: 9, step: 1 });
+    const out = numberInput(`${f}.output`, s.output, `output of surface ${i + 1}`, (v) => { s.output = v; scheduleLive(); }, { min: 0, max: 9, step: 1, class: "output" });
     const name = el("input", { type: "text", "data-field": `${f}.name`, "aria-label": `name of ${who()}` });
     name.value = s.name || "";
     name.addEventListener("input", () => { s.name = name.value; scheduleLive(); });
@@ -552,7 +552,7 @@
     const rotors = layout.rotors || [];
     const span = Math.max(Number(layout.span_m) || 0, 0.05);
     const half = span * 1.25;
-    view.setAttribute("viewBox", `${-half} ${-half * 1.12} ${2 * half} ${2 * half * 1.12}`);
+    view.setAttribute("viewBox", `${-half * 1.3} ${-half * 1.12} ${2.6 * half} ${2 * half * 1.12}`);
     const px = (ym) => ym; // screen x = body y (right)
     const py = (xm) => -xm; // screen y = -body x (nose up)
     const stroke = half / 150;
@@ -603,7 +603,13 @@
         g.append(svg("path", { d: arrowHead(cx + ux * len, cy + uy * len, ux, uy, rad * 0.25), class: "thrust-head" }));
       }
       g.append(svg("text", { x: cx, y: cy, "font-size": Math.min(rad * 0.8, fontSize * 1.4), class: "out-label", "text-anchor": "middle", "dominant-baseline": "central" }, String(r.output)));
-      g.append(svg("text", { x: cx, y: cy + rad + fontSize * 1.05, "font-size": fontSize * 0.85, class: "name-label", "text-anchor": "middle" }, `${(r.name || "").slice(0, 24)} ${spin}`.trim()));
+      // the name outside the disc, away from the CG
+      const cgx0 = px(layout.cg ? layout.cg[1] : 0);
+      const cgy0 = py(layout.cg ? layout.cg[0] : 0);
+      const away = Math.hypot(cx - cgx0, cy - cgy0);
+      const [dx, dy] = away > 1e-9 ? [(cx - cgx0) / away, (cy - cgy0) / away] : [0, 1];
+      const reach = rad + fontSize * 0.9;
+      g.append(svg("text", { x: cx + dx * reach, y: cy + dy * reach, "font-size": fontSize * 0.85, class: "name-label", "text-anchor": Math.abs(dx) < 0.35 ? "middle" : dx > 0 ? "start" : "end", "dominant-baseline": "central" }, `${(r.name || "").slice(0, 24)} ${spin}`.trim()));
       view.append(g);
     }
     // the CG
@@ -713,8 +719,8 @@
     return { inputs: INPUTS, outputs, values: rows, types, pwm_rates_hz: rates };
   }
 
-  function drawMatrix(matrix, hover) {
-    const table = $("mixer-matrix");
+  function drawMatrix(matrix, hover, into) {
+    const table = into || $("mixer-matrix");
     table.replaceChildren();
     if (!matrix) {
       table.append(el("caption", { text: "a canned mixer: its matrix is the firmware's table (docs/firmware-canned.md)" }));
@@ -849,29 +855,39 @@
     for (const w of d.warnings || []) view.append(el("p", { class: "warning", text: String(w) }));
   }
 
-  async function degradedDesign(output) {
+  async function degradedDesign(output, giveUp) {
     const view = $("degraded-view");
+    const what = `without output ${output}${giveUp ? `, giving up ${giveUp.join(", ")}` : ""}`;
     busy("authority-panel", true);
-    view.replaceChildren(el("p", { text: `designing without output ${output}…` }));
+    view.replaceChildren(el("p", { text: `designing ${what}…` }));
     try {
-      const res = await api("/api/design", { airframe: airframeText(), failed: [output] });
+      const body = { airframe: airframeText(), failed: [output] };
+      if (giveUp) body.give_up = giveUp;
+      const res = await api("/api/design", body);
       if (!res.ok) {
-        view.replaceChildren(el("p", { class: "error", text: `design without output ${output}: ${errorText(res.data)}` }));
+        view.replaceChildren(el("p", { class: "error", text: `design ${what}: ${errorText(res.data)}` }));
         return;
       }
       const d = res.data;
       if (d.refused || d.params === null) {
-        view.replaceChildren(el("p", { class: "error", "data-testid": "degraded-refused", text: `no design without output ${output}: ${d.refused}` }));
+        view.replaceChildren(el("p", { class: "error", "data-testid": "degraded-refused", text: `no design ${what}: ${d.refused}` }));
+        if (!giveUp) {
+          const retry = el("button", { type: "button", "data-testid": "degraded-give-up", text: `Design without output ${output}, giving up yaw (Qz)` });
+          retry.addEventListener("click", () => degradedDesign(output, ["Qz"]));
+          view.append(retry);
+        }
         return;
       }
       const use = el("button", { type: "button", "data-testid": "use-degraded", text: "Use this mixer in the Mixer panel" });
       use.addEventListener("click", () => {
-        setMixer(d.params, d, `degraded design without output ${output}`);
+        setMixer(d.params, d, `degraded design ${what}`);
         scheduleLive();
       });
       const pre = el("pre", { text: d.report_text || "" });
-      view.replaceChildren(el("h3", { text: `the design without output ${output}` }),
-        el("p", { text: summaryOf(d.findings || []) }), use,
+      const table = el("table", { class: "matrix", "data-testid": "degraded-matrix" });
+      if (d.matrix) drawMatrix(d.matrix, d.hover_throttle, table);
+      view.replaceChildren(el("h3", { text: `the design ${what}` }),
+        el("p", { text: `check: ${summaryOf(d.findings || [])}` }), el("div", { class: "scroll" }, table), use,
         el("details", {}, el("summary", { text: "its design report" }), pre));
     } catch (e) {
       view.replaceChildren(el("p", { class: "error", text: e.message }));
@@ -950,11 +966,11 @@
   /** A small line plot: time on x, each series a polyline. */
   function linePlot(title, t, series) {
     const W = 320;
-    const H = 150;
+    const H = 168;
     const L = 44;
     const R = 8;
     const T = 18;
-    const B = 22;
+    const B = 34;
     const values = series.flatMap(([, ys]) => ys.filter((v) => typeof v === "number" && Number.isFinite(v)));
     let lo = Math.min(...values, 0);
     let hi = Math.max(...values, 0);
@@ -971,8 +987,8 @@
     plot.append(svg("rect", { x: L, y: T, width: W - L - R, height: H - T - B, class: "plot-frame" }));
     if (lo < 0 && hi > 0) plot.append(svg("line", { x1: L, x2: W - R, y1: Y(0), y2: Y(0), class: "plot-zero" }));
     for (const v of [lo + pad, hi - pad]) plot.append(svg("text", { x: L - 3, y: Y(v), class: "plot-tick", "text-anchor": "end", "dominant-baseline": "central" }, fmt(v, 3)));
-    plot.append(svg("text", { x: L, y: H - 6, class: "plot-tick" }, `${fmt(t0, 3)} s`));
-    plot.append(svg("text", { x: W - R, y: H - 6, class: "plot-tick", "text-anchor": "end" }, `${fmt(t1, 3)} s`));
+    plot.append(svg("text", { x: L, y: H - B + 11, class: "plot-tick" }, `${fmt(t0, 3)} s`));
+    plot.append(svg("text", { x: W - R, y: H - B + 11, class: "plot-tick", "text-anchor": "end" }, `${fmt(t1, 3)} s`));
     series.forEach(([name, ys], k) => {
       const pts = [];
       ys.forEach((v, i) => {
@@ -980,7 +996,8 @@
       });
       const colour = PLOT_COLOURS[k % PLOT_COLOURS.length];
       plot.append(svg("polyline", { points: pts.join(" "), fill: "none", stroke: colour, "stroke-width": 1.2 }));
-      plot.append(svg("text", { x: L + 4 + k * 48, y: T + 10, fill: colour, class: "plot-legend" }, name.slice(0, 8)));
+      const step = Math.min(60, (W - L - R) / Math.max(series.length, 1));
+      plot.append(svg("text", { x: L + k * step, y: H - 4, fill: colour, class: "plot-legend" }, `— ${name}`.slice(0, Math.floor(step / 5))));
     });
     return plot;
   }
