@@ -219,7 +219,7 @@
     }, { min: 0, max: 9, step: 1, class: "output" });
 
     const mode = el("select", { "data-field": `${f}.position`, "aria-label": `position form of ${who()}` },
-      el("option", { value: "arm", text: "arm / angle" }), el("option", { value: "xyz", text: "x / y / z" }));
+      el("option", { value: "arm", text: "arm/angle" }), el("option", { value: "xyz", text: "x/y/z" }));
     mode.value = rotorPositionMode(r);
     mode.addEventListener("change", () => {
       convertPosition(r, mode.value);
@@ -914,6 +914,11 @@
       if (c !== state.flyController) return;
       if (!res.ok) {
         $("sim-verdict").textContent = `not flown: ${errorText(res.data)}`;
+        if (Array.isArray(res.data.findings) && res.data.findings.length) {
+          const list = el("ul", { class: "findings", "data-testid": "sim-refusal" });
+          for (const f of res.data.findings) list.append(el("li", { "data-severity": f.severity, class: `finding ${f.severity}` }, el("code", { class: "rule", text: f.rule }), `: ${f.message}`));
+          $("plots").replaceChildren(list);
+        }
         return;
       }
       const d = res.data;
@@ -1045,11 +1050,16 @@
   async function boardCall(what) {
     const out = $("board-result");
     const body = what === "pull" ? {} : { params: state.params };
+    if (what === "push") {
+      body.write = $("board-write").checked;
+      body.dry_run = $("board-dry-run").checked;
+    }
     if (what !== "pull" && state.params === null) {
       out.textContent = "the page has no parameter file yet";
       return;
     }
-    if (what === "push" && !window.confirm("Push the page's parameter file to the board (only the values that differ, each read back)?")) return;
+    const flash = $("board-write").checked ? ", then store them in flash" : "";
+    if (what === "push" && !$("board-dry-run").checked && !window.confirm(`Push the page's parameter file to the board (only the values that differ, each read back${flash})?`)) return;
     busy("board-panel", true);
     out.textContent = `${what}…`;
     try {
