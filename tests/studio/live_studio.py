@@ -37,13 +37,14 @@ class LiveStudio:
 
 
 @contextmanager
-def live_studio(root: Path, logs: Path) -> Iterator[LiveStudio]:
-    """Run ``flightmix studio root`` while the block runs (its output goes to ``logs``); on
-    leaving, SIGTERM it and require exit status 0."""
+def live_studio(root: Path, logs: Path, *extra_args: str) -> Iterator[LiveStudio]:
+    """Run ``flightmix studio root [extra_args]`` while the block runs (its output goes to
+    ``logs``); on leaving, SIGTERM it and require exit status 0."""
     out_path, err_path = logs / "stdout.txt", logs / "stderr.txt"
+    argv = [sys.executable, "-m", "flightmix", "studio", str(root), "--port", "0", "--no-browser"]
     with out_path.open("w") as out, err_path.open("w") as err:
         proc = subprocess.Popen(
-            [sys.executable, "-m", "flightmix", "studio", str(root), "--port", "0", "--no-browser"],
+            [*argv, *extra_args],
             stdout=out,
             stderr=err,
             stdin=subprocess.DEVNULL,

@@ -12,6 +12,7 @@ import json
 import re
 import subprocess
 import sys
+from pathlib import Path
 from typing import Any
 
 import pytest
@@ -121,6 +122,69 @@ def test_saved_file_checks_clean(page: Any, studio: LiveStudio) -> None:
     assert res.returncode == 0, res.stdout + res.stderr
     last = res.stdout.strip().splitlines()[-1]
     assert re.match(r"0 errors, 0 warnings", last), res.stdout
+
+
+def test_an_empty_frame_with_four_rotors_designs_a_quad(page: Any) -> None:
+    expect = _expect()
+    page.get_by_test_id("empty-button").click()
+    expect(page.get_by_test_id("check-summary")).to_contain_text("add rotors")
+    for _ in range(4):  # 45, 135, 225, 315 degrees, spins alternating: a quad X
+        page.get_by_test_id("add-rotor").click()
+    expect(page.get_by_test_id("layout-view").locator("g.rotor")).to_have_count(
+        4, timeout=DESIGN_TIMEOUT_MS
+    )
+    page.get_by_test_id("design-button").click()
+    columns = page.get_by_test_id("mixer-matrix").locator("th[scope=col]")
+    expect(columns).to_have_count(4, timeout=DESIGN_TIMEOUT_MS)
+    expect(page.get_by_test_id("check-summary")).to_contain_text("0 errors")
+
+
+def test_files_in_the_folder_load(page: Any, studio: LiveStudio) -> None:
+    expect = _expect()
+    source = Path(__file__).resolve().parents[2] / "examples" / "airframes" / "quad_x.yaml"
+    (studio.root / "my-quad.yaml").write_text(source.read_text(encoding="utf-8"))
+    page.reload()
+    page.get_by_test_id("file-select").select_option("my-quad.yaml")
+    expect(page.locator("#rotor-rows tr")).to_have_count(4, timeout=DESIGN_TIMEOUT_MS)
+    page.get_by_test_id("design-button").click()
+    columns = page.get_by_test_id("mixer-matrix").locator("th[scope=col]")
+    expect(columns).to_have_count(4, timeout=DESIGN_TIMEOUT_MS)
+    page.get_by_test_id("save-path").fill("my-quad-params.yaml")
+    page.get_by_test_id("save-params-button").click()
+    expect(page.get_by_test_id("load-commands")).to_contain_text(str(studio.root / "my-quad"))
+    # a parameter file goes into the Mixer panel, its matrix read from the file
+    page.get_by_test_id("example-select").select_option("hex_x")
+    expect(columns).to_have_count(6, timeout=DESIGN_TIMEOUT_MS)
+    page.get_by_test_id("file-select").select_option("my-quad-params.yaml")
+    expect(page.get_by_test_id("mixer-source")).to_contain_text("my-quad-params.yaml")
+    expect(columns).to_have_count(4, timeout=DESIGN_TIMEOUT_MS)
+
+
+def test_a_canned_mixer_is_checked_on_its_airframe(page: Any) -> None:
+    expect = _expect()
+    page.get_by_test_id("canned-select").select_option("QUAD_X")
+    expect(page.get_by_test_id("mixer-source")).to_contain_text("QUAD_X")
+    expect(page.locator("#rotor-rows tr")).to_have_count(4, timeout=DESIGN_TIMEOUT_MS)
+    expect(page.get_by_test_id("check-summary")).to_contain_text("0 errors", timeout=30_000)
+
+
+def test_monte_carlo_and_a_degraded_design(page: Any) -> None:
+    expect = _expect()
+    _pick_hex_x(page)
+    page.get_by_test_id("mc-count").fill("3")
+    page.get_by_test_id("mc-button").click()
+    expect(page.get_by_test_id("mc-summary")).to_contain_text("flew 3", timeout=FLY_TIMEOUT_MS)
+    # a hexacopter loses yaw with a motor: refused, then designed giving up yaw
+    page.get_by_test_id("degraded-button-0").click()
+    expect(page.get_by_test_id("degraded-refused")).to_be_visible(timeout=DESIGN_TIMEOUT_MS)
+    page.get_by_test_id("degraded-give-up").click()
+    use = page.get_by_test_id("use-degraded")
+    expect(use).to_be_visible(timeout=DESIGN_TIMEOUT_MS)
+    expect(page.get_by_test_id("degraded-matrix").locator("th[scope=col]")).to_have_count(5)
+    use.click()
+    columns = page.get_by_test_id("mixer-matrix").locator("th[scope=col]")
+    expect(columns).to_have_count(5)
+    expect(page.get_by_test_id("mixer-source")).to_contain_text("without output 0")
 
 
 def test_keyboard_only(page: Any) -> None:

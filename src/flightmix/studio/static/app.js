@@ -485,6 +485,15 @@
     const seq = ++state.liveSeq;
     const stale = () => seq !== state.liveSeq;
     const text = airframeText();
+    if (!(state.airframe.rotors || []).length && !(state.airframe.surfaces || []).length) {
+      // nothing to compute yet: say what comes next instead of asking for an error
+      clearFieldErrors();
+      drawLayout({ rotors: [], surfaces: [], cg: [0, 0], span_m: 0.3 }, []);
+      $("check-summary").textContent = "no actuators yet: add rotors (or surfaces)";
+      $("findings").replaceChildren();
+      $("authority-view").replaceChildren();
+      return;
+    }
     busy("layout-panel", true);
     let res;
     try {
@@ -1076,7 +1085,13 @@
       } else if (what === "diff") {
         out.replaceChildren(el("pre", { text: d.text || JSON.stringify(d.diff, null, 1) }));
       } else {
-        out.replaceChildren(el("pre", { text: d.text || JSON.stringify(d, null, 1) }));
+        const verified = d.verified ? "every value read back as sent" : "NOT verified: see the problems";
+        const lines = [`${d.dry_run ? "dry run: " : ""}${verified}${d.written ? "; stored in flash" : ""}`];
+        for (const p of d.problems || []) lines.push(`problem: ${p}`);
+        for (const n of d.notes || []) lines.push(String(n));
+        out.replaceChildren(el("p", { class: d.verified ? "ok" : "error", "data-testid": "board-verdict", text: lines[0] }),
+          ...lines.slice(1).map((l) => el("p", { text: l })),
+          el("details", {}, el("summary", { text: "the push's JSON" }), el("pre", { text: JSON.stringify(d, null, 1) })));
       }
     } catch (e) {
       out.textContent = `${what}: ${e.message}`;
