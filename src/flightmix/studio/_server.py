@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
+import errno
 import json
 import logging
 import secrets
@@ -37,14 +38,19 @@ from starlette.requests import Request
 from starlette.responses import HTMLResponse, JSONResponse, Response
 from starlette.routing import Route
 
-from flightmix.errors import EXIT_BAD_INPUT, EXIT_OK, FlightmixError, one_line
-from flightmix.studio import _api
-from flightmix.studio._files import (
-    FileExistsRefusedError,
-    FileMissingError,
-    PathRefusedError,
-    StudioDir,
+from flightmix.errors import (
+    EXIT_BAD_INPUT,
+    EXIT_OK,
+    FlightmixError,
+    OutputExistsError,
+    StudioError,
+    StudioFileMissingError,
+    StudioPathError,
+    StudioRequestError,
+    one_line,
 )
+from flightmix.studio import _api
+from flightmix.studio._files import StudioDir
 
 #: Request bodies larger than this get 413.
 MAX_BODY_BYTES = 4 * 1024 * 1024
@@ -78,15 +84,13 @@ HEADERS = {
 }
 #: A handler of the API: the request body (or query) in, the answer out.
 Handler = Callable[[dict[str, Any]], dict[str, Any]]
+#: The hosts reachable from this machine only (any other ``--host`` gets a warning).
+LOCAL_HOSTS = ("127.0.0.1", "localhost", "::1")
 #: The answer of a board endpoint when the studio has no board.
 NO_BOARD = "no board: start flightmix studio with --udp HOST:PORT or --device DEV"
 
 
-class StudioError(FlightmixError):
-    """The studio cannot start (its address is in use)."""
-
-
-class HttpError(Exception):
+class HttpRefusal(Exception):
     """An answer other than 200, with its JSON body."""
 
     def __init__(self, status: int, body: dict[str, Any]) -> None:
@@ -95,12 +99,12 @@ class HttpError(Exception):
         self.body = body
 
 
-def log(line: str) -> None:
-    """One line on the process's real stderr (the command line holds ``sys.stderr`` until a
-    command ends; a server never ends on its own)."""
+def log(line: str, prefix: str = "flightmix studio") -> None:
+    """One line on the process's real stderr, at once (the command line holds ``sys.stderr``
+    until a command ends; a server never ends on its own)."""
     stream = sys.__stderr__ or sys.stderr
     try:
-        stream.write(f"flightmix studio: {one_line(line)}\n")
+        stream.write(f"{prefix}: {one_line(line)}\n")
         stream.flush()
     except (OSError, ValueError):  # pragma: no cover - stderr closed
         pass
@@ -205,7 +209,7 @@ class Studio:
     def check_host(self, request: Request) -> None:
         """403 unless the request names the studio's own address (DNS rebinding)."""
         if request.headers.get("host", "").lower() not in self.hosts:
-            raise HttpError(
+            raise HttpRefusal(
                 403,
                 {"error": "forbidden: the Host header is not the studio's address "
                  "(open the URL flightmix studio printed)"},
@@ -215,14 +219,14 @@ class Studio:
         """403 unless a POST carries the token and the page's own Origin."""
         given = request.headers.get(TOKEN_HEADER)
         if given is None or not secrets.compare_digest(given.encode(), self.token.encode()):
-            raise HttpError(
+            raise HttpRefusal(
                 403,
                 {"error": "forbidden: missing or wrong X-Flightmix-Token "
                  "(reload the page flightmix studio printed)"},
             )  # fmt: skip
         origin = request.headers.get("origin")
         if origin is None or origin.lower() not in self.origins:
-            raise HttpError(403, {"error": "forbidden: the Origin is not the studio's own page"})
+            raise HttpRefusal(403, {"error": "forbidden: the Origin is not the studio's own page"})
 
     def endpoint(
         self, name: str, *, post: bool, needs_board: bool = False
@@ -239,11 +243,11 @@ class Studio:
                 else:
                     body = dict(request.query_params)
                 if needs_board and self.board is None:
-                    raise HttpError(404, {"error": NO_BOARD})
+                    raise HttpRefusal(404, {"error": NO_BOARD})
                 handler = _handler(name, self.folder, self.board)
                 result = await compute(handler, body, request)
                 return _json(200, _api.finite_object(result))
-            except HttpError as exc:
+            except HttpRefusal as exc:
                 return _json(exc.status, exc.body)
             except FlightmixError as exc:
                 return _json(*_flightmix_error(exc))
@@ -258,7 +262,7 @@ class Studio:
         """``GET /``: the page, with the token."""
         try:
             self.check_host(request)
-        except HttpError as exc:
+        except HttpRefusal as exc:
             return _json(exc.status, exc.body)
         return HTMLResponse(page_html(self.token), headers=HEADERS)
 
@@ -266,14 +270,15 @@ class Studio:
         """``GET /static/NAME``: a file of the page (static/ in the package)."""
         try:
             self.check_host(request)
-        except HttpError as exc:
+        except HttpRefusal as exc:
             return _json(exc.status, exc.body)
         name = request.path_params["name"]
         suffix = Path(name).suffix.lower()
         missing = _json(404, {"error": f"no such file: /static/{one_line(name)}"})
-        if "/" in name or name.startswith(".") or suffix not in CONTENT_TYPES:
+        parts = name.split("/")
+        if any(not p or p.startswith(".") for p in parts) or suffix not in CONTENT_TYPES:
             return missing
-        entry = resources.files("flightmix.studio").joinpath("static", name)
+        entry = resources.files("flightmix.studio").joinpath("static", *parts)
         try:
             data = entry.read_bytes()
         except (FileNotFoundError, NotADirectoryError, IsADirectoryError):
@@ -297,7 +302,7 @@ async def compute(handler: Handler, body: dict[str, Any], request: Request) -> d
     slots = _computing.setdefault(id(loop), asyncio.Semaphore(MAX_COMPUTING))
     async with slots:
         if await request.is_disconnected():
-            raise HttpError(499, {"error": "the page went away"})
+            raise HttpRefusal(499, {"error": "the page went away"})
         done: asyncio.Future[dict[str, Any]] = loop.create_future()
 
         def settle(result: dict[str, Any] | None, error: BaseException | None) -> None:
@@ -349,10 +354,10 @@ async def read_body(request: Request) -> dict[str, Any]:
 
     Raises
     ------
-    HttpError
+    HttpRefusal
         413 over :data:`MAX_BODY_BYTES`; 400 not JSON, or not an object.
     """
-    too_big = HttpError(413, {"error": f"request body over {MAX_BODY_BYTES // 2**20} MB"})
+    too_big = HttpRefusal(413, {"error": f"request body over {MAX_BODY_BYTES // 2**20} MB"})
     length = request.headers.get("content-length")
     if length is not None and length.isdigit() and int(length) > MAX_BODY_BYTES:
         raise too_big
@@ -366,12 +371,12 @@ async def read_body(request: Request) -> dict[str, Any]:
     try:
         data = json.loads(bytes(chunks).decode("utf-8"), parse_constant=_no_constant)
     except (UnicodeDecodeError, ValueError) as exc:
-        raise HttpError(
+        raise HttpRefusal(
             400,
             {"error": f"the body is not JSON: {one_line(str(exc))}", "field": None, "line": None},
         ) from None
     if not isinstance(data, dict):
-        raise HttpError(
+        raise HttpRefusal(
             400, {"error": "the body must be a JSON object", "field": None, "line": None}
         )
     return data
@@ -386,7 +391,7 @@ async def _not_allowed(request: Request, exc: Exception) -> Response:
 
 
 def _no_constant(name: str) -> None:
-    raise ValueError(f"{name} is not a JSON number")
+    raise ValueError(f"{name} is not a JSON number")  # caught below, in read_body
 
 
 def _json(status: int, body: dict[str, Any]) -> Response:
@@ -396,11 +401,11 @@ def _json(status: int, body: dict[str, Any]) -> Response:
 def _flightmix_error(exc: FlightmixError) -> tuple[int, dict[str, Any]]:
     """The status and body of a library error: 403 a path outside DIR, 404 a missing file,
     409 an existing one, else 400 with the field and line."""
-    if isinstance(exc, PathRefusedError):
+    if isinstance(exc, StudioPathError):
         return 403, {"error": one_line(str(exc))}
-    if isinstance(exc, FileMissingError):
+    if isinstance(exc, StudioFileMissingError):
         return 404, {"error": one_line(str(exc))}
-    if isinstance(exc, FileExistsRefusedError):
+    if isinstance(exc, OutputExistsError):
         return 409, {"error": one_line(str(exc)), "exists": True}
     return 400, _api.error_body(exc)
 
@@ -429,7 +434,7 @@ def _save_file(folder: StudioDir, body: dict[str, Any]) -> dict[str, Any]:
     text = _api.text_field(body, "text") or ""
     overwrite = body.get("overwrite", False)
     if not isinstance(overwrite, bool):
-        raise _api.BadRequestError("overwrite: expected true or false")
+        raise StudioRequestError("overwrite: expected true or false")
     path = folder.save(body.get("path"), text, overwrite=overwrite)
     from flightmix.params._loading import load_commands
 
@@ -497,10 +502,15 @@ def serve(
     try:
         sock = bind(host, port)
     except OSError as exc:
+        advice = ""
+        if exc.errno == errno.EADDRINUSE:
+            advice = " (another program uses it: give another --port, or --port 0 for a free one)"
         raise StudioError(
-            f"cannot serve on {host}:{port}: {exc.strerror or exc} (another program uses it? "
-            "give another --port, or --port 0 for a free one)"
+            f"cannot serve on {one_line(host)}:{port}: {exc.strerror or exc}{advice}"
         ) from None
+    if host.lower() not in LOCAL_HOSTS:
+        log(f"warning: --host {host}: the studio is reachable from the network, by anyone "
+            "who can reach this address", prefix="flightmix")  # fmt: skip
     real_port = int(sock.getsockname()[1])
     url = url_of(host, real_port)
     token = secrets.token_urlsafe(32)
