@@ -98,6 +98,14 @@ def test_an_airframe_error_is_shown_at_its_field(page: Any, console_errors: list
     mass.fill("2.6")
     expect(mass).not_to_have_attribute("aria-invalid", "true", timeout=DESIGN_TIMEOUT_MS)
     expect(page.get_by_test_id("field-error")).to_have_count(0)
+    # a field outside the form's own inputs is marked on the "other fields" JSON
+    other = page.get_by_test_id("other-fields")
+    text = other.input_value()
+    other.fill(text.replace('"inertia_kg_m2": [\n  0.04,', '"inertia_kg_m2": [', 1))
+    expect(other).to_have_attribute("aria-invalid", "true", timeout=DESIGN_TIMEOUT_MS)
+    expect(page.get_by_test_id("field-error")).to_contain_text("inertia_kg_m2")
+    other.fill(text)
+    expect(page.get_by_test_id("field-error")).to_have_count(0, timeout=DESIGN_TIMEOUT_MS)
     _forgive(console_errors, 400, "/api/airframe")
 
 

@@ -468,6 +468,7 @@
   // ---------------------------------------------------------------- live: layout, check, authority
 
   function scheduleLive() {
+    markFlightStale();
     clearTimeout(state.liveTimer);
     for (const c of state.liveControllers) c.abort();
     state.liveControllers = [];
@@ -697,6 +698,7 @@
 
   /** Put a parameter file in the Mixer panel (with its matrix when known). */
   function setMixer(params, designAnswer, source) {
+    markFlightStale();
     state.params = params;
     $("params-text").textContent = params;
     $("mixer-source").textContent = source;
@@ -943,6 +945,13 @@
         busy("fly-panel", false);
       }
     }
+  }
+
+  /** A flight already shown was flown with the airframe and mixer before this change. */
+  function markFlightStale() {
+    const verdict = $("sim-verdict");
+    if (!verdict.querySelector(".verdict") || verdict.querySelector(".stale")) return;
+    verdict.append(el("span", { class: "stale", text: " (flown before the last change: press Fly again)" }));
   }
 
   function drawCriteria(table, criteria, withVariant) {
