@@ -32,11 +32,22 @@ CHROMIUM_ARGS = [
 ]
 
 
+#: Why the browser tests were skipped (printed at the end of the run), if they were.
+SKIPPED_BECAUSE: set[str] = set()
+
+
 def missing_browser(reason: str) -> NoReturn:
     """Skip the test for ``reason``, or fail it when the browser is required."""
     if REQUIRE_BROWSER:
         pytest.fail(f"{reason} (FLIGHTMIX_REQUIRE_BROWSER=1: the browser tests must run)")
+    SKIPPED_BECAUSE.add(reason)
     pytest.skip(reason)
+
+
+def pytest_terminal_summary(terminalreporter: Any) -> None:
+    """Say why the browser tests were skipped, even without ``-rs``."""
+    for reason in sorted(SKIPPED_BECAUSE):
+        terminalreporter.write_line(f"flightmix studio: browser tests skipped: {reason}")
 
 
 @pytest.fixture(scope="module")
