@@ -132,6 +132,32 @@ def test_saved_file_checks_clean(page: Any, studio: LiveStudio) -> None:
     assert re.match(r"0 errors, 0 warnings", last), res.stdout
 
 
+def test_saving_over_a_file_asks_first(
+    page: Any, studio: LiveStudio, console_errors: list[str]
+) -> None:
+    expect = _expect()
+    existing = studio.root / "taken.yaml"
+    existing.write_text("# the user's own file\n", encoding="utf-8")
+    _pick_hex_x(page)
+    page.get_by_test_id("save-path").fill("taken.yaml")
+    questions: list[str] = []
+
+    def answer(dialog: Any, accept: bool) -> None:
+        questions.append(dialog.message)
+        dialog.accept() if accept else dialog.dismiss()
+
+    page.once("dialog", lambda dialog: answer(dialog, False))
+    page.get_by_test_id("save-params-button").click()
+    expect(page.get_by_test_id("status")).to_contain_text("not saved", timeout=30_000)
+    assert existing.read_text(encoding="utf-8") == "# the user's own file\n"
+    page.once("dialog", lambda dialog: answer(dialog, True))
+    page.get_by_test_id("save-params-button").click()
+    expect(page.get_by_test_id("load-commands")).to_contain_text("taken.yaml", timeout=30_000)
+    assert "PRIMARY_MIXER" in existing.read_text(encoding="utf-8")
+    assert len(questions) == 2 and all("taken.yaml" in q for q in questions)
+    _forgive(console_errors, 409, "/api/save")
+
+
 def test_an_empty_frame_with_four_rotors_designs_a_quad(page: Any) -> None:
     expect = _expect()
     page.get_by_test_id("empty-button").click()
