@@ -255,7 +255,7 @@ def test_every_button_is_a_button_and_every_control_is_named(page: Any) -> None:
     )
     assert unnamed == []
     clickable = page.evaluate(
-        "() => [...document.querySelectorAll('[onclick], a:not([href])')].length"
+        "() => [...document.querySelectorAll('[onclick], [onsubmit], a:not([href])')].length"
     )
     assert clickable == 0
 

@@ -381,6 +381,7 @@
   }
 
   function wireForm() {
+    $("airframe-form").addEventListener("submit", (e) => e.preventDefault()); // Enter in a field
     for (const input of $("airframe-form").querySelectorAll("fieldset.grid input[data-key]")) {
       input.addEventListener("input", () => {
         if (!state.airframe) return;
