@@ -120,6 +120,13 @@ def test_authority_of_hex_x_and_what_each_motor_failure_leaves() -> None:
     assert all(f["controllable"] is False and f["verdict"] for f in failures)
 
 
+def test_authority_of_a_parameter_file(hex_design: dict[str, object]) -> None:
+    answer = _api.authority({"params": hex_design["params"]})
+    assert answer["target"] == "params.yaml" and len(answer["failures"]) == 6
+    with pytest.raises(StudioRequestError, match="airframe: missing"):
+        _api.authority({})
+
+
 def test_hover_on_quad_x_flies_with_a_short_trace(quad_params: str) -> None:
     answer = _api.sim({"params": quad_params, "airframe": QUAD_X, "scenario": "hover",
                        "duration_s": 3})  # fmt: skip
@@ -195,7 +202,9 @@ def test_the_airframe_layout_is_the_top_view() -> None:
     answer = _api.airframe({"airframe": EXAMPLES["quadplane"]})
     layout = answer["layout"]
     assert [r["output"] for r in layout["rotors"]] == [0, 1, 2, 3, 8]
-    assert layout["rotors"][0]["name"] == "lift_fr"
+    assert layout["rotors"][0]["name"] == layout["rotors"][0]["label"] == "lift_fr"
+    hex_rotor = _api.airframe({"airframe": HEX_X})["layout"]["rotors"][0]
+    assert (hex_rotor["name"], hex_rotor["label"]) == ("rotor 1", "rotor0")
     assert [s["name"] for s in layout["surfaces"]] == ["aileron", "elevator", "rudder"]
     assert layout["span_m"] > 0.35 and layout["cg"] == [0.0, 0.0]
     assert answer["airframe"]["name"] == "quadplane"
