@@ -588,7 +588,7 @@
       const g = svg("g", { class: `rotor ${spin.toLowerCase()}`, "data-output": r.output, "data-spin": spin });
       const axis = Array.isArray(r.axis) ? r.axis : [0, 0, -1];
       const edgeOn = Math.abs(axis[2]) < 0.5;
-      g.append(svg("title", {}, `${r.name || "rotor"}: output ${r.output}, ${spin} seen from above, at x ${fmt(r.x_m, 3)} m, y ${fmt(r.y_m, 3)} m`));
+      g.append(svg("title", {}, `${r.label || r.name || "rotor"}: output ${r.output}, ${spin} seen from above, at x ${fmt(r.x_m, 3)} m, y ${fmt(r.y_m, 3)} m`));
       g.append(svg("circle", { cx, cy, r: rad, class: edgeOn ? "disc edge-on" : "disc", "stroke-width": stroke * 1.5 }));
       if (spin === "CCW" || spin === "CW") {
         // an arc of 3/4 turn with its head: counter-clockwise on the screen is CCW from above
@@ -620,7 +620,7 @@
       const away = Math.hypot(cx - cgx0, cy - cgy0);
       const [dx, dy] = away > 1e-9 ? [(cx - cgx0) / away, (cy - cgy0) / away] : [0, 1];
       const reach = rad + fontSize * 0.9;
-      g.append(svg("text", { x: cx + dx * reach, y: cy + dy * reach, "font-size": fontSize * 0.85, class: "name-label", "text-anchor": Math.abs(dx) < 0.35 ? "middle" : dx > 0 ? "start" : "end", "dominant-baseline": "central" }, `${(r.name || "").slice(0, 24)} ${spin}`.trim()));
+      g.append(svg("text", { x: cx + dx * reach, y: cy + dy * reach, "font-size": fontSize * 0.85, class: "name-label", "text-anchor": Math.abs(dx) < 0.35 ? "middle" : dx > 0 ? "start" : "end", "dominant-baseline": "central" }, `${(r.label || r.name || "").slice(0, 24)} ${spin}`.trim()));
       view.append(g);
     }
     // the CG
