@@ -202,6 +202,20 @@ def test_a_canned_mixer_is_checked_on_its_airframe(page: Any) -> None:
     expect(page.get_by_test_id("check-summary")).to_contain_text("0 errors", timeout=30_000)
 
 
+def test_switching_examples_checks_each_with_its_own_mixer(page: Any) -> None:
+    expect = _expect()
+    _pick_hex_x(page)
+    page.get_by_test_id("example-select").select_option("fixedwing_aetr")
+    expect(page.get_by_test_id("mixer-source")).to_contain_text(
+        "fixedwing-aetr", timeout=DESIGN_TIMEOUT_MS
+    )
+    # the authority analysis is for multirotors: said, not asked of the server
+    expect(page.get_by_test_id("authority-view")).to_contain_text("multirotors")
+    page.wait_for_timeout(1500)  # any live answer for hex_x's mixer would have come by now
+    expect(page.get_by_test_id("check-summary")).to_contain_text("0 errors")
+    expect(page.get_by_test_id("findings").locator("[data-severity=error]")).to_have_count(0)
+
+
 def test_monte_carlo_and_a_degraded_design(page: Any) -> None:
     expect = _expect()
     _pick_hex_x(page)

@@ -514,10 +514,20 @@
       return;
     }
     clearFieldErrors();
-    setStatus("airframe ok", "ok");
+    if ($("status").className === "error") setStatus("airframe ok", "ok");
     drawLayout(res.data.layout, res.data.warnings || []);
     runCheck(seq, text);
-    runAuthority(seq, text);
+    if (liftsWithEveryMotor(res.data.layout)) runAuthority(seq, text);
+    else {
+      $("authority-view").replaceChildren(el("p", { text: "The authority analysis is for multirotors: every motor pushing upwards. This airframe has none, or a motor that pushes forwards or sideways (a fixed wing, a pusher)." }));
+      $("degraded-view").replaceChildren();
+    }
+  }
+
+  /** Whether every rotor pushes upwards (a multirotor: what flightmix authority analyses). */
+  function liftsWithEveryMotor(layout) {
+    const rotors = layout.rotors || [];
+    return rotors.length > 0 && rotors.every((r) => !Array.isArray(r.axis) || r.axis[2] < 0);
   }
 
   async function runCheck(seq, text) {
@@ -527,9 +537,10 @@
       return;
     }
     busy("check-panel", true);
+    const params = state.params;
     try {
-      const res = await api("/api/check", { params: state.params, airframe: text }, liveController().signal);
-      if (seq !== state.liveSeq) return;
+      const res = await api("/api/check", { params, airframe: text }, liveController().signal);
+      if (seq !== state.liveSeq || params !== state.params) return; // a newer edit or mixer
       if (res.ok) showFindings(res.data);
       else $("check-summary").textContent = `check: ${errorText(res.data)}`;
     } catch (e) {
@@ -561,11 +572,14 @@
     const title = view.querySelector("title");
     view.replaceChildren(title);
     const rotors = layout.rotors || [];
-    const span = Math.max(Number(layout.span_m) || 0, 0.05);
-    const half = span * 1.25;
-    view.setAttribute("viewBox", `${-half * 1.3} ${-half * 1.12} ${2.6 * half} ${2 * half * 1.12}`);
     const px = (ym) => ym; // screen x = body y (right)
     const py = (xm) => -xm; // screen y = -body x (nose up)
+    // a coaxial pair side by side, as flightmix plot draws it
+    const placed = placeRotors(rotors, px, py, layout.cg || [0, 0]);
+    const drawnReach = placed.map((p, i) => Math.max(Math.abs(p.cx), Math.abs(p.cy)) + (Number(rotors[i].radius_m) || 0.05));
+    const span = Math.max(Number(layout.span_m) || 0, 0.05, ...drawnReach);
+    const half = span * 1.25;
+    view.setAttribute("viewBox", `${-half * 1.3} ${-half * 1.12} ${2.6 * half} ${2 * half * 1.12}`);
     const stroke = half / 150;
     const fontSize = half / 14;
     // axes: the centre lines, the nose arrow, the y arrow
@@ -580,16 +594,18 @@
       view.append(svg("line", { x1: px(layout.cg ? layout.cg[1] : 0), y1: py(layout.cg ? layout.cg[0] : 0), x2: px(r.y_m), y2: py(r.x_m), class: "arm", "stroke-width": stroke * 3 }));
     }
     // rotors
-    for (const r of rotors) {
-      const cx = px(r.x_m === undefined ? 0 : r.y_m);
-      const cy = py(r.x_m);
+    rotors.forEach((r, i) => {
+      const { cx, cy, hx, hy, coaxial } = placed[i];
       const rad = Math.max(Number(r.radius_m) || 0.05, span / 60);
+      if (coaxial) view.append(svg("line", { x1: hx, y1: hy, x2: cx, y2: cy, class: "arm", "stroke-width": stroke * 3 }));
       const spin = String(r.spin || "").toUpperCase();
       const g = svg("g", { class: `rotor ${spin.toLowerCase()}`, "data-output": r.output, "data-spin": spin });
       const axis = Array.isArray(r.axis) ? r.axis : [0, 0, -1];
       const edgeOn = Math.abs(axis[2]) < 0.5;
       g.append(svg("title", {}, `${r.label || r.name || "rotor"}: output ${r.output}, ${spin} seen from above, at x ${fmt(r.x_m, 3)} m, y ${fmt(r.y_m, 3)} m`));
-      g.append(svg("circle", { cx, cy, r: rad, class: edgeOn ? "disc edge-on" : "disc", "stroke-width": stroke * 1.5 }));
+      const rim = edgeOn || coaxial === "lower" ? "disc edge-on" : "disc";
+      if (coaxial) g.setAttribute("data-coaxial", coaxial);
+      g.append(svg("circle", { cx, cy, r: rad, class: rim, "stroke-width": stroke * 1.5 }));
       if (spin === "CCW" || spin === "CW") {
         // an arc of 3/4 turn with its head: counter-clockwise on the screen is CCW from above
         const ar = rad * 0.72;
@@ -622,7 +638,7 @@
       const reach = rad + fontSize * 0.9;
       g.append(svg("text", { x: cx + dx * reach, y: cy + dy * reach, "font-size": fontSize * 0.85, class: "name-label", "text-anchor": Math.abs(dx) < 0.35 ? "middle" : dx > 0 ? "start" : "end", "dominant-baseline": "central" }, `${(r.label || r.name || "").slice(0, 24)} ${spin}`.trim()));
       view.append(g);
-    }
+    });
     // the CG
     const cg = layout.cg || [0, 0];
     const c = span / 25;
@@ -636,11 +652,40 @@
     view.append(svg("path", { d: `M ${bx} ${by} L ${bx + bar} ${by} M ${bx} ${by - c / 2} L ${bx} ${by + c / 2} M ${bx + bar} ${by - c / 2} L ${bx + bar} ${by + c / 2}`, class: "scale", "stroke-width": stroke * 2 }));
     view.append(svg("text", { x: bx + bar + half / 40, y: by, "font-size": fontSize, "dominant-baseline": "central", class: "axis-label" }, `${fmt(bar, 3)} m`));
 
+    $("coaxial-note").hidden = !placed.some((p) => p.coaxial);
     const list = $("surface-list");
     list.replaceChildren();
     for (const s of layout.surfaces || []) list.append(el("li", { text: `output ${s.output}: ${s.name} (surface)` }));
     const warn = $("layout-warnings");
     warn.replaceChildren(...warnings.map((w) => el("li", { text: String(w) })));
+  }
+
+  /** Where each rotor's disc is drawn (screen units): at its hub, except the two rotors of a
+   * coaxial pair (the same x, y within 1 mm), moved apart across the arm by a radius each,
+   * the upper one (smaller z, z down) first. */
+  function placeRotors(rotors, px, py, cg) {
+    const groups = new Map();
+    rotors.forEach((r, i) => {
+      const key = `${Math.round(r.x_m * 1000)},${Math.round(r.y_m * 1000)}`;
+      if (!groups.has(key)) groups.set(key, []);
+      groups.get(key).push(i);
+    });
+    const placed = rotors.map((r) => ({ cx: px(r.y_m), cy: py(r.x_m), hx: px(r.y_m), hy: py(r.x_m), coaxial: null }));
+    for (const members of groups.values()) {
+      if (members.length !== 2) continue;
+      members.sort((a, b) => (Number(rotors[a].z_m) || 0) - (Number(rotors[b].z_m) || 0));
+      const [a, b] = members;
+      const { hx, hy } = placed[a];
+      const ax = hx - px(cg[1]);
+      const ay = hy - py(cg[0]);
+      const len = Math.hypot(ax, ay);
+      const [nx, ny] = len > 1e-9 ? [-ay / len, ax / len] : [1, 0];
+      const rad = Math.max(Number(rotors[a].radius_m) || 0.05, Number(rotors[b].radius_m) || 0.05);
+      const same = Math.abs((Number(rotors[a].z_m) || 0) - (Number(rotors[b].z_m) || 0)) < 1e-6;
+      placed[a] = { cx: hx + nx * rad, cy: hy + ny * rad, hx, hy, coaxial: same ? "pair" : "upper" };
+      placed[b] = { cx: hx - nx * rad, cy: hy - ny * rad, hx, hy, coaxial: same ? "pair" : "lower" };
+    }
+    return placed;
   }
 
   function arrowHead(x, y, ux, uy, size) {
@@ -695,6 +740,16 @@
     const n = { error: 0, warning: 0, info: 0 };
     for (const f of findings) n[f.severity] = (n[f.severity] || 0) + 1;
     return `${n.error} errors, ${n.warning} warnings, ${n.info} info`;
+  }
+
+  /** An empty Mixer panel: no parameter file yet. */
+  function forgetMixer() {
+    state.params = null;
+    $("params-text").textContent = "";
+    $("report-text").textContent = "";
+    $("mixer-source").textContent = "";
+    $("mixer-matrix").replaceChildren();
+    $("save-result").replaceChildren();
   }
 
   /** Put a parameter file in the Mixer panel (with its matrix when known). */
@@ -1124,6 +1179,7 @@
     if (!name) return;
     const ex = state.examples.airframes.find((a) => a.name === name);
     if (!ex) return;
+    forgetMixer(); // the previous example's mixer is no mixer for this one
     loadAirframe(ex.airframe, ex.name);
     setStatus(`example ${ex.name} loaded`);
     await design();
@@ -1196,6 +1252,7 @@
     $("canned-select").addEventListener("change", pickCanned);
     $("file-select").addEventListener("change", pickFile);
     $("empty-button").addEventListener("click", () => {
+      forgetMixer();
       loadAirframe(emptyFrame(), "new-frame");
       setStatus("an empty frame: add rotors, then press Design mixer");
     });
