@@ -245,6 +245,8 @@ def test_keyboard_only(page: Any) -> None:
                 return
         pytest.fail(f"{testid} is not reachable with Tab")
 
+    options = page.get_by_test_id("example-select").locator("option[value=hex_x]")
+    expect(options).to_have_count(1, timeout=DESIGN_TIMEOUT_MS)  # the examples have come
     tab_to("example-select", 20)
     for _ in range(30):  # choose with the arrow keys, as a keyboard user does
         if page.get_by_test_id("example-select").input_value() == "hex_x":
