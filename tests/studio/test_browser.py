@@ -216,6 +216,22 @@ def test_switching_examples_checks_each_with_its_own_mixer(page: Any) -> None:
     expect(page.get_by_test_id("findings").locator("[data-severity=error]")).to_have_count(0)
 
 
+def test_every_example_designs_and_checks_clean(page: Any) -> None:
+    expect = _expect()
+    select = page.get_by_test_id("example-select")
+    expect(select.locator("option[value=hex_x]")).to_have_count(1, timeout=DESIGN_TIMEOUT_MS)
+    names = [n for n in select.locator("option").evaluate_all("os => os.map(o => o.value)") if n]
+    assert len(names) >= 11
+    for name in names:
+        select.select_option(name)
+        expect(page.get_by_test_id("mixer-source")).to_contain_text(
+            "designed from", timeout=DESIGN_TIMEOUT_MS
+        )
+        expect(page.get_by_test_id("check-summary")).to_contain_text("0 errors")
+        rotors = page.locator("#rotor-rows tr").count()
+        expect(page.get_by_test_id("layout-view").locator("g.rotor")).to_have_count(rotors)
+
+
 def test_monte_carlo_and_a_degraded_design(page: Any) -> None:
     expect = _expect()
     _pick_hex_x(page)
