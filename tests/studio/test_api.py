@@ -177,6 +177,13 @@ def test_bad_airframe_text_names_its_field_and_line() -> None:
     with pytest.raises(FlightmixError) as caught:
         _api.design({"airframe": edited(HEX_X, lambda d: d.update(mass_kg=-1))})
     assert _api.error_body(caught.value)["field"] == "mass_kg"
+    # a field that is missing has no line: the field is still named, not the pseudo file name
+    missing = edited(HEX_X, lambda d: d.pop("battery_max_v"))
+    with pytest.raises(FlightmixError) as caught:
+        _api.airframe({"airframe": missing})
+    body = _api.error_body(caught.value)
+    assert body["error"].startswith("airframe: battery_max_v: missing")
+    assert (body["field"], body["line"]) == ("battery_max_v", None)
     with pytest.raises(FlightmixError) as caught:
         _api.design({"airframe": "{bad"})
     assert _api.error_body(caught.value)["field"] is None

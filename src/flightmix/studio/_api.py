@@ -150,6 +150,11 @@ def error_body(exc: FlightmixError) -> dict[str, Any]:
     if located is not None:
         line = int(located.group("line"))
         rest = located.group("rest")
+    else:  # a whole-file finding of the page's text: "airframe: battery_max_v: missing"
+        for source in (AIRFRAME_SOURCE, PARAMS_SOURCE):
+            if rest.startswith(source + ": "):
+                rest = rest[len(source) + 2 :]
+                break
     named = _FIELD.match(rest)
     if named is not None:
         field = named.group("field")
