@@ -147,9 +147,21 @@ def pwm_stats() -> dict[str, int]:
     return PWM_STATS
 
 
+def _pwm_summary() -> str:
+    return (
+        "firmware examples: {exact_values}/{values} pulse widths exact, "
+        "{exact_cases}/{cases} cases exact on every channel".format(**PWM_STATS)
+    )
+
+
+def pytest_sessionfinish(session: pytest.Session) -> None:
+    """A pytest-xdist worker sends its summary line to the controlling process, which prints it
+    (``SUMMARY_KEY`` of tests/conftest.py); a worker's own terminal summary is never shown."""
+    output: dict[str, Any] | None = getattr(session.config, "workeroutput", None)
+    if output is not None and PWM_STATS:
+        output.setdefault("flightmix_summary_lines", []).append(_pwm_summary())
+
+
 def pytest_terminal_summary(terminalreporter: Any) -> None:
     if PWM_STATS:
-        terminalreporter.write_line(
-            "firmware examples: {exact_values}/{values} pulse widths exact, "
-            "{exact_cases}/{cases} cases exact on every channel".format(**PWM_STATS)
-        )
+        terminalreporter.write_line(_pwm_summary())
