@@ -163,28 +163,30 @@ def test_firmware_derived_matrix_is_what_the_boot_writes(canned_data, mixer_id):
 
 
 def test_inversion_is_lazy_cached_and_fast():
+    # CPU time of the child, not wall time: the suite's other worker (and anything else on the
+    # machine) may hold the cores while it runs; the inversions are single-threaded numpy code.
     code = textwrap.dedent(
         """
         import time
         from flightmix.firmware import _canned as canned
         assert canned._inverted.cache_info().currsize == 0, "computed at import"
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         for i in range(11):
             canned.canned_mixer(i)
             canned.canned_mixer(i, as_secondary=True)
-        first = time.perf_counter() - t0
+        first = time.process_time() - t0
         assert canned._inverted.cache_info().currsize == 11
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         for i in range(11):
             canned.canned_mixer(i, as_secondary=True)
-        again = time.perf_counter() - t0
+        again = time.process_time() - t0
         print(first, again)
         """
     )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert done.returncode == 0, done.stderr
     first, again = (float(x) for x in done.stdout.split())
-    assert first < 0.2, f"all 11 canned inversions took {first:.3f} s"
+    assert first < 0.2, f"all 11 canned inversions took {first:.3f} s of CPU"
     assert again < first
 
 
