@@ -241,20 +241,35 @@ def test_a_cold_first_replay_says_what_it_compiles_once_and_a_cached_one_nothing
     import os
 
     env = {k: v for k, v in os.environ.items() if not k.startswith(("NUMBA_", "FLIGHTMIX_"))}
-    env["NUMBA_CACHE_DIR"] = str(tmp_path / "cache")
+    cache = tmp_path / "cache"
+    env["NUMBA_CACHE_DIR"] = str(cache)
     log = Path(__file__).resolve().parents[1] / "examples" / "commands.csv"
     args = ["mix", "--mixer", "quad_x", "--input", str(log), "--output", str(tmp_path / "o.csv")]
+    # The cached run loads in milliseconds of CPU what the cold run compiled, but on a machine
+    # whose cores are busy (the suite's other worker, anything else) that can last longer than
+    # the notes' 1 s of wall time: it waits 30 s before a note (DELAY_S, however loaded the
+    # machine is), and numba's cache itself shows that it compiled nothing.
+    patient = (
+        "import sys\n"
+        "from flightmix.cli._common import CompileNotes\n"
+        "from flightmix.cli import main\n"
+        "CompileNotes.DELAY_S = 30.0\n"
+        "sys.exit(main(sys.argv[1:]))\n"
+    )
     runs = []
-    for extra in ([], ["--force"]):
+    for start, extra in ((["-m", "flightmix"], []), (["-c", patient], ["--force"])):
         proc = subprocess.run(
-            [sys.executable, "-m", "flightmix", *args, *extra],
+            [sys.executable, *start, *args, *extra],
             capture_output=True, text=True, env=env, check=False,
         )  # fmt: skip
         assert proc.returncode == 0, proc.stderr
         runs.append(proc.stderr.splitlines())
+        if not extra:  # what the cold run compiled into numba's cache
+            saved = {p: p.stat().st_mtime_ns for p in cache.rglob("*") if p.is_file()}
     cold, cached = runs
     notes = [line for line in cold if "compiling" in line]
     assert len(notes) == 1, cold
     assert "the batch mixer" in notes[0] and "once after an install" in notes[0]
     assert "\r" not in "".join(cold)
     assert not [line for line in cached if "compil" in line], cached
+    assert saved and {p: p.stat().st_mtime_ns for p in cache.rglob("*") if p.is_file()} == saved
