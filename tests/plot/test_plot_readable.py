@@ -182,6 +182,7 @@ def test_the_pixel_count_sees_a_hidden_outline(hex_authority: Any) -> None:
 def test_yaw_sections_are_not_slivers(hex_authority: Any) -> None:
     """Yaw authority is a tenth of roll's: drawn to scale, the sections were slivers."""
     _, fig = hex_authority
+    fig.canvas.draw()  # laid out as saved (alone, or first on a worker, it was never drawn)
     panels = [ax for ax in fig.axes if ax.name != "3d"]
     shapes = []
     for ax in panels:
