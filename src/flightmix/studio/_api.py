@@ -150,7 +150,9 @@ def error_body(exc: FlightmixError) -> dict[str, Any]:
     if located is not None:
         line = int(located.group("line"))
         rest = located.group("rest")
-    else:  # a whole-file finding of the page's text: "airframe: battery_max_v: missing"
+    elif not isinstance(exc, StudioRequestError):
+        # a whole-file finding of the page's text, "airframe: battery_max_v: missing", names
+        # the file's field (a request's own field, "airframe: expected text", stays the field)
         for source in (AIRFRAME_SOURCE, PARAMS_SOURCE):
             if rest.startswith(source + ": "):
                 rest = rest[len(source) + 2 :]

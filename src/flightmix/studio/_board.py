@@ -8,7 +8,8 @@ is read back. The link is opened for each operation and closed after it.
 from __future__ import annotations
 
 import threading
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -67,30 +68,36 @@ class BoardSession:
                 ) from None
         return BoardLink(transport, self.sysid, LinkTimeouts(answer=self.timeout_s))
 
-    def _busy(self) -> None:
-        raise BoardRefusedError("the board is busy with another operation; try again when it ends")
+    @contextmanager
+    def _link(self) -> Iterator[Any]:
+        """The board link, open for one operation, with this session to itself (a second
+        operation meanwhile is refused, not queued)."""
+        if not self._lock.acquire(blocking=False):
+            raise BoardRefusedError(
+                "the board is busy with another operation; try again when it ends"
+            )
+        try:
+            link = self._open()
+            try:
+                yield link
+            finally:
+                link.close()
+        finally:
+            self._lock.release()
 
     def pull(self, body: Mapping[str, Any]) -> dict[str, Any]:
         """``POST /api/board/pull``: every parameter of the board as a parameter file's text."""
         from flightmix.params import dumps_params
 
-        if not self._lock.acquire(blocking=False):
-            self._busy()
-        try:
-            link = self._open()
-            try:
-                board = link.pull(None)
-            finally:
-                link.close()
-            params = board.to_paramset()
-            return {
-                "params": dumps_params(params),
-                "port": link.transport.name,
-                "sysid": link.sysid,
-                "count": len(params),
-            }
-        finally:
-            self._lock.release()
+        with self._link() as link:
+            board = link.pull(None)
+        params = board.to_paramset()
+        return {
+            "params": dumps_params(params),
+            "port": link.transport.name,
+            "sysid": link.sysid,
+            "count": len(params),
+        }
 
     def diff(self, body: Mapping[str, Any]) -> dict[str, Any]:
         """``POST /api/board/diff``: what pushing the page's file would change."""
@@ -98,25 +105,16 @@ class BoardSession:
         from flightmix.studio._api import params_of
 
         file = params_of(text_field(body, "params") or "")
-        if not self._lock.acquire(blocking=False):
-            self._busy()
-        try:
-            link = self._open()
-            try:
-                board = link.pull(None)
-            finally:
-                link.close()
-            result = board_diff(board, file)
-            data = result.to_json()
-            return {
-                "diff": data["changes"],
-                "same": data["same"],
-                "result": data,
-                "port": link.transport.name,
-                "text": diff_text(data, f"pushing the file to {link.transport.name}"),
-            }
-        finally:
-            self._lock.release()
+        with self._link() as link:
+            board = link.pull(None)
+        data = board_diff(board, file).to_json()
+        return {
+            "diff": data["changes"],
+            "same": data["same"],
+            "result": data,
+            "port": link.transport.name,
+            "text": diff_text(data, f"pushing the file to {link.transport.name}"),
+        }
 
     def push(self, body: Mapping[str, Any]) -> dict[str, Any]:
         """``POST /api/board/push {"params", "write": false, "dry_run": false, "force":
@@ -141,22 +139,10 @@ class BoardSession:
             )
         scan = scan_text(text, PARAMS_SOURCE)
         skipped = tuple(sorted(scan.names - set(scan.params)))
-        if not self._lock.acquire(blocking=False):
-            self._busy()
-        try:
-            link = self._open()
-            try:
-                pushed = push_params(
-                    link,
-                    scan.params,
-                    skipped=skipped,
-                    write=flags["write"],
-                    dry_run=flags["dry_run"],
-                )
-            finally:
-                link.close()
-        finally:
-            self._lock.release()
+        with self._link() as link:
+            pushed = push_params(
+                link, scan.params, skipped=skipped, write=flags["write"], dry_run=flags["dry_run"]
+            )
         data = pushed.to_json()
         data["exit_code"] = pushed.exit_code
         data["problems"] = list(pushed.problems())
