@@ -61,6 +61,39 @@ def test_flying_hover_flies(page: Any) -> None:
     expect(page.get_by_test_id("plots").locator("svg")).to_have_count(3)
 
 
+def test_a_mixer_with_a_reversed_spin_is_not_flown(page: Any, console_errors: list[str]) -> None:
+    """The "no" on a real broken set-up: hex_x's mixer on the airframe with rotor 0 reversed is
+    refused by the preflight check, and the page says "not flown", never "flew"."""
+    expect = _expect()
+    _pick_hex_x(page)
+    page.get_by_test_id("rotor-spin-0").select_option("CW")
+    finding = page.get_by_test_id("findings").locator("[data-severity=error]")
+    expect(finding.first).to_contain_text("airframe-spin-reversed", timeout=DESIGN_TIMEOUT_MS)
+    page.get_by_test_id("scenario-select").select_option("hover")
+    page.get_by_test_id("fly-button").click()
+    verdict = page.get_by_test_id("sim-verdict")
+    expect(verdict).to_contain_text("not flown", timeout=FLY_TIMEOUT_MS)
+    expect(verdict).not_to_contain_text("flew")
+    expect(page.get_by_test_id("sim-refusal")).to_contain_text("airframe-spin-reversed")
+    _forgive(console_errors, 400, "/api/sim")
+
+
+def test_a_vehicle_too_heavy_to_lift_does_not_take_off(page: Any) -> None:
+    """The other "no": hex_x designed at 26 kg (its rotors lift about 8 kg) does not take off."""
+    expect = _expect()
+    _pick_hex_x(page)
+    page.locator("#airframe-form input[data-field='mass_kg']").fill("26")
+    page.get_by_test_id("design-button").click()
+    expect(page.get_by_test_id("params-text")).to_contain_text(
+        "PRI_MIXER", timeout=DESIGN_TIMEOUT_MS
+    )
+    page.get_by_test_id("scenario-select").select_option("hover")
+    page.get_by_test_id("fly-button").click()
+    verdict = page.get_by_test_id("sim-verdict")
+    expect(verdict).to_contain_text("did-not-take-off", timeout=FLY_TIMEOUT_MS)
+    expect(verdict).not_to_contain_text("flew")
+
+
 def test_reversing_a_spin_is_an_error_without_a_redesign(page: Any) -> None:
     expect = _expect()
     _pick_hex_x(page)
