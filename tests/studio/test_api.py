@@ -3,6 +3,8 @@ matching command gives, and bad input raises the command's one line with its fie
 
 from __future__ import annotations
 
+import contextlib
+import io
 import json
 import math
 from pathlib import Path
@@ -139,6 +141,34 @@ def test_hover_on_quad_x_flies_with_a_short_trace(quad_params: str) -> None:
     assert len(trace["position_ned_m"]) == n
     assert len(trace["outputs"]) == n and len(trace["outputs"][0]) == 4
     assert trace["output_names"] == ["rotor0", "rotor1", "rotor2", "rotor3"]
+
+
+def test_a_scenario_file_flies_as_the_command_flies_it(quad_params: str, tmp_path: Path) -> None:
+    """``scenario_text`` (a folder's scenario file, read by the page) flies as ``flightmix sim
+    PARAMS --airframe A --scenario FILE --json`` does: same verdict, criteria and name."""
+    source = ROOT / "examples" / "scenarios" / "roll-doublet.yaml"
+    text = source.read_text(encoding="utf-8")
+    answer = _api.sim({"params": quad_params, "airframe": QUAD_X, "scenario_text": text,
+                       "scenario_file": "roll-doublet.yaml"})  # fmt: skip
+    (tmp_path / "p.yaml").write_text(quad_params, encoding="utf-8")
+    (tmp_path / "a.yaml").write_text(QUAD_X, encoding="utf-8")
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(io.StringIO()):
+        main(["sim", str(tmp_path / "p.yaml"), "--airframe", str(tmp_path / "a.yaml"),
+              "--scenario", str(source), "--json"])  # fmt: skip
+    command = json.loads(out.getvalue())
+    assert answer["scenario"] == command["scenario"] == "roll-doublet"
+    assert answer["verdict"] == command["verdict"]
+    assert [c["name"] for c in answer["criteria"]] == [c["name"] for c in command["criteria"]]
+    assert [c["value"] for c in answer["criteria"]] == [c["value"] for c in command["criteria"]]
+    # a wrong file is the command's one line, naming the file, its line and the field
+    bad = text.replace("duration_s: 10", "duration_s: -3")
+    with pytest.raises(FlightmixError) as caught:
+        _api.sim({"params": quad_params, "airframe": QUAD_X, "scenario_text": bad,
+                  "scenario_file": "mine.yaml"})  # fmt: skip
+    body = _api.error_body(caught.value)
+    assert body["error"].startswith("mine.yaml:4: duration_s: ")
+    assert (body["field"], body["line"]) == ("duration_s", 4)
 
 
 def test_a_mass_the_rotors_cannot_lift_does_not_take_off(quad_params: str) -> None:

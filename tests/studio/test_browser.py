@@ -227,6 +227,19 @@ def test_files_in_the_folder_load(page: Any, studio: LiveStudio) -> None:
     expect(columns).to_have_count(4, timeout=DESIGN_TIMEOUT_MS)
 
 
+def test_a_scenario_file_in_the_folder_flies(page: Any, studio: LiveStudio) -> None:
+    expect = _expect()
+    source = Path(__file__).resolve().parents[2] / "examples" / "scenarios" / "roll-doublet.yaml"
+    (studio.root / "my-doublet.yaml").write_text(source.read_text(encoding="utf-8"))
+    page.reload()
+    _pick_hex_x(page)
+    page.get_by_test_id("scenario-select").select_option("file:my-doublet.yaml")
+    page.get_by_test_id("fly-button").click()
+    verdict = page.get_by_test_id("sim-verdict")
+    expect(verdict).to_contain_text("flew", timeout=FLY_TIMEOUT_MS)
+    expect(verdict).to_contain_text("roll-doublet")
+
+
 def test_a_canned_mixer_is_checked_on_its_airframe(page: Any) -> None:
     expect = _expect()
     page.get_by_test_id("canned-select").select_option("QUAD_X")

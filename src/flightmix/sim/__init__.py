@@ -18,7 +18,7 @@ if _typing.TYPE_CHECKING:  # pragma: no cover - at run time see __getattr__
     from flightmix.sim._preflight import preflight
     from flightmix.sim._result import SensorModel, SimResult
     from flightmix.sim._scenario import BUILTIN, Event, InitialState, Scenario, builtin_scenario
-    from flightmix.sim._scenario_file import load_scenario
+    from flightmix.sim._scenario_file import load_scenario, loads_scenario
     from flightmix.sim._trace import trace_columns, write_trace
     from flightmix.sim._vehicle import kernel_params, sim_vehicle
     from flightmix.sim._verdict import format_number
@@ -39,6 +39,7 @@ _EXPORTS: dict[str, str] = {
     "format_number": "flightmix.sim._verdict",
     "kernel_params": "flightmix.sim._vehicle",
     "load_scenario": "flightmix.sim._scenario_file",
+    "loads_scenario": "flightmix.sim._scenario_file",
     "monte_carlo": "flightmix.sim._montecarlo",
     "preflight": "flightmix.sim._preflight",
     "sim_vehicle": "flightmix.sim._vehicle",
@@ -62,6 +63,7 @@ __all__ = [
     "format_number",
     "kernel_params",
     "load_scenario",
+    "loads_scenario",
     "monte_carlo",
     "preflight",
     "sim_vehicle",

@@ -494,11 +494,27 @@ def sim(body: Mapping[str, Any]) -> dict[str, Any]:
     return finite_object(data)
 
 
+def _scenario_of_text(text: str, file: str | None) -> Any:
+    """A scenario file's ``text``; its messages name ``file`` (default ``scenario.yaml``), and
+    its name, when the file gives none, is the file's stem (as ``flightmix sim`` names it)."""
+    from flightmix.sim import loads_scenario
+
+    source = file or "scenario.yaml"
+    stem = source.rsplit("/", 1)[-1].rsplit(".", 1)[0] or "scenario"
+    return loads_scenario(text, source, default_name=stem)
+
+
 def _scenario(body: Mapping[str, Any]) -> Any:
+    """The scenario to fly: a scenario file's text (``scenario_text``, read from DIR by the page
+    with ``/api/file``; ``scenario_file`` names it in messages) or a built-in ``scenario``."""
     from flightmix.sim import builtin_scenario
 
-    name = text_field(body, "scenario", required=False) or "hover"
-    scenario = builtin_scenario(name)  # an unknown name: the command's one line
+    text = text_field(body, "scenario_text", required=False)
+    if text is not None:
+        scenario = _scenario_of_text(text, text_field(body, "scenario_file", required=False))
+    else:
+        name = text_field(body, "scenario", required=False) or "hover"
+        scenario = builtin_scenario(name)  # an unknown name: the command's one line
     duration = body.get("duration_s")
     if duration is not None:
         if isinstance(duration, bool) or not isinstance(duration, int | float):

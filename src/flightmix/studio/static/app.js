@@ -444,7 +444,8 @@ import { drawLayout } from "./topview.js";
     $("criteria").replaceChildren();
     $("plots").replaceChildren();
     try {
-      const res = await api("/api/sim", { params: state.params, airframe: airframeText(), scenario: $("scenario-select").value || "hover", monte_carlo: null, seed: 0 }, c.signal);
+      const which = await scenarioRequest(c.signal);
+      const res = which.ok ? await api("/api/sim", { params: state.params, airframe: airframeText(), ...which.data, monte_carlo: null, seed: 0 }, c.signal) : which;
       if (c !== state.flyController) return;
       if (!res.ok) {
         $("sim-verdict").textContent = `not flown: ${errorText(res.data)}`;
@@ -508,7 +509,8 @@ import { drawLayout } from "./topview.js";
     busy("fly-panel", true);
     $("mc-summary").textContent = `flying ${n} variants…`;
     try {
-      const res = await api("/api/sim", { params: state.params, airframe: airframeText(), scenario: $("scenario-select").value || "hover", monte_carlo: n, seed: 0 });
+      const which = await scenarioRequest();
+      const res = which.ok ? await api("/api/sim", { params: state.params, airframe: airframeText(), ...which.data, monte_carlo: n, seed: 0 }) : which;
       if (!res.ok) {
         $("mc-summary").textContent = `not flown: ${errorText(res.data)}`;
         return;
@@ -647,6 +649,22 @@ import { drawLayout } from "./topview.js";
     select.replaceChildren(el("option", { value: "", text: "choose a file…" }));
     for (const f of files) if (f.kind === "airframe" || f.kind === "params") select.append(el("option", { value: f.path, text: `${f.path} (${f.kind})` }));
     select.value = keep;
+    // scenario files of the folder fly beside the built-in scenarios ("file:" + their path)
+    const scenarios = $("scenario-select");
+    const flying = scenarios.value;
+    for (const o of [...scenarios.options]) if (o.value.startsWith("file:")) o.remove();
+    for (const f of files) if (f.kind === "scenario") scenarios.append(el("option", { value: `file:${f.path}`, text: `${f.path} (file)` }));
+    if ([...scenarios.options].some((o) => o.value === flying)) scenarios.value = flying;
+  }
+
+  // The scenario part of a /api/sim request: a built-in name, or a folder file's text.
+  async function scenarioRequest(signal) {
+    const value = $("scenario-select").value || "hover";
+    if (!value.startsWith("file:")) return { ok: true, data: { scenario: value } };
+    const path = value.slice("file:".length);
+    const res = await api(`/api/file?path=${encodeURIComponent(path)}`, undefined, signal);
+    if (!res.ok) return res;
+    return { ok: true, data: { scenario_text: res.data.text, scenario_file: path } };
   }
 
   async function refreshFiles() {
