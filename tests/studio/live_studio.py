@@ -6,6 +6,9 @@ first line of standard output; the URL has the port the server picked.
 
 from __future__ import annotations
 
+import http.client
+import json
+import re
 import signal
 import subprocess
 import sys
@@ -14,6 +17,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -82,3 +86,40 @@ def _first_line(proc: subprocess.Popen[bytes], out_path: Path, err_path: Path) -
     pytest.fail(
         f"flightmix studio printed no URL (exit {proc.poll()}):\n{err_path.read_text()[-3000:]}"
     )
+
+
+def request(
+    studio: LiveStudio,
+    method: str,
+    path: str,
+    body: dict[str, Any] | None = None,
+    headers: dict[str, str] | None = None,
+    timeout_s: float = 60.0,
+) -> tuple[int, dict[str, Any] | str]:
+    """``method path`` on the live studio (its own Host; a JSON ``body``): status, JSON answer
+    (or the text, if not JSON)."""
+    conn = http.client.HTTPConnection(studio.host, studio.port, timeout=timeout_s)
+    try:
+        sent = {"Host": f"{studio.host}:{studio.port}", **(headers or {})}
+        data = None
+        if body is not None:
+            data = json.dumps(body).encode()
+            sent.setdefault("Content-Type", "application/json")
+        conn.request(method, path, body=data, headers=sent)
+        res = conn.getresponse()
+        text = res.read().decode("utf-8", errors="replace")
+        try:
+            return res.status, json.loads(text)
+        except json.JSONDecodeError:
+            return res.status, text
+    finally:
+        conn.close()
+
+
+def page_token(studio: LiveStudio) -> str:
+    """The per-run token the page carries."""
+    status, html = request(studio, "GET", "/")
+    assert status == 200
+    match = re.search(r'<meta name="flightmix-token" content="([^"]+)"', str(html))
+    assert match and match.group(1) != "__FLIGHTMIX_TOKEN__"
+    return match.group(1)

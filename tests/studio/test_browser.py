@@ -7,8 +7,6 @@ a console error. The security tests talk HTTP to the same live server directly.
 
 from __future__ import annotations
 
-import http.client
-import json
 import re
 import subprocess
 import sys
@@ -16,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from live_studio import LiveStudio
+from live_studio import LiveStudio, page_token, request
 
 #: Generous: the first flight of a fresh install compiles the simulator (about 15 s, longer on
 #: a busy machine); a design or a check takes well under a second.
@@ -36,6 +34,13 @@ def _pick_hex_x(page: Any) -> None:
     _expect()(columns).to_have_count(6, timeout=DESIGN_TIMEOUT_MS)
 
 
+def _fly(page: Any, scenario: str = "hover") -> Any:
+    """Pick ``scenario``, press Fly; the verdict's locator."""
+    page.get_by_test_id("scenario-select").select_option(scenario)
+    page.get_by_test_id("fly-button").click()
+    return page.get_by_test_id("sim-verdict")
+
+
 def test_picking_hex_x_designs_six_outputs(page: Any) -> None:
     expect = _expect()
     _pick_hex_x(page)
@@ -53,9 +58,7 @@ def test_picking_hex_x_designs_six_outputs(page: Any) -> None:
 def test_flying_hover_flies(page: Any) -> None:
     expect = _expect()
     _pick_hex_x(page)
-    page.get_by_test_id("scenario-select").select_option("hover")
-    page.get_by_test_id("fly-button").click()
-    verdict = page.get_by_test_id("sim-verdict")
+    verdict = _fly(page)
     expect(verdict).to_contain_text("flew", timeout=FLY_TIMEOUT_MS)
     expect(page.get_by_test_id("criteria").locator("tbody tr").first).to_be_visible()
     expect(page.get_by_test_id("plots").locator("svg")).to_have_count(3)
@@ -69,9 +72,7 @@ def test_a_mixer_with_a_reversed_spin_is_not_flown(page: Any, console_errors: li
     page.get_by_test_id("rotor-spin-0").select_option("CW")
     finding = page.get_by_test_id("findings").locator("[data-severity=error]")
     expect(finding.first).to_contain_text("airframe-spin-reversed", timeout=DESIGN_TIMEOUT_MS)
-    page.get_by_test_id("scenario-select").select_option("hover")
-    page.get_by_test_id("fly-button").click()
-    verdict = page.get_by_test_id("sim-verdict")
+    verdict = _fly(page)
     expect(verdict).to_contain_text("not flown", timeout=FLY_TIMEOUT_MS)
     expect(verdict).not_to_contain_text("flew")
     expect(page.get_by_test_id("sim-refusal")).to_contain_text("airframe-spin-reversed")
@@ -87,9 +88,7 @@ def test_a_vehicle_too_heavy_to_lift_does_not_take_off(page: Any) -> None:
     expect(page.get_by_test_id("params-text")).to_contain_text(
         "PRI_MIXER", timeout=DESIGN_TIMEOUT_MS
     )
-    page.get_by_test_id("scenario-select").select_option("hover")
-    page.get_by_test_id("fly-button").click()
-    verdict = page.get_by_test_id("sim-verdict")
+    verdict = _fly(page)
     expect(verdict).to_contain_text("did-not-take-off", timeout=FLY_TIMEOUT_MS)
     expect(verdict).not_to_contain_text("flew")
 
@@ -233,9 +232,7 @@ def test_a_scenario_file_in_the_folder_flies(page: Any, studio: LiveStudio) -> N
     (studio.root / "my-doublet.yaml").write_text(source.read_text(encoding="utf-8"))
     page.reload()
     _pick_hex_x(page)
-    page.get_by_test_id("scenario-select").select_option("file:my-doublet.yaml")
-    page.get_by_test_id("fly-button").click()
-    verdict = page.get_by_test_id("sim-verdict")
+    verdict = _fly(page, "file:my-doublet.yaml")
     expect(verdict).to_contain_text("flew", timeout=FLY_TIMEOUT_MS)
     expect(verdict).to_contain_text("roll-doublet")
 
@@ -341,52 +338,19 @@ def test_every_button_is_a_button_and_every_control_is_named(page: Any) -> None:
 # ---------------------------------------------------------------- security, over plain HTTP
 
 
-def _request(
-    studio: LiveStudio,
-    method: str,
-    path: str,
-    body: dict[str, Any] | None = None,
-    headers: dict[str, str] | None = None,
-) -> tuple[int, dict[str, Any] | str]:
-    conn = http.client.HTTPConnection(studio.host, studio.port, timeout=60)
-    try:
-        sent = {"Host": f"{studio.host}:{studio.port}", **(headers or {})}
-        data = None
-        if body is not None:
-            data = json.dumps(body).encode()
-            sent.setdefault("Content-Type", "application/json")
-        conn.request(method, path, body=data, headers=sent)
-        res = conn.getresponse()
-        text = res.read().decode("utf-8", errors="replace")
-        try:
-            return res.status, json.loads(text)
-        except json.JSONDecodeError:
-            return res.status, text
-    finally:
-        conn.close()
-
-
-def _token(studio: LiveStudio) -> str:
-    status, html = _request(studio, "GET", "/")
-    assert status == 200
-    match = re.search(r'<meta name="flightmix-token" content="([^"]+)"', str(html))
-    assert match and match.group(1) != "__FLIGHTMIX_TOKEN__"
-    return match.group(1)
-
-
 CHECK_BODY = {"params": "- {name: PRIMARY_MIXER, type: 6, value: 2}\n", "airframe": None}
 
 
 def test_the_page_own_requests_pass(studio: LiveStudio) -> None:
-    headers = {"X-Flightmix-Token": _token(studio), "Origin": studio.origin}
-    status, answer = _request(studio, "POST", "/api/check", CHECK_BODY, headers)
+    headers = {"X-Flightmix-Token": page_token(studio), "Origin": studio.origin}
+    status, answer = request(studio, "POST", "/api/check", CHECK_BODY, headers)
     assert status == 200, answer
 
 
 def test_a_foreign_host_is_refused(studio: LiveStudio) -> None:
-    status, answer = _request(studio, "GET", "/", headers={"Host": f"evil.example:{studio.port}"})
+    status, answer = request(studio, "GET", "/", headers={"Host": f"evil.example:{studio.port}"})
     assert status == 403
-    status, answer = _request(
+    status, answer = request(
         studio, "GET", "/api/examples", headers={"Host": f"evil.example:{studio.port}"}
     )
     assert status == 403
@@ -394,10 +358,10 @@ def test_a_foreign_host_is_refused(studio: LiveStudio) -> None:
 
 
 def test_a_post_without_the_token_is_refused(studio: LiveStudio) -> None:
-    status, answer = _request(studio, "POST", "/api/check", CHECK_BODY, {"Origin": studio.origin})
+    status, answer = request(studio, "POST", "/api/check", CHECK_BODY, {"Origin": studio.origin})
     assert status == 403
     assert isinstance(answer, dict) and answer.get("error")
-    status, _ = _request(
+    status, _ = request(
         studio,
         "POST",
         "/api/check",
@@ -408,22 +372,22 @@ def test_a_post_without_the_token_is_refused(studio: LiveStudio) -> None:
 
 
 def test_a_foreign_origin_is_refused(studio: LiveStudio) -> None:
-    headers = {"X-Flightmix-Token": _token(studio), "Origin": "http://evil.example"}
-    status, answer = _request(studio, "POST", "/api/check", CHECK_BODY, headers)
+    headers = {"X-Flightmix-Token": page_token(studio), "Origin": "http://evil.example"}
+    status, answer = request(studio, "POST", "/api/check", CHECK_BODY, headers)
     assert status == 403
     assert isinstance(answer, dict) and answer.get("error")
-    status, _ = _request(
-        studio, "POST", "/api/check", CHECK_BODY, {"X-Flightmix-Token": _token(studio)}
+    status, _ = request(
+        studio, "POST", "/api/check", CHECK_BODY, {"X-Flightmix-Token": page_token(studio)}
     )
     assert status == 403, "a POST without an Origin"
 
 
 def test_a_path_outside_the_folder_is_refused(studio: LiveStudio) -> None:
     for path in ("../x", "%2e%2e/x", "/etc/passwd"):
-        status, answer = _request(studio, "GET", f"/api/file?path={path}")
+        status, answer = request(studio, "GET", f"/api/file?path={path}")
         assert status == 403, (path, answer)
-    headers = {"X-Flightmix-Token": _token(studio), "Origin": studio.origin}
+    headers = {"X-Flightmix-Token": page_token(studio), "Origin": studio.origin}
     body = {"path": "../escape.yaml", "text": "x: 1\n", "overwrite": False}
-    status, _ = _request(studio, "POST", "/api/save", body, headers)
+    status, _ = request(studio, "POST", "/api/save", body, headers)
     assert status == 403
     assert not (studio.root.parent / "escape.yaml").exists()

@@ -3,11 +3,8 @@ still answers the page's edits (the airframe, the check) at once, not after the 
 
 from __future__ import annotations
 
-import json
-import re
 import threading
 import time
-import urllib.request
 from pathlib import Path
 from typing import Any
 
@@ -16,7 +13,7 @@ import pytest
 pytest.importorskip("starlette")
 pytest.importorskip("uvicorn")
 
-from live_studio import LiveStudio, live_studio
+from live_studio import LiveStudio, live_studio, page_token, request
 
 from flightmix.studio import _api
 
@@ -25,32 +22,15 @@ FLIGHTS = 80
 
 
 def _post(studio: LiveStudio, token: str, path: str, body: dict[str, Any]) -> tuple[int, Any]:
-    request = urllib.request.Request(
-        studio.url.rstrip("/") + path,
-        data=json.dumps(body).encode(),
-        headers={
-            "Content-Type": "application/json",
-            "X-Flightmix-Token": token,
-            "Origin": studio.origin,
-        },
-        method="POST",
-    )
-    try:
-        with urllib.request.urlopen(request, timeout=600) as answer:
-            return answer.status, json.loads(answer.read())
-    except urllib.error.HTTPError as refused:
-        return refused.code, json.loads(refused.read())
+    headers = {"X-Flightmix-Token": token, "Origin": studio.origin}
+    return request(studio, "POST", path, body, headers, timeout_s=600.0)
 
 
 def test_edits_are_answered_while_a_monte_carlo_flies(tmp_path: Path) -> None:
     root = tmp_path / "dir"
     root.mkdir()
     with live_studio(root, tmp_path) as studio:
-        with urllib.request.urlopen(studio.url, timeout=60) as page:
-            html = page.read().decode()
-        found = re.search(r'name="flightmix-token" content="([^"]+)"', html)
-        assert found is not None
-        token = found.group(1)
+        token = page_token(studio)
         quad, hex_x = _api.example_texts()["quad_x"], _api.example_texts()["hex_x"]
         status, design = _post(studio, token, "/api/design", {"airframe": quad})
         assert status == 200

@@ -16,6 +16,7 @@ import re
 from collections.abc import Mapping, Sequence
 from dataclasses import replace
 from importlib import resources
+from pathlib import PurePosixPath
 from typing import TYPE_CHECKING, Any
 
 from flightmix.errors import FlightmixError, StudioRequestError, one_line
@@ -500,8 +501,7 @@ def _scenario_of_text(text: str, file: str | None) -> Any:
     from flightmix.sim import loads_scenario
 
     source = file or "scenario.yaml"
-    stem = source.rsplit("/", 1)[-1].rsplit(".", 1)[0] or "scenario"
-    return loads_scenario(text, source, default_name=stem)
+    return loads_scenario(text, source, default_name=PurePosixPath(source).stem or "scenario")
 
 
 def _scenario(body: Mapping[str, Any]) -> Any:
